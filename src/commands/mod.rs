@@ -1,0 +1,45 @@
+//! The CLI verbs, each a function over a typed [`Command`]. Errors carry context naming the
+//! file and the problem; [`exit_code`] maps bad input to exit code 2.
+
+mod paths;
+mod render;
+
+use crate::cli::Command;
+use anyhow::Result;
+
+/// Run one command.
+pub fn run(cmd: Command) -> Result<()> {
+    match cmd {
+        Command::Paths => paths::list(),
+        Command::Show { path, output } => paths::show(&path, &output),
+        Command::Render {
+            config,
+            path,
+            at,
+            offset,
+            heading_deg,
+            randomize,
+            seed,
+            output,
+        } => render::render(&config, &path, at, offset, heading_deg, randomize, seed, &output),
+        Command::Config { config } => {
+            print!("{}", config.to_toml());
+            Ok(())
+        }
+    }
+}
+
+/// Bad input (config, path file, unknown name, bad model file) exits with 2, other errors 1.
+pub fn exit_code(err: &anyhow::Error) -> i32 {
+    let input = err.chain().any(|e| {
+        e.is::<crate::track::PathError>()
+            || e.is::<crate::config::ConfigError>()
+            || e.is::<InputError>()
+    });
+    if input { 2 } else { 1 }
+}
+
+/// A user-input problem found by a command (bad argument value, unreadable image, ...).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct InputError(pub String);

@@ -1,0 +1,697 @@
+//! Run configuration: plain serde structs whose `Default`s hold the paper's values.
+//!
+//! Every field carries its unit and, where the value comes from the paper, the section.
+//! `configs/default.toml` is these defaults written out; a user file only needs the keys it
+//! changes (`#[serde(default)]`), and an unknown key is an error (`deny_unknown_fields`).
+//! This module does not know about clap: `--set key=value` overrides arrive as strings.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Errors while reading a config file or applying `--set` overrides.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read config {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// TOML syntax error, unknown key or wrong type (the message names the line).
+    #[error("invalid config {origin}: {message}")]
+    Parse { origin: String, message: String },
+    /// A `--set` argument that is not `key=value`.
+    #[error("invalid --set '{0}': expected key=value, e.g. sim.control_period=0.05")]
+    BadOverride(String),
+    /// A value that parses but makes no sense (negative period, tau1 > tau2, ...).
+    #[error("invalid config {origin}: {message}")]
+    Invalid { origin: String, message: String },
+}
+
+/// The whole configuration of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// Master seed; every random source derives its seed from it.
+    pub seed: u64,
+    pub sim: SimConfig,
+    pub robot: RobotConfig,
+    pub camera: CameraConfig,
+    pub vision: VisionConfig,
+    pub control: ControlConfig,
+    pub reward: RewardConfig,
+    pub sac: SacConfig,
+    pub train: TrainConfig,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            sim: SimConfig::default(),
+            robot: RobotConfig::default(),
+            camera: CameraConfig::default(),
+            vision: VisionConfig::default(),
+            control: ControlConfig::default(),
+            reward: RewardConfig::default(),
+            sac: SacConfig::default(),
+            train: TrainConfig::default(),
+        }
+    }
+}
+
+/// Simulator timing and episode bookkeeping.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimConfig {
+    /// Control period, s (one camera frame and one controller step per period; 10 Hz as in the
+    /// paper's Gazebo setup).
+    pub control_period: f64,
+    /// Physics sub-steps per control period.
+    pub substeps: u32,
+    /// Episode time limit, s (a cut here is a time-limit, not a failure of the line).
+    pub timeout: f64,
+    /// Ground-truth "off the line" distance: |lateral offset| of the robot centre from the main
+    /// loop beyond which the camera can no longer see the tape, m.
+    pub off_line_distance: f64,
+    /// Seeded jitter of the start pose (off by default).
+    pub start_jitter: StartJitter,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            control_period: 0.1,
+            substeps: 2,
+            timeout: 240.0,
+            off_line_distance: 0.25,
+            start_jitter: StartJitter::default(),
+        }
+    }
+}
+
+/// Random perturbation of the start pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StartJitter {
+    pub enabled: bool,
+    /// Max lateral offset, m (uniform in [-x, x]).
+    pub lateral: f64,
+    /// Max heading error, degrees (uniform in [-x, x]).
+    pub heading_deg: f64,
+}
+
+impl Default for StartJitter {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            lateral: 0.03,
+            heading_deg: 5.0,
+        }
+    }
+}
+
+/// Which kinematic model drives the rapier body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RobotModel {
+    /// Pioneer 3-AT: skid steer, wheel-speed limits with an effective (slipping) track.
+    Pioneer3at,
+    /// Mecanum base: holonomic body, commanded with v_x and w only.
+    Mecanum,
+}
+
+/// Robot body, limits and actuator dynamics (Pioneer 3-AT data sheet values by default).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotConfig {
+    pub model: RobotModel,
+    /// Footprint length (x, forward), m (P3-AT: 0.508).
+    pub length: f64,
+    /// Footprint width (y), m (P3-AT: 0.497).
+    pub width: f64,
+    /// Wheel track (left-right wheel distance), m (P3-AT: 0.381).
+    pub track: f64,
+    /// Skid-steer ICR factor: effective track = track * factor (1 = no slip; 1.5 typical on floor).
+    pub icr_factor: f64,
+    /// Max wheel rim speed, m/s (P3-AT: 0.7).
+    pub max_wheel_speed: f64,
+    /// Max linear speed, m/s.
+    pub max_linear_speed: f64,
+    /// Max angular speed, rad/s (P3-AT: 140 deg/s).
+    pub max_angular_speed: f64,
+    /// Max linear acceleration, m/s^2 (P3-AT firmware default 0.3).
+    pub max_linear_accel: f64,
+    /// Max angular acceleration, rad/s^2 (P3-AT firmware default 100 deg/s^2).
+    pub max_angular_accel: f64,
+    /// First-order actuator lag time constant for v, s.
+    pub lag_linear: f64,
+    /// First-order actuator lag time constant for w, s.
+    pub lag_angular: f64,
+    /// Command delay, control periods (communication lag of the paper's section 3.2).
+    pub command_delay: u32,
+    /// Mecanum only: half wheelbase + half track (lx + ly), m.
+    pub mecanum_lxly: f64,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        Self {
+            model: RobotModel::Pioneer3at,
+            length: 0.508,
+            width: 0.497,
+            track: 0.381,
+            icr_factor: 1.5,
+            max_wheel_speed: 0.7,
+            max_linear_speed: 0.7,
+            max_angular_speed: 2.44,
+            max_linear_accel: 0.3,
+            max_angular_accel: 1.75,
+            lag_linear: 0.1,
+            lag_angular: 0.08,
+            command_delay: 1,
+            mecanum_lxly: 0.4,
+        }
+    }
+}
+
+/// Front camera: pinhole, tilted down, rigidly mounted on the robot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CameraConfig {
+    /// Image width, px (paper section 3.1: 128).
+    pub width: u32,
+    /// Image height, px (paper section 3.1: 72).
+    pub height: u32,
+    /// Horizontal field of view, degrees.
+    pub hfov_deg: f64,
+    /// Mount height above the floor, m.
+    pub mount_height: f64,
+    /// Mount position ahead of the robot centre, m.
+    pub mount_forward: f64,
+    /// Mount position to the left of the robot centre, m.
+    pub mount_left: f64,
+    /// Downward pitch of the optical axis, degrees.
+    pub pitch_deg: f64,
+    /// Supersampling factor per axis (n x n samples per pixel).
+    pub supersample: u32,
+    /// Floor reflectance, 0..1 (white floor).
+    pub floor_albedo: f64,
+    /// Tape reflectance, 0..1 (black tape).
+    pub tape_albedo: f64,
+    /// Appearance randomisation (all off by default).
+    pub randomize: Randomize,
+}
+
+impl Default for CameraConfig {
+    fn default() -> Self {
+        Self {
+            width: 128,
+            height: 72,
+            hfov_deg: 70.0,
+            mount_height: 0.30,
+            mount_forward: 0.22,
+            mount_left: 0.0,
+            pitch_deg: 35.0,
+            supersample: 2,
+            floor_albedo: 0.85,
+            tape_albedo: 0.08,
+            randomize: Randomize::default(),
+        }
+    }
+}
+
+/// Seeded appearance randomisation of the rendered frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Randomize {
+    pub enabled: bool,
+    /// Global brightness factor range: uniform in [1 - x, 1 + x].
+    pub brightness: f64,
+    /// Linear lighting gradient across the image: up to +-x of the brightness.
+    pub gradient: f64,
+    /// Gaussian sensor noise, std in 0..255 grey levels.
+    pub noise_std: f64,
+    /// Probability of a 3x3 box blur on a frame.
+    pub blur_prob: f64,
+    /// Floor texture (speckle) amplitude, reflectance units.
+    pub floor_texture: f64,
+}
+
+impl Default for Randomize {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            brightness: 0.3,
+            gradient: 0.25,
+            noise_std: 6.0,
+            blur_prob: 0.3,
+            floor_texture: 0.08,
+        }
+    }
+}
+
+/// How the grey frame is binarised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ThresholdMethod {
+    /// Otsu's threshold per frame, capped by `threshold_cap` (robust to brightness changes).
+    Otsu,
+    /// The fixed `threshold`.
+    Fixed,
+}
+
+/// Perception parameters (paper section 3.1, state representations).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VisionConfig {
+    pub threshold_method: ThresholdMethod,
+    /// Fixed threshold, grey level 0..255 (pixels darker are tape).
+    pub threshold: u8,
+    /// Upper cap on the Otsu threshold, grey level 0..255.
+    pub threshold_cap: u8,
+    /// Minimum contrast between Otsu's two class means for a frame to contain tape, grey levels.
+    pub min_contrast: f64,
+    /// Lower fork threshold tau1 (paper section 4.1: 41), in the window-sum scale below.
+    pub tau1: u32,
+    /// Upper fork threshold tau2 (paper section 4.1: 82).
+    pub tau2: u32,
+    /// Value a floor (white) pixel contributes to the 5x5 window sum; tape pixels contribute 0.
+    /// With 6, a full window sums to 150 and the paper's 41..82 marks boundary pixels with 7..13
+    /// floor pixels of 25 as fork pixels, >= 14 as normal boundary pixels.
+    pub floor_value: u32,
+    /// Rows used by the polynomial extension of the boundaries across a fork.
+    pub fit_rows: usize,
+    /// Max rows bridged by the polynomial before the line is declared ended.
+    pub max_bridge_rows: usize,
+    /// Top view: size, px (paper: 72 x 72).
+    pub topview_size: u32,
+    /// Top view: nearest floor distance ahead of the robot centre, m.
+    pub topview_near: f64,
+    /// Top view: farthest floor distance ahead of the robot centre, m.
+    pub topview_far: f64,
+    /// Curvature normalisation: e_c in the state = (c_r - c_l) / ec_scale clamped to [-1, 1], 1/m.
+    pub ec_scale: f64,
+    /// Minimum speed used for the robot curvature c_r = w / v, m/s.
+    pub min_speed_for_curvature: f64,
+}
+
+impl Default for VisionConfig {
+    fn default() -> Self {
+        Self {
+            threshold_method: ThresholdMethod::Otsu,
+            threshold: 100,
+            threshold_cap: 180,
+            min_contrast: 50.0,
+            tau1: 41,
+            tau2: 82,
+            floor_value: 6,
+            fit_rows: 8,
+            max_bridge_rows: 24,
+            topview_size: 72,
+            topview_near: 0.45,
+            topview_far: 1.35,
+            ec_scale: 2.0,
+            min_speed_for_curvature: 0.05,
+        }
+    }
+}
+
+/// Gains of one incremental PID.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PidGains {
+    pub kp: f64,
+    pub ki: f64,
+    pub kd: f64,
+}
+
+impl Default for PidGains {
+    fn default() -> Self {
+        Self {
+            kp: 0.0,
+            ki: 0.0,
+            kd: 0.0,
+        }
+    }
+}
+
+/// Lower controller (paper section 3.2) and baselines.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControlConfig {
+    /// Weight of the auxiliary (curvature) PID, eta (paper Appendix A: 0.5).
+    pub eta: f64,
+    /// Speed slope a_x, m/s per unit |x4| (paper section 4.1: 0.25).
+    pub a_x: f64,
+    /// Speed offset b_x, m/s (paper section 4.1: 0.35).
+    pub b_x: f64,
+    /// Output limit |w|, rad/s (also the anti-windup clamp of the incremental sum).
+    pub w_max: f64,
+    /// Frames the line may be lost (vision) before the episode counts as off the line.
+    pub lost_frames: u32,
+    /// Fixed-gain baseline: main PID on x4.
+    pub fixed_main: PidGains,
+    /// Fixed-gain baseline: auxiliary PID on e_c.
+    pub fixed_aux: PidGains,
+}
+
+impl Default for ControlConfig {
+    fn default() -> Self {
+        Self {
+            eta: 0.5,
+            a_x: 0.25,
+            b_x: 0.35,
+            w_max: 2.0,
+            lost_frames: 3,
+            fixed_main: PidGains {
+                kp: 2.5,
+                ki: 0.35,
+                kd: 0.3,
+            },
+            fixed_aux: PidGains {
+                kp: 0.05,
+                ki: 0.02,
+                kd: 0.0,
+            },
+        }
+    }
+}
+
+/// Reward r(t) of paper section 3.1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RewardConfig {
+    /// Weights of |x4| at t, t-1, t-2 (paper section 4.1: 0.7, 0.2, 0.1).
+    pub beta: [f64; 3],
+    /// Weight of the stability term (paper: 0.5).
+    pub zeta_r: f64,
+    /// Weight of the episode distance s(w), per m (paper: 0.3).
+    pub zeta_s: f64,
+    /// Weight of the episode average velocity v(w), per m/s (paper: 0.2).
+    pub zeta_v: f64,
+    /// Goal bonus / off-line penalty g (paper: 20).
+    pub g: f64,
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        Self {
+            beta: [0.7, 0.2, 0.1],
+            zeta_r: 0.5,
+            zeta_s: 0.3,
+            zeta_v: 0.2,
+            g: 20.0,
+        }
+    }
+}
+
+/// Which SAC variant trains the gains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SacAlgo {
+    /// The paper's SAC (Haarnoja 2018a): value net V with EMA target, twin Q, fixed alpha.
+    SacV1,
+    /// SAC v2: no V net, target twin Q, learned temperature.
+    SacV2,
+}
+
+/// Range [min, max] of one gain; the squashed action in [-1, 1] maps linearly onto it.
+pub type GainRange = [f64; 2];
+
+/// SAC hyper-parameters (paper Appendix A).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SacConfig {
+    pub algo: SacAlgo,
+    /// Temperature alpha (Appendix A: 0.05); the initial value for sac-v2.
+    pub alpha: f64,
+    /// Learning rate of V, Q and pi (Appendix A: 3e-4).
+    pub lr: f64,
+    /// Discount gamma (Appendix A: 0.99).
+    pub gamma: f64,
+    /// Replay buffer capacity, transitions (Appendix A: 2e6).
+    pub buffer_size: usize,
+    /// Hidden layers of every network (Appendix A: 2).
+    pub hidden_layers: usize,
+    /// Units per hidden layer (Appendix A: 512).
+    pub hidden_units: usize,
+    /// Minibatch size b (Appendix A: 512).
+    pub batch_size: usize,
+    /// Target smoothing coefficient chi (Appendix A: 0.005).
+    pub tau: f64,
+    /// Target update interval, gradient steps (Appendix A: 1).
+    pub target_interval: usize,
+    /// Gradient steps per environment step (Appendix A: 1).
+    pub gradient_steps: usize,
+    /// Environment steps with uniformly random gains before learning starts.
+    pub warmup_steps: usize,
+    /// Gain ranges [kmp, kmi, kmd, kcp, kci, kcd].
+    pub gain_ranges: [GainRange; 6],
+}
+
+impl Default for SacConfig {
+    fn default() -> Self {
+        Self {
+            algo: SacAlgo::SacV1,
+            alpha: 0.05,
+            lr: 3e-4,
+            gamma: 0.99,
+            buffer_size: 2_000_000,
+            hidden_layers: 2,
+            hidden_units: 512,
+            batch_size: 512,
+            tau: 0.005,
+            target_interval: 1,
+            gradient_steps: 1,
+            warmup_steps: 2000,
+            gain_ranges: [
+                [0.0, 5.0],
+                [0.0, 0.8],
+                [0.0, 1.0],
+                [0.0, 0.2],
+                [0.0, 0.1],
+                [0.0, 0.1],
+            ],
+        }
+    }
+}
+
+/// Training loop bookkeeping.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Training episodes.
+    pub episodes: usize,
+    /// Deterministic evaluation every N episodes (0 = never).
+    pub eval_every: usize,
+    /// Episodes per periodic evaluation.
+    pub eval_episodes: usize,
+    /// Checkpoint every N episodes (0 = only at the end and on Ctrl-C).
+    pub checkpoint_every: usize,
+    /// Save the replay buffer with checkpoints.
+    pub save_buffer: bool,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 500,
+            eval_every: 25,
+            eval_episodes: 5,
+            checkpoint_every: 25,
+            save_buffer: true,
+        }
+    }
+}
+
+impl Config {
+    /// Parse a TOML document; `origin` names it in errors (a file path or "--set").
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let table: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_table(table, origin)
+    }
+
+    fn from_table(table: toml::Table, origin: &str) -> Result<Self, ConfigError> {
+        let cfg: Config = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| ConfigError::Parse {
+                origin: origin.to_string(),
+                message: e.to_string(),
+            })?;
+        cfg.validate().map_err(|message| ConfigError::Invalid {
+            origin: origin.to_string(),
+            message,
+        })?;
+        Ok(cfg)
+    }
+
+    /// Load `file` (or the built-in defaults) and apply `--set key=value` overrides in order.
+    pub fn load(file: Option<&Path>, overrides: &[String]) -> Result<Self, ConfigError> {
+        let (mut table, origin) = match file {
+            Some(path) => {
+                let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+                    path: path.to_path_buf(),
+                    source,
+                })?;
+                let origin = path.display().to_string();
+                // Parse once on its own so that line numbers in errors refer to the file.
+                let table: toml::Table = toml::from_str(&text).map_err(|e| ConfigError::Parse {
+                    origin: origin.clone(),
+                    message: e.to_string(),
+                })?;
+                Self::from_table(table.clone(), &origin)?;
+                (table, origin)
+            }
+            None => (toml::Table::new(), "built-in defaults".to_string()),
+        };
+        if overrides.is_empty() {
+            return Self::from_table(table, &origin);
+        }
+        for item in overrides {
+            apply_override(&mut table, item)?;
+        }
+        Self::from_table(table, &format!("{origin} with --set {}", overrides.join(" ")))
+    }
+
+    /// The resolved config as TOML (saved next to every run, model and recording).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("config serialises")
+    }
+
+    /// Sanity checks that serde cannot express.
+    pub fn validate(&self) -> Result<(), String> {
+        let mut errs = Vec::new();
+        let mut pos = |name: &str, v: f64| {
+            if !(v.is_finite() && v > 0.0) {
+                errs.push(format!("{name} must be > 0 (got {v})"));
+            }
+        };
+        pos("sim.control_period", self.sim.control_period);
+        pos("sim.timeout", self.sim.timeout);
+        pos("sim.off_line_distance", self.sim.off_line_distance);
+        pos("robot.track", self.robot.track);
+        pos("robot.max_wheel_speed", self.robot.max_wheel_speed);
+        pos("robot.max_linear_accel", self.robot.max_linear_accel);
+        pos("robot.max_angular_accel", self.robot.max_angular_accel);
+        pos("camera.hfov_deg", self.camera.hfov_deg);
+        pos("camera.mount_height", self.camera.mount_height);
+        pos("camera.pitch_deg", self.camera.pitch_deg);
+        pos("vision.ec_scale", self.vision.ec_scale);
+        pos("sac.lr", self.sac.lr);
+        if self.sim.substeps == 0 {
+            errs.push("sim.substeps must be >= 1".into());
+        }
+        if self.camera.width < 16 || self.camera.height < 16 {
+            errs.push("camera.width and camera.height must be >= 16 px".into());
+        }
+        if self.camera.supersample == 0 || self.camera.supersample > 8 {
+            errs.push("camera.supersample must be in 1..=8".into());
+        }
+        if self.vision.tau1 > self.vision.tau2 {
+            errs.push(format!(
+                "vision.tau1 ({}) must not exceed vision.tau2 ({})",
+                self.vision.tau1, self.vision.tau2
+            ));
+        }
+        if self.vision.topview_near >= self.vision.topview_far {
+            errs.push("vision.topview_near must be < vision.topview_far".into());
+        }
+        if self.sac.batch_size == 0 || self.sac.hidden_units == 0 || self.sac.hidden_layers == 0 {
+            errs.push("sac.batch_size, sac.hidden_units, sac.hidden_layers must be >= 1".into());
+        }
+        if self.sac.buffer_size < self.sac.batch_size {
+            errs.push("sac.buffer_size must be >= sac.batch_size".into());
+        }
+        for (i, r) in self.sac.gain_ranges.iter().enumerate() {
+            if !(r[0].is_finite() && r[1].is_finite() && r[0] < r[1]) {
+                errs.push(format!("sac.gain_ranges[{i}] must be [min, max] with min < max"));
+            }
+        }
+        if errs.is_empty() {
+            Ok(())
+        } else {
+            Err(errs.join("; "))
+        }
+    }
+}
+
+/// Apply one `a.b.c=value` override to a TOML table. The value is parsed as TOML
+/// (numbers, booleans, arrays, quoted strings) and falls back to a bare string.
+fn apply_override(table: &mut toml::Table, item: &str) -> Result<(), ConfigError> {
+    let (key, raw) = item
+        .split_once('=')
+        .ok_or_else(|| ConfigError::BadOverride(item.to_string()))?;
+    let key = key.trim();
+    if key.is_empty() {
+        return Err(ConfigError::BadOverride(item.to_string()));
+    }
+    let value = match toml::from_str::<toml::Table>(&format!("v = {}", raw.trim())) {
+        Ok(mut t) => t.remove("v").expect("key v"),
+        Err(_) => toml::Value::String(raw.trim().to_string()),
+    };
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut cur = table;
+    for part in &parts[..parts.len() - 1] {
+        let entry = cur
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        cur = entry
+            .as_table_mut()
+            .ok_or_else(|| ConfigError::BadOverride(format!("{item}: '{part}' is not a table")))?;
+    }
+    cur.insert(parts[parts.len() - 1].to_string(), value);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shipped_default_toml_equals_builtin_defaults() {
+        let text = include_str!("../configs/default.toml");
+        let cfg = Config::from_toml_str(text, "configs/default.toml").unwrap();
+        assert_eq!(cfg, Config::default());
+    }
+
+    #[test]
+    fn fast_toml_parses_and_shrinks_networks() {
+        let text = include_str!("../configs/fast.toml");
+        let cfg = Config::from_toml_str(text, "configs/fast.toml").unwrap();
+        assert!(cfg.sac.hidden_units < Config::default().sac.hidden_units);
+    }
+
+    #[test]
+    fn unknown_key_is_rejected_with_its_name() {
+        let err = Config::from_toml_str("[sim]\ncontrol_perid = 0.1\n", "x.toml").unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("control_perid"), "{msg}");
+        assert!(msg.contains("x.toml"), "{msg}");
+    }
+
+    #[test]
+    fn set_override_changes_nested_value() {
+        let cfg = Config::load(None, &["sim.control_period=0.05".into(), "seed=7".into()]).unwrap();
+        assert_eq!(cfg.sim.control_period, 0.05);
+        assert_eq!(cfg.seed, 7);
+        let err = Config::load(None, &["sim.nope=1".into()]).unwrap_err();
+        assert!(err.to_string().contains("nope"));
+    }
+
+    #[test]
+    fn tau1_above_tau2_is_invalid() {
+        let err = Config::from_toml_str("[vision]\ntau1 = 90\ntau2 = 80\n", "t").unwrap_err();
+        assert!(err.to_string().contains("tau1"));
+    }
+
+    #[test]
+    fn resolved_config_round_trips_through_toml() {
+        let cfg = Config::default();
+        let back = Config::from_toml_str(&cfg.to_toml(), "roundtrip").unwrap();
+        assert_eq!(cfg, back);
+    }
+}

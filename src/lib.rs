@@ -1,0 +1,14 @@
+//! sacpid: train, evaluate and deploy a self-adaptive SAC-PID line-following controller.
+//!
+//! Data flow of one control period: [`sim::World`] (rapier2d body, ground truth) ->
+//! [`sim::Renderer`] (camera frame) -> `vision` (13-dim state) -> controller (gains, w, v)
+//! -> back to the world. `commands` holds the CLI verbs; `cli` turns arguments into typed
+//! run configs and is the only module that knows clap.
+
+pub mod atomic;
+pub mod cli;
+pub mod commands;
+pub mod config;
+pub mod report;
+pub mod sim;
+pub mod track;

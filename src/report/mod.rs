@@ -1,0 +1,4 @@
+//! Reports: PNG plots (plotters, with a bundled DejaVu Sans so text renders on any machine)
+//! and tables. Plots are written atomically through [`crate::atomic`].
+
+pub mod plot;

@@ -1,0 +1,138 @@
+//! PNG plots with plotters: track top views (with trajectories) and time series.
+
+use crate::track::Track;
+use anyhow::{Result, anyhow};
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: Once = Once::new();
+
+/// Register the bundled font under "sans-serif" (plotters' ab_glyph backend needs it).
+fn ensure_font() {
+    FONT.call_once(|| {
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            include_bytes!("DejaVuSans.ttf"),
+        );
+    });
+}
+
+/// Render with plotters into an RGB buffer, then write the PNG atomically.
+pub fn draw_png(
+    output: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<()>,
+) -> Result<()> {
+    ensure_font();
+    let mut buf = vec![255u8; (size.0 * size.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        draw(root)?;
+    }
+    let img = image::RgbImage::from_raw(size.0, size.1, buf).ok_or_else(|| anyhow!("bad buffer"))?;
+    crate::atomic::write_png(output, &img)
+}
+
+fn e<E: std::fmt::Display>(err: E) -> anyhow::Error {
+    anyhow!("plotting: {err}")
+}
+
+/// A named trajectory (x, y in m) to draw over a track.
+pub struct Trace<'a> {
+    pub label: &'a str,
+    pub points: &'a [[f64; 2]],
+}
+
+const COLOURS: [RGBColor; 5] = [
+    RGBColor(214, 39, 40),
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+];
+
+/// Top view of a track: main loop, branches, start arrow, and optional trajectories.
+pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<()> {
+    let (lo, hi) = track.bounds();
+    let pad = 0.6;
+    let (x0, x1, y0, y1) = (lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad);
+    let aspect = (y1 - y0) / (x1 - x0);
+    let w = 900u32;
+    let h = ((w as f64 - 80.0) * aspect + 110.0).clamp(300.0, 1400.0) as u32;
+    draw_png(output, (w, h), |root| {
+        root.fill(&WHITE).map_err(e)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("{} - {:.1} m loop, {} branches", track.name, track.main.length, track.branches.len()),
+                ("sans-serif", 22),
+            )
+            .margin(12)
+            .x_label_area_size(35)
+            .y_label_area_size(45)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc("x [m]")
+            .y_desc("y [m]")
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(e)?;
+        let mut main: Vec<(f64, f64)> = track.main.pts.iter().map(|p| (p[0], p[1])).collect();
+        main.push(main[0]);
+        chart
+            .draw_series(LineSeries::new(main, BLACK.stroke_width(3)))
+            .map_err(e)?
+            .label("main loop")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
+        for (i, b) in track.branches.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = b.line.pts.iter().map(|p| (p[0], p[1])).collect();
+            let s = chart
+                .draw_series(LineSeries::new(pts, RGBColor(110, 110, 110).stroke_width(3)))
+                .map_err(e)?;
+            if i == 0 {
+                s.label("branches / crossings").legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(110, 110, 110).stroke_width(3))
+                });
+            }
+        }
+        for (i, t) in traces.iter().enumerate() {
+            let c = COLOURS[i % COLOURS.len()];
+            let pts: Vec<(f64, f64)> = t.points.iter().map(|p| (p[0], p[1])).collect();
+            chart
+                .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                .map_err(e)?
+                .label(t.label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        // Start arrow.
+        let st = track.start;
+        let (dx, dy) = (st.theta.cos() * 0.6, st.theta.sin() * 0.6);
+        let tip = (st.x + dx, st.y + dy);
+        let (lx, ly) = (st.theta + 2.6).sin_cos();
+        let (rx, ry) = (st.theta - 2.6).sin_cos();
+        let arrow = vec![
+            (st.x, st.y),
+            tip,
+            (tip.0 + ry * 0.2, tip.1 + rx * 0.2),
+            tip,
+            (tip.0 + ly * 0.2, tip.1 + lx * 0.2),
+        ];
+        chart
+            .draw_series(std::iter::once(PathElement::new(arrow, RGBColor(0, 150, 60).stroke_width(4))))
+            .map_err(e)?
+            .label("start = goal")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(0, 150, 60).stroke_width(4)));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(e)?;
+        root.present().map_err(e)?;
+        Ok(())
+    })
+}

@@ -1,0 +1,227 @@
+//! Turns a [`PathSpec`] into sampled geometry: a turtle drives the segment chain.
+//!
+//! Checks that need geometry live here (the loop must close, radii must be positive).
+
+use super::polyline::{P2, Polyline, norm, sub, wrap_angle};
+use super::spec::{BranchSpec, PathError, PathSpec, SegmentSpec};
+use super::{Branch, Track};
+
+/// Vertex spacing of the sampled geometry, m.
+pub const SPACING: f64 = 0.01;
+/// Closure tolerance of the main loop: position, m.
+const CLOSE_POS: f64 = 0.02;
+/// Closure tolerance of the main loop: heading, degrees.
+const CLOSE_DEG: f64 = 5.0;
+
+struct Turtle {
+    p: P2,
+    h: f64,
+    pts: Vec<P2>,
+}
+
+impl Turtle {
+    fn new(p: P2, h: f64) -> Self {
+        Self { p, h, pts: vec![p] }
+    }
+
+    fn run(&mut self, seg: &SegmentSpec, at: &str) -> Result<(), String> {
+        match *seg {
+            SegmentSpec::Line { length } => {
+                if !(length.is_finite() && length > 0.0) {
+                    return Err(format!("{at}: line length must be > 0 m, got {length}"));
+                }
+                let n = (length / SPACING * 4.0).ceil().max(1.0) as usize;
+                let (dx, dy) = (self.h.cos(), self.h.sin());
+                let p0 = self.p;
+                for i in 1..=n {
+                    let t = length * i as f64 / n as f64;
+                    self.pts.push([p0[0] + t * dx, p0[1] + t * dy]);
+                }
+                self.p = *self.pts.last().unwrap();
+            }
+            SegmentSpec::Arc { radius, angle } => {
+                if !(radius.is_finite() && radius > 0.0) {
+                    return Err(format!("{at}: arc radius must be > 0 m, got {radius}"));
+                }
+                if !(angle.is_finite() && angle != 0.0) {
+                    return Err(format!("{at}: arc angle must be non-zero degrees"));
+                }
+                let sign = angle.signum();
+                let sweep = angle.to_radians();
+                // Centre to the left (sign > 0) or right of the heading.
+                let c = [
+                    self.p[0] - sign * radius * self.h.sin(),
+                    self.p[1] + sign * radius * self.h.cos(),
+                ];
+                let a0 = (self.p[1] - c[1]).atan2(self.p[0] - c[0]);
+                let n = ((radius * sweep.abs()) / SPACING * 4.0).ceil().max(2.0) as usize;
+                for i in 1..=n {
+                    let a = a0 + sweep * i as f64 / n as f64;
+                    self.pts.push([c[0] + radius * a.cos(), c[1] + radius * a.sin()]);
+                }
+                self.p = *self.pts.last().unwrap();
+                self.h = wrap_angle(self.h + sweep);
+            }
+            SegmentSpec::Spline {
+                ref points,
+                end_heading,
+            } => {
+                if points.is_empty() {
+                    return Err(format!("{at}: spline needs at least one point"));
+                }
+                let mut knots = vec![self.p];
+                knots.extend(points.iter().copied());
+                let n = knots.len();
+                let chord = |i: usize| norm(sub(knots[i + 1], knots[i]));
+                let end_h = end_heading.map(f64::to_radians).unwrap_or_else(|| {
+                    let d = sub(knots[n - 1], knots[n - 2]);
+                    d[1].atan2(d[0])
+                });
+                // Tangent directions: the current heading, Catmull-Rom inside, end_heading.
+                let dir = |i: usize| -> f64 {
+                    if i == 0 {
+                        self.h
+                    } else if i == n - 1 {
+                        end_h
+                    } else {
+                        let d = sub(knots[i + 1], knots[i - 1]);
+                        d[1].atan2(d[0])
+                    }
+                };
+                for i in 0..n - 1 {
+                    let (p0, p1) = (knots[i], knots[i + 1]);
+                    let l = chord(i);
+                    if l < 1e-6 {
+                        return Err(format!("{at}: spline points {i} and {} coincide", i + 1));
+                    }
+                    let (d0, d1) = (dir(i), dir(i + 1));
+                    let m0 = [l * d0.cos(), l * d0.sin()];
+                    let m1 = [l * d1.cos(), l * d1.sin()];
+                    let steps = (l / SPACING * 4.0).ceil().max(4.0) as usize;
+                    for k in 1..=steps {
+                        let t = k as f64 / steps as f64;
+                        let (t2, t3) = (t * t, t * t * t);
+                        let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+                        let h10 = t3 - 2.0 * t2 + t;
+                        let h01 = -2.0 * t3 + 3.0 * t2;
+                        let h11 = t3 - t2;
+                        self.pts.push([
+                            h00 * p0[0] + h10 * m0[0] + h01 * p1[0] + h11 * m1[0],
+                            h00 * p0[1] + h10 * m0[1] + h01 * p1[1] + h11 * m1[1],
+                        ]);
+                    }
+                }
+                self.p = *self.pts.last().unwrap();
+                self.h = end_h;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Build the sampled track from a parsed spec. `file` names the source in errors.
+pub fn build(spec: &PathSpec, file: &str, fallback_name: &str) -> Result<Track, PathError> {
+    let geo = |message: String| PathError::Geometry {
+        file: file.to_string(),
+        message,
+    };
+    if spec.main.is_empty() {
+        return Err(geo("the main loop has no segments ([[main]])".into()));
+    }
+    let start = [spec.start.x, spec.start.y];
+    let h0 = spec.start.heading.to_radians();
+    let mut t = Turtle::new(start, h0);
+    for (i, seg) in spec.main.iter().enumerate() {
+        t.run(seg, &format!("main[{i}]")).map_err(geo)?;
+    }
+    let gap = norm(sub(t.p, start));
+    let dh = wrap_angle(t.h - h0).to_degrees();
+    if gap > CLOSE_POS || dh.abs() > CLOSE_DEG {
+        return Err(geo(format!(
+            "the main loop does not close: it ends at ({:.3}, {:.3}) heading {:.1} deg, \
+             {gap:.3} m and {:.1} deg from the start ({:.3}, {:.3}) heading {:.1} deg \
+             (tolerance {CLOSE_POS} m, {CLOSE_DEG} deg)",
+            t.p[0],
+            t.p[1],
+            t.h.to_degrees(),
+            dh.abs(),
+            start[0],
+            start[1],
+            spec.start.heading
+        )));
+    }
+    let main = Polyline::from_points(&t.pts, true, SPACING);
+    let mut branches = Vec::new();
+    for (i, b) in spec.branch.iter().enumerate() {
+        let at = format!("branch[{i}]");
+        let line = build_branch(b, &main, &at).map_err(geo)?;
+        branches.push(Branch {
+            name: b.name.clone().unwrap_or_else(|| format!("branch{}", i + 1)),
+            line,
+        });
+    }
+    Ok(Track {
+        name: spec
+            .name
+            .clone()
+            .unwrap_or_else(|| fallback_name.to_string()),
+        description: spec.description.clone(),
+        line_width: *spec.line_width.get_ref(),
+        main,
+        branches,
+        start: super::Pose {
+            x: start[0],
+            y: start[1],
+            theta: h0,
+        },
+    })
+}
+
+fn build_branch(b: &BranchSpec, main: &Polyline, at: &str) -> Result<Polyline, String> {
+    match (&b.points, b.from_s) {
+        (Some(points), None) => {
+            if points.len() < 2 {
+                return Err(format!("{at}: a polyline branch needs at least 2 points"));
+            }
+            if !b.segments.is_empty() {
+                return Err(format!("{at}: give either points or from_s + segments, not both"));
+            }
+            let raw: Vec<P2> = if b.smooth && points.len() > 2 {
+                let d = sub(points[1], points[0]);
+                let mut t = Turtle::new(points[0], d[1].atan2(d[0]));
+                t.run(
+                    &SegmentSpec::Spline {
+                        points: points[1..].to_vec(),
+                        end_heading: None,
+                    },
+                    at,
+                )?;
+                t.pts
+            } else {
+                points.clone()
+            };
+            Ok(Polyline::from_points(&raw, false, SPACING))
+        }
+        (None, Some(s)) => {
+            if !(0.0..=main.length).contains(&s) {
+                return Err(format!(
+                    "{at}: from_s = {s} m is outside the main loop (length {:.2} m)",
+                    main.length
+                ));
+            }
+            if b.segments.is_empty() {
+                return Err(format!("{at}: a fork needs segments"));
+            }
+            let mut t = Turtle::new(
+                main.point_at(s),
+                main.heading_at(s) + b.angle.to_radians(),
+            );
+            for (j, seg) in b.segments.iter().enumerate() {
+                t.run(seg, &format!("{at}.segments[{j}]"))?;
+            }
+            Ok(Polyline::from_points(&t.pts, false, SPACING))
+        }
+        (Some(_), Some(_)) => Err(format!("{at}: give either points or from_s, not both")),
+        (None, None) => Err(format!("{at}: needs points (crossing) or from_s (fork)")),
+    }
+}

@@ -1,0 +1,180 @@
+//! The path-file TOML schema (`paths/*.toml`, metres and degrees) and its parse errors.
+//!
+//! This is only the file format; [`super::build`] turns a spec into sampled geometry.
+//!
+//! ```toml
+//! name = "path1"
+//! line_width = 0.03            # tape width, m
+//! [start]                       # start = goal; the main loop begins here
+//! x = 1.0                       # m
+//! y = 0.0                       # m
+//! heading = 0.0                 # degrees, counter-clockwise from +x
+//! [[main]]                      # a closed chain of segments, in driving order
+//! kind = "line"
+//! length = 5.0                  # m
+//! [[main]]
+//! kind = "arc"
+//! radius = 2.0                  # m
+//! angle = 180.0                 # degrees, > 0 turns left, < 0 turns right
+//! [[main]]
+//! kind = "spline"               # Catmull-Rom through absolute points, m
+//! points = [[3.0, 4.0], [1.0, 4.0]]
+//! end_heading = 180.0           # optional tangent at the last point, degrees
+//! [[branch]]                    # a fork: leaves the main loop at arc length `from_s`
+//! from_s = 2.0                  # m along the main loop
+//! angle = -35.0                 # degrees relative to the loop's heading there
+//! segments = [{ kind = "line", length = 1.5 }]
+//! [[branch]]                    # a crossing: an open polyline through absolute points
+//! points = [[2.5, -0.8], [2.5, 0.8]]
+//! ```
+
+use serde::Deserialize;
+
+/// One piece of a chain, driven in order.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum SegmentSpec {
+    /// Straight piece of `length` metres along the current heading.
+    Line { length: f64 },
+    /// Circular arc of `radius` metres turning `angle` degrees (> 0 left).
+    Arc { radius: f64, angle: f64 },
+    /// Smooth Catmull-Rom spline from the current point through absolute `points` (m).
+    Spline {
+        points: Vec<[f64; 2]>,
+        #[serde(default)]
+        end_heading: Option<f64>,
+    },
+}
+
+/// Start pose of the main loop (also the goal).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartSpec {
+    /// m
+    pub x: f64,
+    /// m
+    pub y: f64,
+    /// degrees, counter-clockwise from +x
+    pub heading: f64,
+}
+
+/// A branch or crossing: either an absolute polyline or a chain leaving the loop.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BranchSpec {
+    /// Optional label for listings.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Absolute polyline points, m (a crossing, or any open line).
+    #[serde(default)]
+    pub points: Option<Vec<[f64; 2]>>,
+    /// Smooth the polyline with Catmull-Rom.
+    #[serde(default)]
+    pub smooth: bool,
+    /// Fork start: arc length along the main loop, m.
+    #[serde(default)]
+    pub from_s: Option<f64>,
+    /// Fork start heading relative to the loop tangent, degrees (> 0 left).
+    #[serde(default)]
+    pub angle: f64,
+    /// Fork body, driven from the fork start.
+    #[serde(default)]
+    pub segments: Vec<SegmentSpec>,
+}
+
+/// A whole path file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathSpec {
+    #[serde(default)]
+    pub name: Option<String>,
+    #[serde(default)]
+    pub description: String,
+    /// Tape width, m.
+    pub line_width: toml::Spanned<f64>,
+    pub start: StartSpec,
+    pub main: Vec<SegmentSpec>,
+    #[serde(default)]
+    pub branch: Vec<BranchSpec>,
+}
+
+/// What can be wrong with a path file.
+#[derive(Debug, thiserror::Error)]
+pub enum PathError {
+    #[error("unknown path '{name}': known paths are {known}; or give a path to a .toml file")]
+    UnknownName { name: String, known: String },
+    #[error("cannot read path file {file}: {source}")]
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
+    #[error("invalid path file {file}: {message}")]
+    Syntax { file: String, message: String },
+    #[error("invalid path file {file}, line {line}: {message}")]
+    AtLine {
+        file: String,
+        line: usize,
+        message: String,
+    },
+    #[error("invalid path file {file}: {message}")]
+    Geometry { file: String, message: String },
+}
+
+impl PathSpec {
+    /// Parse the TOML text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Self, PathError> {
+        let spec: PathSpec = toml::from_str(text).map_err(|e| PathError::Syntax {
+            file: file.to_string(),
+            message: e.to_string(),
+        })?;
+        let w = *spec.line_width.get_ref();
+        if !(w.is_finite() && w > 0.0 && w < 0.5) {
+            let line = text[..spec.line_width.span().start].matches('\n').count() + 1;
+            return Err(PathError::AtLine {
+                file: file.to_string(),
+                line,
+                message: format!("line_width must be in (0, 0.5) m, got {w}"),
+            });
+        }
+        Ok(spec)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OK: &str = r#"
+line_width = 0.03
+[start]
+x = 0.0
+y = 0.0
+heading = 0.0
+[[main]]
+kind = "line"
+length = 1.0
+"#;
+
+    #[test]
+    fn minimal_file_parses() {
+        let s = PathSpec::parse(OK, "ok.toml").unwrap();
+        assert_eq!(s.main.len(), 1);
+    }
+
+    #[test]
+    fn unknown_key_names_key_and_line() {
+        let text = OK.replace("length = 1.0", "lenght = 1.0");
+        let msg = PathSpec::parse(&text, "bad.toml").unwrap_err().to_string();
+        assert!(msg.contains("bad.toml"), "{msg}");
+        assert!(msg.contains("lenght"), "{msg}");
+        assert!(msg.contains("line 7"), "{msg}"); // the [[main]] table holding the typo
+    }
+
+    #[test]
+    fn negative_width_is_rejected_with_line() {
+        let text = OK.replace("0.03", "-0.03");
+        let msg = PathSpec::parse(&text, "neg.toml").unwrap_err().to_string();
+        assert!(msg.contains("line 2"), "{msg}");
+        assert!(msg.contains("line_width"), "{msg}");
+    }
+}
