@@ -1,1 +1,43 @@
-fn main(){}
+//! Criterion benches of the per-step pipeline stages (targets in README.md):
+//! render one 128x72 frame, one sim control period.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use sacpid::config::Config;
+use sacpid::sim::{Renderer, World};
+use sacpid::track::Track;
+use std::hint::black_box;
+
+fn bench_render(c: &mut Criterion) {
+    let cfg = Config::default();
+    let track = Track::load("path4").unwrap();
+    let r = Renderer::new(&track, &cfg.camera);
+    let mut img = r.blank();
+    let mut s = 0.0;
+    c.bench_function("render_128x72_ss2", |b| {
+        b.iter(|| {
+            s = (s + 0.37) % track.main.length;
+            let pose = track.pose_at(s, 0.02, 0.05);
+            r.render_into(black_box(&pose), &mut img);
+            black_box(&img);
+        })
+    });
+}
+
+fn bench_sim(c: &mut Criterion) {
+    let cfg = Config::default();
+    let track = Track::load("path4").unwrap();
+    let mut world = World::new(&track, &cfg.sim, &cfg.robot);
+    let mut k = 0u32;
+    c.bench_function("sim_control_period", |b| {
+        b.iter(|| {
+            k += 1;
+            if k % 500 == 0 {
+                world.reset(&track, track.start);
+            }
+            black_box(world.step(&track, black_box(0.3), black_box(0.05)));
+        })
+    });
+}
+
+criterion_group!(benches, bench_render, bench_sim);
+criterion_main!(benches);

@@ -19,11 +19,12 @@ const CELL: f64 = 0.005;
 /// Margin of floor around the track bounds, m.
 const MARGIN: f64 = 2.0;
 
-/// Anti-aliased tape coverage on a regular grid (0 = floor, 255 = tape).
+/// Anti-aliased tape coverage on a regular grid (0 = floor, 255 = tape), row-major.
 #[derive(Debug, Clone)]
 pub struct FloorMap {
     origin: P2,
     inv_cell: f64,
+    /// Size in cells.
     w: usize,
     h: usize,
     data: Vec<u8>,
@@ -34,8 +35,8 @@ impl FloorMap {
     pub fn new(track: &Track) -> Self {
         let (lo, hi) = track.bounds();
         let origin = [lo[0] - MARGIN, lo[1] - MARGIN];
-        let w = ((hi[0] - lo[0] + 2.0 * MARGIN) / CELL).ceil() as usize + 1;
-        let h = ((hi[1] - lo[1] + 2.0 * MARGIN) / CELL).ceil() as usize + 1;
+        let w = (((hi[0] - lo[0] + 2.0 * MARGIN) / CELL).ceil() as usize + 1).next_multiple_of(8);
+        let h = (((hi[1] - lo[1] + 2.0 * MARGIN) / CELL).ceil() as usize + 1).next_multiple_of(8);
         let mut map = Self {
             origin,
             inv_cell: 1.0 / CELL,
@@ -82,6 +83,32 @@ impl FloorMap {
         }
     }
 
+    /// Add the coverage of `n` consecutive samples per entry of `acc`, walking from world
+    /// point `p` by `step` per sample. Fixed-point (16.16 cells) walk: no float conversion or
+    /// signed bounds test per sample.
+    #[inline]
+    pub fn accumulate_row(&self, p: P2, step: P2, n: usize, acc: &mut [u32]) {
+        const ONE: f64 = 65536.0;
+        let mut fx = ((p[0] - self.origin[0]) * self.inv_cell * ONE) as i64;
+        let mut fy = ((p[1] - self.origin[1]) * self.inv_cell * ONE) as i64;
+        let dx = (step[0] * self.inv_cell * ONE) as i64;
+        let dy = (step[1] * self.inv_cell * ONE) as i64;
+        let (w, h) = (self.w as u64, self.h as u64);
+        let data = &self.data[..];
+        for a in acc.iter_mut() {
+            let mut sum = 0u32;
+            for _ in 0..n {
+                let (ix, iy) = ((fx >> 16) as u64, (fy >> 16) as u64);
+                if ix < w && iy < h {
+                    sum += data[(iy * w + ix) as usize] as u32;
+                }
+                fx += dx;
+                fy += dy;
+            }
+            *a += sum;
+        }
+    }
+
     /// Coverage at world point (x, y), 0..255 (0 outside the map).
     #[inline(always)]
     pub fn coverage(&self, x: f64, y: f64) -> u8 {
@@ -112,6 +139,8 @@ pub struct Renderer {
     rows: Vec<RowRay>,
     floor_rgb: [f32; 3],
     tape_rgb: [f32; 3],
+    /// Colour for every possible coverage sum of one pixel (0..=255 * ss^2).
+    lut: Vec<[u8; 3]>,
     randomize: Randomize,
 }
 
@@ -140,13 +169,22 @@ impl Renderer {
         let _ = w;
         let f = cam.floor_albedo as f32 * 255.0;
         let t = cam.tape_albedo as f32 * 255.0;
+        let floor_rgb = [f, f * 0.98, f * 0.95];
+        let tape_rgb = [t, t, t * 1.05];
+        let lut = (0..=255 * ss * ss)
+            .map(|a| {
+                let k = a as f32 / (255 * ss * ss) as f32;
+                [0, 1, 2].map(|c| (floor_rgb[c] + (tape_rgb[c] - floor_rgb[c]) * k).clamp(0.0, 255.0) as u8)
+            })
+            .collect();
         Self {
+            lut,
             calib,
             floor: FloorMap::new(track),
             ss,
             rows,
-            floor_rgb: [f, f * 0.98, f * 0.95],
-            tape_rgb: [t, t, t * 1.05],
+            floor_rgb,
+            tape_rgb,
             randomize: cam.randomize.clone(),
         }
     }
@@ -224,15 +262,7 @@ impl Renderer {
                         }
                     }
                 } else {
-                    for a in acc.iter_mut() {
-                        let mut sum = 0u32;
-                        for _ in 0..ss {
-                            sum += self.floor.coverage(x, y) as u32;
-                            x += dx;
-                            y += dy;
-                        }
-                        *a += sum;
-                    }
+                    self.floor.accumulate_row([x, y], [dx, dy], ss, &mut acc);
                 }
             }
             let row_px = &mut buf[py * w * 3..(py + 1) * w * 3];
@@ -241,9 +271,13 @@ impl Renderer {
                     px.copy_from_slice(&[wall[0] as u8, wall[1] as u8, wall[2] as u8]);
                     continue;
                 }
+                if speckle <= 0.0 {
+                    px.copy_from_slice(&self.lut[*a as usize]);
+                    continue;
+                }
                 let t = *a as f32 * inv / 255.0;
                 let mut f = self.floor_rgb;
-                if speckle > 0.0 {
+                {
                     let n = noise[i] * inv * speckle * 255.0;
                     f = [f[0] + n, f[1] + n, f[2] + n];
                 }

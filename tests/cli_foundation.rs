@@ -1,0 +1,108 @@
+//! End-to-end CLI tests of the foundation commands: run the binary in a temp dir.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn sacpid(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sacpid"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("run sacpid")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const GOOD: &str = r#"line_width = 0.03
+[start]
+x = 0.0
+y = 0.0
+heading = 0.0
+[[main]]
+kind = "arc"
+radius = 2.0
+angle = 360.0
+"#;
+
+#[test]
+fn paths_lists_every_shipped_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sacpid(dir.path(), &["paths"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    for name in ["path1", "path2", "path3", "path4", "test"] {
+        assert!(out.contains(name), "{out}");
+    }
+}
+
+#[test]
+fn show_and_render_write_pngs_of_the_right_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sacpid(dir.path(), &["show", "--path", "path4", "-o", "p4.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(image::open(dir.path().join("p4.png")).unwrap().width() > 500);
+    let o = sacpid(
+        dir.path(),
+        &["render", "--path", "path4", "--at", "12.5", "--offset", "-0.05", "--heading", "5", "-o", "f.png"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(dir.path().join("f.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (128, 72));
+}
+
+#[test]
+fn user_path_file_is_accepted_by_path() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("mine.toml"), GOOD).unwrap();
+    let o = sacpid(dir.path(), &["show", "--path", "mine.toml", "-o", "m.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+fn assert_input_error(dir: &Path, file_text: &str, expect: &[&str]) {
+    std::fs::write(dir.join("bad.toml"), file_text).unwrap();
+    let o = sacpid(dir, &["show", "--path", "bad.toml", "-o", "b.png"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("bad.toml"), "{e}");
+    for x in expect {
+        assert!(e.contains(x), "expected '{x}' in: {e}");
+    }
+    assert!(!dir.join("b.png").exists());
+}
+
+#[test]
+fn bad_path_files_exit_2_naming_file_line_and_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // A typo in a value (syntax error).
+    assert_input_error(d, &GOOD.replace("2.0", "2.0.0"), &["line 8"]);
+    // An unknown key.
+    assert_input_error(d, &GOOD.replace("radius", "radus"), &["radus", "line 6"]);
+    // A main loop that does not close.
+    assert_input_error(d, &GOOD.replace("360.0", "300.0"), &["does not close"]);
+    // A negative width.
+    assert_input_error(d, &GOOD.replace("0.03", "-0.03"), &["line_width", "line 1"]);
+}
+
+#[test]
+fn unknown_path_name_exits_2_listing_known_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sacpid(dir.path(), &["show", "--path", "path7"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("path7") && e.contains("path1, path2, path3, path4, test"), "{e}");
+}
+
+#[test]
+fn bad_config_exits_2_naming_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("c.toml"), "[camera]\npitch = 30\n").unwrap();
+    let o = sacpid(dir.path(), &["render", "--path", "path1", "--at", "1", "--config", "c.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("c.toml") && e.contains("pitch"), "{e}");
+    let o = sacpid(dir.path(), &["config", "--set", "vision.tau1=100"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
