@@ -1,10 +1,11 @@
 //! Criterion benches of the per-step pipeline stages (targets in README.md):
-//! render one 128x72 frame, one sim control period.
+//! render one 128x72 frame, one sim control period, one frame through the vision pipeline.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sacpid::config::Config;
 use sacpid::sim::{Renderer, World};
 use sacpid::track::Track;
+use sacpid::vision::Pipeline;
 use std::hint::black_box;
 
 fn bench_render(c: &mut Criterion) {
@@ -39,5 +40,23 @@ fn bench_sim(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_render, bench_sim);
+fn bench_vision(c: &mut Criterion) {
+    let cfg = Config::default();
+    let track = Track::load("path4").unwrap();
+    let r = Renderer::new(&track, &cfg.camera);
+    // A spread of frames: straights, curves, crossings and forks.
+    let frames: Vec<_> = (0..64)
+        .map(|i| r.render(&track.pose_at(i as f64 * track.main.length / 64.0, 0.02, 0.03)))
+        .collect();
+    let mut pipe = Pipeline::new(r.calib, &cfg.vision);
+    let mut i = 0;
+    c.bench_function("vision_frame_to_state", |b| {
+        b.iter(|| {
+            i = (i + 1) % frames.len();
+            black_box(pipe.process(black_box(&frames[i]), 0.3, 0.1));
+        })
+    });
+}
+
+criterion_group!(benches, bench_render, bench_sim, bench_vision);
 criterion_main!(benches);

@@ -61,6 +61,61 @@ enum Cmd {
         #[command(flatten)]
         cfg: ConfigArgs,
     },
+    /// Run the vision pipeline on one frame: print the state, write a debug picture.
+    Vision {
+        /// Render the frame at a pose on this path (name or TOML file)...
+        #[arg(long, conflicts_with = "image", required_unless_present = "image")]
+        path: Option<String>,
+        /// ...at this arc length along the main loop, m.
+        #[arg(long, default_value_t = 0.0)]
+        at: f64,
+        /// Lateral offset (> 0 left), m.
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        offset: f64,
+        /// Heading error (> 0 left), degrees.
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        heading: f64,
+        /// Or: process this PNG/JPEG frame (e.g. from a real robot's camera).
+        #[arg(long)]
+        image: Option<PathBuf>,
+        /// Camera calibration TOML for --image (keys of the [camera] config section).
+        #[arg(long, requires = "image")]
+        camera: Option<PathBuf>,
+        /// Odometry forward speed given to the pipeline, m/s.
+        #[arg(long, default_value_t = 0.3)]
+        v: f64,
+        /// Odometry yaw rate given to the pipeline, rad/s.
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        w: f64,
+        /// Debug picture (frame, mask, boundaries, forks, points, top view).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        cfg: ConfigArgs,
+    },
+    /// Judge the vision pipeline against ground truth on sampled poses, per path.
+    VisionEval {
+        /// One path (name or TOML file); all shipped paths when omitted.
+        #[arg(long, conflicts_with = "all")]
+        path: Option<String>,
+        /// All shipped paths (the default).
+        #[arg(long)]
+        all: bool,
+        #[arg(long, default_value_t = 2000)]
+        samples: usize,
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Turn on the camera appearance randomisation.
+        #[arg(long)]
+        randomize: bool,
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        cfg: ConfigArgs,
+    },
     /// Print the resolved configuration (defaults, --config file, --set overrides) as TOML.
     Config {
         #[command(flatten)]
@@ -89,6 +144,22 @@ pub enum Command {
     Config {
         config: Config,
     },
+    Vision {
+        config: Config,
+        args: crate::commands::vision::VisionArgs,
+    },
+    VisionEval {
+        config: Config,
+        args: crate::commands::vision_eval::VisionEvalArgs,
+    },
+}
+
+/// `--path P` or, without it, every shipped path.
+fn path_list(path: Option<String>) -> Vec<String> {
+    match path {
+        Some(p) => vec![p],
+        None => crate::track::shipped_names().iter().map(|s| s.to_string()).collect(),
+    }
 }
 
 fn load_config(a: &ConfigArgs) -> Result<Config> {
@@ -124,6 +195,62 @@ fn from_cli(cli: Cli) -> Result<Command> {
                 heading_deg: heading,
                 randomize,
                 output,
+            }
+        }
+        Cmd::Vision {
+            path,
+            at,
+            offset,
+            heading,
+            image,
+            camera,
+            v,
+            w,
+            output,
+            json,
+            cfg,
+        } => {
+            use crate::commands::vision::{Source, VisionArgs};
+            let source = match (path, image) {
+                (Some(path), _) => Source::Track {
+                    path,
+                    at,
+                    offset,
+                    heading_deg: heading,
+                },
+                (None, Some(file)) => Source::Image { file, camera },
+                (None, None) => unreachable!("clap requires --path or --image"),
+            };
+            Command::Vision {
+                config: load_config(&cfg)?,
+                args: VisionArgs {
+                    source,
+                    v,
+                    w,
+                    output,
+                    json,
+                },
+            }
+        }
+        Cmd::VisionEval {
+            path,
+            all: _,
+            samples,
+            seed,
+            randomize,
+            json,
+            cfg,
+        } => {
+            let config = load_config(&cfg)?;
+            Command::VisionEval {
+                args: crate::commands::vision_eval::VisionEvalArgs {
+                    paths: path_list(path),
+                    samples,
+                    seed: seed.unwrap_or(config.seed),
+                    randomize,
+                    json,
+                },
+                config,
             }
         }
         Cmd::Config { cfg } => Command::Config {

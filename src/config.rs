@@ -277,8 +277,8 @@ pub struct VisionConfig {
     /// Upper fork threshold tau2 (paper section 4.1: 82).
     pub tau2: u32,
     /// Value a floor (white) pixel contributes to the 5x5 window sum; tape pixels contribute 0.
-    /// With 6, a full window sums to 150 and the paper's 41..82 marks boundary pixels with 7..13
-    /// floor pixels of 25 as fork pixels, >= 14 as normal boundary pixels.
+    /// With 8, a full window sums to 200 and the paper's 41..82 marks boundary pixels with 6..10
+    /// floor pixels of 25 as fork pixels, >= 11 as normal boundary pixels (see vision/fork.rs).
     pub floor_value: u32,
     /// Rows used by the polynomial extension of the boundaries across a fork.
     pub fit_rows: usize,
@@ -305,7 +305,7 @@ impl Default for VisionConfig {
             min_contrast: 50.0,
             tau1: 41,
             tau2: 82,
-            floor_value: 6,
+            floor_value: 8,
             fit_rows: 8,
             max_bridge_rows: 24,
             topview_size: 72,

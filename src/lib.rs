@@ -12,3 +12,4 @@ pub mod config;
 pub mod report;
 pub mod sim;
 pub mod track;
+pub mod vision;

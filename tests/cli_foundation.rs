@@ -106,3 +106,51 @@ fn bad_config_exits_2_naming_the_key() {
     let o = sacpid(dir.path(), &["config", "--set", "vision.tau1=100"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+#[test]
+fn vision_prints_a_13_dim_state_and_writes_the_debug_picture() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sacpid(dir.path(), &["vision", "--path", "path4", "--at", "31.2", "-o", "dbg.png", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["state"].as_array().unwrap().len(), 13);
+    assert_eq!(v["line_lost"], false);
+    assert!(image::open(dir.path().join("dbg.png")).unwrap().width() == 1024);
+    // The same pipeline on a frame file (as from a real camera), 2x the calibrated size.
+    let o = sacpid(dir.path(), &["render", "--path", "path1", "--at", "2", "-o", "f.png"]);
+    assert!(o.status.success());
+    let img = image::open(dir.path().join("f.png")).unwrap();
+    img.resize_exact(256, 144, image::imageops::FilterType::Triangle).save(dir.path().join("big.png")).unwrap();
+    let o = sacpid(dir.path(), &["vision", "--image", "big.png", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["x4"].as_f64().unwrap().abs() < 0.05, "{v}");
+    // A missing image is a clear input error.
+    let o = sacpid(dir.path(), &["vision", "--image", "nope.png"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nope.png"));
+}
+
+#[test]
+fn vision_eval_json_meets_the_accuracy_bounds_on_every_path() {
+    let dir = tempfile::tempdir().unwrap();
+    for extra in [&[][..], &["--randomize"][..]] {
+        let mut args = vec!["vision-eval", "--samples", "400", "--seed", "3", "--json"];
+        args.extend_from_slice(extra);
+        let o = sacpid(dir.path(), &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let rows = v["paths"].as_array().unwrap();
+        assert_eq!(rows.len(), 5);
+        // Acceptance bounds (randomisation on: twice as loose).
+        let k = if extra.is_empty() { 1.0 } else { 2.0 };
+        for r in rows {
+            let f = |key: &str| r[key].as_f64().unwrap();
+            assert!(f("x4_err_mean") <= 0.03 * k, "{r}");
+            assert!(f("x4_err_p95") <= 0.08 * k, "{r}");
+            assert!(f("fork_x4_err_p95") <= 0.10 * k, "{r}");
+            assert!(f("fork_capture_rate") <= 0.02 * k + 0.01, "{r}");
+            assert!(f("ec_sign_agreement") >= 1.0 - 0.05 * k, "{r}");
+        }
+    }
+}

@@ -3,6 +3,8 @@
 
 mod paths;
 mod render;
+pub mod vision;
+pub mod vision_eval;
 
 use crate::cli::Command;
 use anyhow::Result;
@@ -22,6 +24,8 @@ pub fn run(cmd: Command) -> Result<()> {
             seed,
             output,
         } => render::render(&config, &path, at, offset, heading_deg, randomize, seed, &output),
+        Command::Vision { config, args } => vision::run(&config, &args),
+        Command::VisionEval { config, args } => vision_eval::run(&config, &args),
         Command::Config { config } => {
             print!("{}", config.to_toml());
             Ok(())

@@ -2,3 +2,4 @@
 //! and tables. Plots are written atomically through [`crate::atomic`].
 
 pub mod plot;
+pub mod vision_debug;

@@ -5,6 +5,7 @@
 pub mod camera;
 pub mod render;
 pub mod robot;
+pub mod truth;
 pub mod world;
 
 pub use camera::Calibration;

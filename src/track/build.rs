@@ -160,7 +160,7 @@ pub fn build(spec: &PathSpec, file: &str, fallback_name: &str) -> Result<Track, 
             line,
         });
     }
-    Ok(Track {
+    let mut track = Track {
         name: spec
             .name
             .clone()
@@ -174,7 +174,10 @@ pub fn build(spec: &PathSpec, file: &str, fallback_name: &str) -> Result<Track, 
             y: start[1],
             theta: h0,
         },
-    })
+        junction_s: Vec::new(),
+    };
+    track.junction_s = track.find_junctions();
+    Ok(track)
 }
 
 fn build_branch(b: &BranchSpec, main: &Polyline, at: &str) -> Result<Polyline, String> {

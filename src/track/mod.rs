@@ -41,6 +41,8 @@ pub struct Track {
     pub branches: Vec<Branch>,
     /// Start pose on the main loop (also the goal).
     pub start: Pose,
+    /// Arc lengths on the main loop where a branch meets or crosses it, m (sorted).
+    pub junction_s: Vec<f64>,
 }
 
 /// The paths shipped with sacpid, compiled into the binary.
@@ -120,8 +122,13 @@ impl Track {
         self.main.project([self.start.x, self.start.y]).s
     }
 
-    /// Arc lengths on the main loop where a branch meets or crosses it, m.
-    pub fn junctions(&self) -> Vec<f64> {
+    /// Arc lengths on the main loop where a branch meets or crosses it, m (sorted).
+    pub fn junctions(&self) -> &[f64] {
+        &self.junction_s
+    }
+
+    /// Compute the junctions (done once when the track is built).
+    pub(crate) fn find_junctions(&self) -> Vec<f64> {
         let mut out = Vec::new();
         let reach = self.line_width;
         for b in &self.branches {

@@ -1,0 +1,120 @@
+//! `sacpid vision`: run the pipeline on one frame (rendered at a track pose, or any PNG/JPEG
+//! from a real camera), print the state and write the debug picture.
+
+use super::InputError;
+use crate::config::{CameraConfig, Config};
+use crate::sim::{Calibration, Renderer};
+use crate::track::Track;
+use crate::vision::Pipeline;
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+
+/// Where the frame comes from.
+#[derive(Debug, Clone)]
+pub enum Source {
+    /// Rendered at arc length `at` m of `path`, `offset` m left, `heading_deg` from the tangent.
+    Track {
+        path: String,
+        at: f64,
+        offset: f64,
+        heading_deg: f64,
+    },
+    /// An image file, with an optional camera calibration TOML (CameraConfig keys).
+    Image { file: PathBuf, camera: Option<PathBuf> },
+}
+
+/// Options of `sacpid vision`.
+#[derive(Debug, Clone)]
+pub struct VisionArgs {
+    pub source: Source,
+    /// Odometry given to the pipeline: forward speed m/s, yaw rate rad/s.
+    pub v: f64,
+    pub w: f64,
+    pub output: Option<PathBuf>,
+    pub json: bool,
+}
+
+fn load_camera(file: &Path) -> Result<CameraConfig> {
+    let text = std::fs::read_to_string(file)
+        .with_context(|| format!("reading camera calibration {}", file.display()))?;
+    // Accept either a bare CameraConfig table or a full config with a [camera] section.
+    let table: toml::Table = toml::from_str(&text)
+        .map_err(|e| InputError(format!("invalid camera file {}: {e}", file.display())))?;
+    let value = match table.get("camera") {
+        Some(v) if table.len() == 1 => v.clone(),
+        _ => toml::Value::Table(table),
+    };
+    value
+        .try_into()
+        .map_err(|e: toml::de::Error| InputError(format!("invalid camera file {}: {e}", file.display())).into())
+}
+
+pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
+    let (frame, cam) = match &args.source {
+        Source::Track {
+            path,
+            at,
+            offset,
+            heading_deg,
+        } => {
+            let track = Track::load(path)?;
+            let r = Renderer::new(&track, &cfg.camera);
+            let pose = track.pose_at(*at, *offset, heading_deg.to_radians());
+            (r.render(&pose), cfg.camera.clone())
+        }
+        Source::Image { file, camera } => {
+            let img = image::open(file)
+                .map_err(|e| InputError(format!("cannot read image {}: {e}", file.display())))?
+                .to_rgb8();
+            let cam = match camera {
+                Some(c) => load_camera(c)?,
+                None => cfg.camera.clone(),
+            };
+            (img, cam)
+        }
+    };
+    let calib = Calibration::from_config(&cam);
+    let mut pipe = Pipeline::new(calib, &cfg.vision);
+    let p = pipe.process(&frame, args.v, args.w);
+    if let Some(out) = &args.output {
+        let dbg = crate::report::vision_debug::compose(&frame, &pipe, &p);
+        crate::atomic::write_png(out, &dbg)?;
+        eprintln!("wrote {}", out.display());
+    }
+    let names = [
+        "x1", "y1", "x2", "y2", "x3", "y3", "x4", "y4", "x5", "y5", "e_c", "v_x", "v_w",
+    ];
+    if args.json {
+        let obj = serde_json::json!({
+            "line_lost": p.state.is_none(),
+            "state": p.state.map(|s| s.0.to_vec()),
+            "x4": p.state.map(|s| s.x4()),
+            "e_c": p.state.map(|s| s.ec()),
+            "rows": p.rows,
+            "c_line": p.c_line,
+            "c_robot": p.c_robot,
+            "threshold": pipe.mask().threshold,
+            "fork_pixels": pipe.trace().forks.len(),
+            "top_fork_pixels": pipe.top_trace().forks.len(),
+            "top_spans": pipe.top_trace().spans.iter().map(|s| (s.row, s.left, s.right, s.fitted)).collect::<Vec<_>>(),
+        });
+        println!("{obj}");
+    } else {
+        match p.state {
+            None => println!("line lost (no tape found in the bottom third of the frame)"),
+            Some(s) => {
+                for (n, v) in names.iter().zip(s.0.iter()) {
+                    println!("{n:>4} = {v:+.4}");
+                }
+            }
+        }
+        println!(
+            "c_line = {} 1/m, c_robot = {:+.4} 1/m, threshold = {:?}, fork pixels = {}",
+            p.c_line.map_or("n/a".into(), |c| format!("{c:+.4}")),
+            p.c_robot,
+            pipe.mask().threshold,
+            pipe.trace().forks.len()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,206 @@
+//! Grey conversion and binarisation of a camera frame.
+//!
+//! Grey = (R + G + B) / 3 in 0..255. With the Otsu method the grey image is first flattened:
+//! divided by a background estimate (the 90th percentile of each 16 x 12 px block, bilinearly
+//! interpolated between block centres; the floor is the majority of every block because the
+//! tape is narrower than a block) and rescaled so floor reads about 230. This removes lighting
+//! gradients and brightness changes; Otsu's threshold on the flattened image, capped at
+//! `threshold_cap`, then splits tape from floor. A frame whose Otsu classes differ by less
+//! than `min_contrast` levels holds no tape: all floor. The fixed method thresholds the raw
+//! grey at `threshold`. Output mask: 1 = tape (darker than the threshold), 0 = floor.
+
+use crate::config::{ThresholdMethod, VisionConfig};
+
+/// A binary mask, row-major, 1 = tape.
+#[derive(Debug, Clone, Default)]
+pub struct Mask {
+    pub width: usize,
+    pub height: usize,
+    pub data: Vec<u8>,
+    /// Threshold used, grey level (pixels below are tape); None when the frame had no contrast.
+    pub threshold: Option<u8>,
+}
+
+impl Mask {
+    #[inline(always)]
+    pub fn at(&self, x: usize, y: usize) -> u8 {
+        self.data[y * self.width + x]
+    }
+}
+
+/// Grey image from interleaved RGB bytes.
+pub fn grey_from_rgb(rgb: &[u8], out: &mut Vec<u8>) {
+    out.clear();
+    out.extend(
+        rgb.chunks_exact(3)
+            .map(|p| ((p[0] as u16 + p[1] as u16 + p[2] as u16) / 3) as u8),
+    );
+}
+
+/// Otsu's threshold of a histogram and the two class means; None for a flat histogram.
+pub fn otsu(hist: &[u32; 256]) -> Option<(u8, f64, f64)> {
+    let total: u64 = hist.iter().map(|&h| h as u64).sum();
+    if total == 0 {
+        return None;
+    }
+    let sum_all: f64 = hist.iter().enumerate().map(|(i, &h)| i as f64 * h as f64).sum();
+    let (mut w0, mut sum0) = (0.0f64, 0.0f64);
+    let mut best: Option<(u8, f64, f64, f64)> = None;
+    for t in 0..255usize {
+        w0 += hist[t] as f64;
+        sum0 += t as f64 * hist[t] as f64;
+        let w1 = total as f64 - w0;
+        if w0 == 0.0 || w1 == 0.0 {
+            continue;
+        }
+        let (m0, m1) = (sum0 / w0, (sum_all - sum0) / w1);
+        let between = w0 * w1 * (m0 - m1) * (m0 - m1);
+        if best.is_none_or(|b| between > b.1) {
+            best = Some((t as u8 + 1, between, m0, m1));
+        }
+    }
+    best.map(|(t, _, m0, m1)| (t, m0, m1))
+}
+
+/// Block size of the background estimate, px.
+const BLOCK: (usize, usize) = (16, 12);
+
+/// Flatten the lighting of `grey` in place (see the module docs).
+pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
+    let (bw, bh) = (width.div_ceil(BLOCK.0), height.div_ceil(BLOCK.1));
+    let mut bg = vec![0f32; bw * bh];
+    let mut hist = [0u16; 256];
+    for by in 0..bh {
+        for bx in 0..bw {
+            hist.iter_mut().for_each(|h| *h = 0);
+            let (x0, y0) = (bx * BLOCK.0, by * BLOCK.1);
+            let (x1, y1) = ((x0 + BLOCK.0).min(width), (y0 + BLOCK.1).min(height));
+            for y in y0..y1 {
+                for &g in &grey[y * width + x0..y * width + x1] {
+                    hist[g as usize] += 1;
+                }
+            }
+            let n = ((x1 - x0) * (y1 - y0)) as u32;
+            let mut need = n / 10; // top 10 %
+            let mut level = 255;
+            while level > 0 {
+                let h = hist[level] as u32;
+                if h > need {
+                    break;
+                }
+                need -= h;
+                level -= 1;
+            }
+            bg[by * bw + bx] = (level as f32).max(8.0);
+        }
+    }
+    // Bilinear interpolation of the gain 230 / background between block centres; the column
+    // weights are shared by all rows, the row weights by all columns.
+    for b in bg.iter_mut() {
+        *b = 230.0 / *b;
+    }
+    // Integer walk: gains in 16.16 fixed point, column weights in 0..=256.
+    let cols: Vec<(usize, usize, i64)> = (0..width)
+        .map(|x| {
+            let fx = ((x as f32 + 0.5) / BLOCK.0 as f32 - 0.5).clamp(0.0, (bw - 1) as f32);
+            let x0 = fx as usize;
+            (x0, (x0 + 1).min(bw - 1), ((fx - x0 as f32) * 256.0) as i64)
+        })
+        .collect();
+    let mut row_gain = vec![0i64; bw];
+    for y in 0..height {
+        let fy = ((y as f32 + 0.5) / BLOCK.1 as f32 - 0.5).clamp(0.0, (bh - 1) as f32);
+        let y0 = fy as usize;
+        let (y1, ty) = ((y0 + 1).min(bh - 1), fy - y0 as f32);
+        for (bx, g) in row_gain.iter_mut().enumerate() {
+            *g = ((bg[y0 * bw + bx] * (1.0 - ty) + bg[y1 * bw + bx] * ty) * 65536.0) as i64;
+        }
+        for (g, &(x0, x1, tx)) in grey[y * width..(y + 1) * width].iter_mut().zip(&cols) {
+            let k = row_gain[x0] + (((row_gain[x1] - row_gain[x0]) * tx) >> 8);
+            *g = ((*g as i64 * k) >> 16).min(255) as u8;
+        }
+    }
+}
+
+/// Binarise a grey image into `mask` (reusing its buffer). With the Otsu method `grey` is
+/// flattened in place first, so callers that warp it afterwards see the flattened image.
+pub fn binarize(grey: &mut [u8], width: usize, height: usize, cfg: &VisionConfig, mask: &mut Mask) {
+    if cfg.threshold_method == ThresholdMethod::Otsu {
+        flatten(grey, width, height);
+    }
+    mask.width = width;
+    mask.height = height;
+    mask.data.clear();
+    let threshold = match cfg.threshold_method {
+        ThresholdMethod::Fixed => Some(cfg.threshold),
+        ThresholdMethod::Otsu => {
+            let mut hist = [0u32; 256];
+            for &g in grey.iter() {
+                hist[g as usize] += 1;
+            }
+            otsu(&hist).and_then(|(t, m0, m1)| {
+                (m1 - m0 >= cfg.min_contrast).then_some(t.min(cfg.threshold_cap))
+            })
+        }
+    };
+    mask.threshold = threshold;
+    match threshold {
+        Some(t) => mask.data.extend(grey.iter().map(|&g| (g < t) as u8)),
+        None => mask.data.resize(width * height, 0),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn otsu_splits_a_bimodal_histogram_between_the_modes() {
+        let mut h = [0u32; 256];
+        h[20] = 100;
+        h[200] = 900;
+        let (t, m0, m1) = otsu(&h).unwrap();
+        assert!(t > 20 && t <= 200, "{t}");
+        assert_eq!((m0, m1), (20.0, 200.0));
+    }
+
+    #[test]
+    fn lighting_gradient_does_not_turn_dark_floor_into_tape() {
+        // Floor from 90 (left) to 240 (right) with a 3 px tape at x = 60..62 of value 30.
+        let (w, h) = (128, 72);
+        let mut grey: Vec<u8> = (0..w * h)
+            .map(|i| {
+                let x = i % w;
+                if (60..63).contains(&x) { 30 } else { (90 + x * 150 / w) as u8 }
+            })
+            .collect();
+        let mut m = Mask::default();
+        binarize(&mut grey, w, h, &VisionConfig::default(), &mut m);
+        for (i, &v) in m.data.iter().enumerate() {
+            assert_eq!(v == 1, (60..63).contains(&(i % w)), "px {}", i % w);
+        }
+    }
+
+    #[test]
+    fn flat_frame_has_no_tape() {
+        let mut grey = vec![200u8; 64];
+        let mut m = Mask::default();
+        binarize(&mut grey, 8, 8, &VisionConfig::default(), &mut m);
+        assert!(m.threshold.is_none());
+        assert!(m.data.iter().all(|&v| v == 0));
+    }
+
+    #[test]
+    fn dark_pixels_become_tape_under_brightness_change() {
+        for scale in [0.6, 1.0, 1.2] {
+            let mut grey: Vec<u8> = (0..64)
+                .map(|i| (if i % 8 == 3 { 25.0 } else { 210.0 } * scale as f64).min(255.0) as u8)
+                .collect();
+            let mut m = Mask::default();
+            binarize(&mut grey, 8, 8, &VisionConfig::default(), &mut m);
+            for (i, &v) in m.data.iter().enumerate() {
+                assert_eq!(v == 1, i % 8 == 3, "scale {scale} px {i}");
+            }
+        }
+    }
+}

@@ -1,0 +1,187 @@
+//! Vision: from one RGB camera frame and the camera calibration to the 13-dim state
+//! (paper section 3.1). Inputs are the frame and [`Calibration`] only, never simulator truth,
+//! so the same code runs on a real robot's camera.
+//!
+//! Steps: resize to the calibrated size if needed -> grey -> binarise ([`binarize`]) -> region
+//! growing from the bottom with the 24-neighbourhood fork test and polynomial bridging
+//! ([`region`], [`fork`]) -> five centre points -> top view by inverse perspective
+//! ([`topview`]) -> the same binarise/grow steps there -> centreline curvature c_l ->
+//! e_c = c_r - c_l with c_r = w / v. Infallible: a lost line is `None`.
+
+pub mod binarize;
+pub mod fork;
+pub mod polyfit;
+pub mod region;
+pub mod topview;
+
+use crate::config::VisionConfig;
+use crate::sim::Calibration;
+use binarize::Mask;
+use image::RgbImage;
+use region::Trace;
+use topview::TopView;
+
+/// State s_t = [x1, y1, ..., x5, y5, e_c, v_x, v_w] (paper section 3.1).
+///
+/// x_d, y_d: centre point d in image coordinates normalised to [-1, 1] (x = (u - W/2)/(W/2),
+/// > 0 right of the image centre; y = (v - H/2)/(H/2), > 0 towards the bottom); point 1 at the
+/// line's top row, 5 at its bottom row, 4 at 3/4 (x4 is the main error e_m).
+/// e_c: (c_r - c_l) / `ec_scale`, clamped to [-1, 1]. v_x: forward speed, m/s. v_w: yaw rate,
+/// rad/s (odometry).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct State(pub [f32; 13]);
+
+impl State {
+    pub const DIM: usize = 13;
+    pub fn x4(&self) -> f64 {
+        self.0[6] as f64
+    }
+    pub fn ec(&self) -> f64 {
+        self.0[10] as f64
+    }
+    /// Centre point d (1-based), normalised.
+    pub fn point(&self, d: usize) -> (f64, f64) {
+        (self.0[2 * (d - 1)] as f64, self.0[2 * (d - 1) + 1] as f64)
+    }
+}
+
+/// Everything one frame produced (the state and the intermediate results for debugging).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Perception {
+    /// None when the line is lost.
+    pub state: Option<State>,
+    /// Image row (px) of each centre point, 1..5.
+    pub rows: [usize; 5],
+    /// Line curvature from the top view, 1/m (None if the top view found no line).
+    pub c_line: Option<f64>,
+    /// Robot curvature w / v, 1/m.
+    pub c_robot: f64,
+}
+
+/// The vision pipeline with its reusable buffers.
+#[derive(Debug, Clone)]
+pub struct Pipeline {
+    cfg: VisionConfig,
+    calib: Calibration,
+    top: TopView,
+    grey: Vec<u8>,
+    mask: Mask,
+    trace: Trace,
+    top_grey: Vec<u8>,
+    top_mask: Mask,
+    top_trace: Trace,
+    top_poly: Option<polyfit::Poly>,
+    runs: Vec<(usize, usize)>,
+    resized: Option<RgbImage>,
+}
+
+impl Pipeline {
+    pub fn new(calib: Calibration, cfg: &VisionConfig) -> Self {
+        Self {
+            top: TopView::new(&calib, cfg),
+            cfg: cfg.clone(),
+            calib,
+            grey: Vec::new(),
+            mask: Mask::default(),
+            trace: Trace::default(),
+            top_grey: Vec::new(),
+            top_mask: Mask::default(),
+            top_trace: Trace::default(),
+            top_poly: None,
+            runs: Vec::new(),
+            resized: None,
+        }
+    }
+
+    pub fn calibration(&self) -> &Calibration {
+        &self.calib
+    }
+
+    /// Process one frame; `v` (m/s) and `w` (rad/s) are the robot's odometry.
+    pub fn process(&mut self, frame: &RgbImage, v: f64, w: f64) -> Perception {
+        let (cw, ch) = (self.calib.width, self.calib.height);
+        let rgb: &[u8] = if frame.dimensions() != (cw, ch) {
+            let r = image::imageops::resize(frame, cw, ch, image::imageops::FilterType::Triangle);
+            self.resized = Some(r);
+            self.resized.as_ref().unwrap().as_raw()
+        } else {
+            frame.as_raw()
+        };
+        let (wd, ht) = (cw as usize, ch as usize);
+        binarize::grey_from_rgb(rgb, &mut self.grey);
+        binarize::binarize(&mut self.grey, wd, ht, &self.cfg, &mut self.mask);
+        region::grow(&self.mask, &self.cfg, &mut self.trace, &mut self.runs);
+
+        // Top view, binarised with the main frame's threshold.
+        let n = self.top.size;
+        self.top.warp(&self.grey, &mut self.top_grey);
+        self.top_mask.width = n;
+        self.top_mask.height = n;
+        self.top_mask.threshold = self.mask.threshold;
+        self.top_mask.data.clear();
+        match self.mask.threshold {
+            Some(t) => self.top_mask.data.extend(self.top_grey.iter().map(|&g| (g < t) as u8)),
+            None => self.top_mask.data.resize(n * n, 0),
+        }
+        region::grow(&self.top_mask, &self.cfg, &mut self.top_trace, &mut self.runs);
+        let fitted = self.top.curvature(&self.top_trace);
+        let c_line = fitted.as_ref().map(|f| f.0);
+        self.top_poly = fitted.map(|f| f.1);
+        let c_robot = w / v.abs().max(self.cfg.min_speed_for_curvature);
+
+        let spans = &self.trace.spans;
+        if spans.is_empty() {
+            return Perception {
+                state: None,
+                rows: [0; 5],
+                c_line,
+                c_robot,
+            };
+        }
+        let bottom = spans[0].row;
+        let top = spans[spans.len() - 1].row;
+        let mut s = [0f32; 13];
+        let mut rows = [0usize; 5];
+        for d in 0..5 {
+            // Point 1 at the top (min row), 5 at the bottom (max row).
+            let row = top + ((bottom - top) as f64 * d as f64 / 4.0).round() as usize;
+            let span = &spans[bottom - row];
+            rows[d] = row;
+            s[2 * d] = ((span.centre() + 0.5 - wd as f64 / 2.0) / (wd as f64 / 2.0)) as f32;
+            s[2 * d + 1] = ((row as f64 + 0.5 - ht as f64 / 2.0) / (ht as f64 / 2.0)) as f32;
+        }
+        let ec = (c_robot - c_line.unwrap_or(0.0)) / self.cfg.ec_scale;
+        s[10] = ec.clamp(-1.0, 1.0) as f32;
+        s[11] = v as f32;
+        s[12] = w as f32;
+        Perception {
+            state: Some(State(s)),
+            rows,
+            c_line,
+            c_robot,
+        }
+    }
+
+    /// Intermediate results of the last frame (for debug pictures).
+    pub fn mask(&self) -> &Mask {
+        &self.mask
+    }
+    pub fn trace(&self) -> &Trace {
+        &self.trace
+    }
+    pub fn top_grey(&self) -> &[u8] {
+        &self.top_grey
+    }
+    pub fn top_mask(&self) -> &Mask {
+        &self.top_mask
+    }
+    pub fn top_trace(&self) -> &Trace {
+        &self.top_trace
+    }
+    pub fn top_view(&self) -> &TopView {
+        &self.top
+    }
+    pub fn top_poly(&self) -> Option<&polyfit::Poly> {
+        self.top_poly.as_ref()
+    }
+}

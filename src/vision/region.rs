@@ -1,0 +1,312 @@
+//! Region growing of the tape from the bottom of a binary image, with fork bridging.
+//!
+//! Row by row upwards, the tape run connected to the one below gives the left and right
+//! boundary. When a boundary pixel is a fork pixel (p1/p2, [`super::fork`]), the run widens
+//! abruptly or splits in two, the boundaries are extended by a straight-line fit of the rows below (a straight
+//! tape projects to straight boundaries, so degree 1 is exact there) until a run that matches
+//! the prediction with normal boundary pixels appears again (p3/p4); growth restarts from it.
+//! A bridge that finds no such run, and runs over floor, was a curve, not a junction: it is
+//! undone and that row is grown as plain connected tape.
+
+use super::binarize::Mask;
+use super::fork::{BoundaryKind, classify};
+use super::polyfit::fit;
+use crate::config::VisionConfig;
+
+/// The tape's extent in one image row (pixel columns, inclusive).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Span {
+    pub row: usize,
+    pub left: f64,
+    pub right: f64,
+    /// Predicted by the polynomial across a fork rather than seen.
+    pub fitted: bool,
+}
+
+impl Span {
+    pub fn centre(&self) -> f64 {
+        (self.left + self.right) / 2.0
+    }
+    pub fn width(&self) -> f64 {
+        self.right - self.left + 1.0
+    }
+}
+
+/// The grown line: spans from the bottom row upwards (one per row, contiguous rows).
+#[derive(Debug, Clone, Default)]
+pub struct Trace {
+    pub spans: Vec<Span>,
+    /// Fork pixels that started a bridge (p1/p2) and the pixels where growth restarted (p3/p4).
+    pub forks: Vec<(usize, usize)>,
+    pub restarts: Vec<(usize, usize)>,
+}
+
+/// Maximal runs of tape in row `y`, inclusive column ranges.
+fn runs(mask: &Mask, y: usize, out: &mut Vec<(usize, usize)>) {
+    out.clear();
+    let row = &mask.data[y * mask.width..(y + 1) * mask.width];
+    let mut x = 0;
+    while x < row.len() {
+        if row[x] == 1 {
+            let s = x;
+            while x < row.len() && row[x] == 1 {
+                x += 1;
+            }
+            out.push((s, x - 1));
+        } else {
+            x += 1;
+        }
+    }
+}
+
+fn boundary_normal(mask: &Mask, x: isize, y: usize, cfg: &VisionConfig) -> bool {
+    if x < 0 || x >= mask.width as isize {
+        return true; // the tape leaves the image here: no boundary pixel to test
+    }
+    classify(mask, x, y as isize, cfg.tau1, cfg.tau2, cfg.floor_value) == BoundaryKind::Normal
+}
+
+enum Mode {
+    Tracking,
+    Bridging {
+        fork_row: usize,
+        start: usize,
+        left: super::polyfit::Poly,
+        right: super::polyfit::Poly,
+        floor_rows: usize,
+    },
+}
+
+/// Grow the tape region of `mask` into `trace`; `scratch` is a reusable run buffer.
+pub fn grow(mask: &Mask, cfg: &VisionConfig, trace: &mut Trace, scratch: &mut Vec<(usize, usize)>) {
+    let mut suppressed: Vec<usize> = Vec::new();
+    for _ in 0..4 {
+        match grow_once(mask, cfg, trace, scratch, &suppressed) {
+            None => return,
+            Some(failed_row) => suppressed.push(failed_row),
+        }
+    }
+}
+
+/// One pass; returns the fork row of a failed bridge (to be grown plainly in the next pass).
+fn grow_once(
+    mask: &Mask,
+    cfg: &VisionConfig,
+    trace: &mut Trace,
+    rs: &mut Vec<(usize, usize)>,
+    suppressed: &[usize],
+) -> Option<usize> {
+    trace.spans.clear();
+    trace.forks.clear();
+    trace.restarts.clear();
+    let (w, h) = (mask.width, mask.height);
+    let centre = w as f64 / 2.0;
+    // Start: the run nearest the image centre in the lowest row (of the bottom third) with tape.
+    let mut y = h;
+    let mut start = None;
+    while y > h - h / 3 {
+        y -= 1;
+        runs(mask, y, rs);
+        if let Some(&run) = rs.iter().min_by(|a, b| {
+            let ca = (a.0 + a.1) as f64 / 2.0 - centre;
+            let cb = (b.0 + b.1) as f64 / 2.0 - centre;
+            ca.abs().partial_cmp(&cb.abs()).unwrap()
+        }) {
+            start = Some(run);
+            break;
+        }
+    }
+    let (l0, r0) = start?;
+    trace.spans.push(Span {
+        row: y,
+        left: l0 as f64,
+        right: r0 as f64,
+        fitted: false,
+    });
+    let mut mode = Mode::Tracking;
+    while y > 0 {
+        y -= 1;
+        runs(mask, y, rs);
+        match &mut mode {
+            Mode::Tracking => {
+                let prev = *trace.spans.last().unwrap();
+                let n = trace.spans.len();
+                let slope = if n >= 3 {
+                    (prev.centre() - trace.spans[n - 3].centre()) / 2.0
+                } else {
+                    0.0
+                };
+                let pred = prev.centre() + slope;
+                let overlaps = |(l, r): &&(usize, usize)| {
+                    (*l as f64) <= prev.right + 1.0 && (*r as f64) >= prev.left - 1.0
+                };
+                let split = rs.iter().filter(overlaps).count() > 1;
+                let cand = rs
+                    .iter()
+                    .filter(overlaps)
+                    .min_by(|a, b| {
+                        // Where the tape splits, prefer the continuation nearest the
+                        // prediction and, of those, the narrowest run: the tape that runs most
+                        // nearly along the view, not a branch or crossing leaving sideways.
+                        let score = |r: &(usize, usize)| {
+                            ((r.0 + r.1) as f64 / 2.0 - pred).abs() + (r.1 - r.0 + 1) as f64
+                        };
+                        score(a).partial_cmp(&score(b)).unwrap()
+                    });
+                let Some(&(l, r)) = cand else { break };
+                let width = (r - l + 1) as f64;
+                let left_fork = !boundary_normal(mask, l as isize - 1, y, cfg);
+                let right_fork = !boundary_normal(mask, r as isize + 1, y, cfg);
+                // Widening against the recent narrowest width (perspective only narrows the
+                // tape upwards): a branch or crossing merging in, gradually or abruptly.
+                let recent = trace.spans.iter().rev().take(5).map(|s| s.width()).fold(f64::MAX, f64::min);
+                let jump = width > 1.3 * recent + 1.5;
+                let tracked = trace.spans.iter().rev().take_while(|s| !s.fitted).count();
+                if (left_fork || right_fork || jump || split) && tracked >= 3 && !suppressed.contains(&y) {
+                    // Fit on the rows before the widening began: drop trailing rows already
+                    // wider than the recent narrowest.
+                    let mut end = n;
+                    while end > n - tracked + 2 && trace.spans[end - 1].width() > recent + 0.5 {
+                        end -= 1;
+                    }
+                    let k = cfg.fit_rows.min(end - (n - tracked)).max(2);
+                    let tail = &trace.spans[end - k..end];
+                    let xs: Vec<f64> = tail.iter().map(|s| s.row as f64).collect();
+                    let ls: Vec<f64> = tail.iter().map(|s| s.left).collect();
+                    let rr: Vec<f64> = tail.iter().map(|s| s.right).collect();
+                    if let (Some(lp), Some(rp)) = (fit(&xs, &ls, 1), fit(&xs, &rr, 1)) {
+                        if left_fork {
+                            trace.forks.push((l.saturating_sub(1), y));
+                        }
+                        if right_fork {
+                            trace.forks.push(((r + 1).min(w - 1), y));
+                        }
+                        if (jump || split) && !left_fork && !right_fork {
+                            trace.forks.push(((l + r) / 2, y));
+                        }
+                        mode = Mode::Bridging {
+                            fork_row: y,
+                            start: trace.spans.len(),
+                            left: lp,
+                            right: rp,
+                            floor_rows: 0,
+                        };
+                        // Re-run this row in bridging mode.
+                        y += 1;
+                        continue;
+                    }
+                }
+                trace.spans.push(Span {
+                    row: y,
+                    left: l as f64,
+                    right: r as f64,
+                    fitted: false,
+                });
+            }
+            Mode::Bridging {
+                fork_row,
+                start,
+                left,
+                right,
+                floor_rows,
+            } => {
+                let (lp, rp) = (left.eval(y as f64), right.eval(y as f64));
+                let bridged = trace.spans.len() - *start;
+                let out_of_image = rp < 0.0 || lp > (w - 1) as f64;
+                if bridged > cfg.max_bridge_rows || out_of_image {
+                    return Some(*fork_row);
+                }
+                let wp = (rp - lp + 1.0).max(1.0);
+                let tol = (0.4 * wp).max(1.5);
+                let hit = rs.iter().find(|(l, r)| {
+                    (*l as f64 - lp).abs() <= tol
+                        && (*r as f64 - rp).abs() <= tol
+                        && boundary_normal(mask, *l as isize - 1, y, cfg)
+                        && boundary_normal(mask, *r as isize + 1, y, cfg)
+                });
+                if let Some(&(l, r)) = hit
+                    && bridged >= 1
+                {
+                    trace.restarts.push((l, y));
+                    trace.spans.push(Span {
+                        row: y,
+                        left: l as f64,
+                        right: r as f64,
+                        fitted: false,
+                    });
+                    mode = Mode::Tracking;
+                    continue;
+                }
+                let cx = ((lp + rp) / 2.0).round();
+                if cx >= 0.0 && cx < w as f64 && mask.at(cx as usize, y) == 0 {
+                    *floor_rows += 1;
+                }
+                trace.spans.push(Span {
+                    row: y,
+                    left: lp,
+                    right: rp,
+                    fitted: true,
+                });
+            }
+        }
+    }
+    // Reached the top while bridging: keep the bridge only if it ran over tape.
+    if let Mode::Bridging {
+        fork_row,
+        start,
+        floor_rows,
+        ..
+    } = mode
+    {
+        let bridged = trace.spans.len() - start;
+        if floor_rows * 3 > bridged {
+            return Some(fork_row);
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mask_from(w: usize, h: usize, f: impl Fn(usize, usize) -> bool) -> Mask {
+        Mask {
+            width: w,
+            height: h,
+            data: (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).map(|(x, y)| f(x, y) as u8).collect(),
+            threshold: Some(100),
+        }
+    }
+
+    #[test]
+    fn straight_tape_is_traced_to_the_top() {
+        let m = mask_from(40, 30, |x, _| (18..=21).contains(&x));
+        let mut t = Trace::default();
+        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new());
+        assert_eq!(t.spans.len(), 30);
+        assert!(t.spans.iter().all(|s| s.left == 18.0 && s.right == 21.0 && !s.fitted));
+        assert!(t.forks.is_empty());
+    }
+
+    #[test]
+    fn crossing_is_bridged_and_does_not_pull_the_centre() {
+        // Vertical tape at 18..=21 with a horizontal crossing band at rows 10..=12.
+        let m = mask_from(40, 30, |x, y| (18..=21).contains(&x) || (10..=12).contains(&y));
+        let mut t = Trace::default();
+        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new());
+        assert_eq!(t.spans.len(), 30, "{:?}", t.spans);
+        assert!(!t.forks.is_empty() && !t.restarts.is_empty());
+        for s in &t.spans {
+            assert!((s.centre() - 19.5).abs() < 0.51, "{s:?}");
+        }
+    }
+
+    #[test]
+    fn no_tape_gives_an_empty_trace() {
+        let m = mask_from(40, 30, |_, _| false);
+        let mut t = Trace::default();
+        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new());
+        assert!(t.spans.is_empty());
+    }
+}
