@@ -3,6 +3,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sacpid::config::Config;
+use sacpid::control::{Controller, DualPid, FuzzyPid};
 use sacpid::sim::{Renderer, World};
 use sacpid::track::Track;
 use sacpid::vision::Pipeline;
@@ -58,5 +59,35 @@ fn bench_vision(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_render, bench_sim, bench_vision);
+fn bench_control(c: &mut Criterion) {
+    let cfg = Config::default();
+    let track = Track::load("path4").unwrap();
+    let r = Renderer::new(&track, &cfg.camera);
+    let mut pipe = Pipeline::new(r.calib, &cfg.vision);
+    let states: Vec<_> = (0..64)
+        .filter_map(|i| {
+            let f = r.render(&track.pose_at(i as f64 * track.main.length / 64.0, 0.02, 0.03));
+            pipe.process(&f, 0.3, 0.1).state
+        })
+        .collect();
+    let mut fz = FuzzyPid::new(&cfg.control);
+    let mut i = 0;
+    c.bench_function("fuzzy_pid_step", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            black_box(fz.step(Some(black_box(&states[i]))));
+        })
+    });
+    let mut d = DualPid::new(&cfg.control);
+    let k = [2.5, 0.35, 0.3, 0.05, 0.02, 0.0];
+    let mut x = 0.0;
+    c.bench_function("dual_pid_step", |b| {
+        b.iter(|| {
+            x = (x + 0.013) % 0.5;
+            black_box(d.step(black_box(x), black_box(-x), black_box(&k)));
+        })
+    });
+}
+
+criterion_group!(benches, bench_render, bench_sim, bench_vision, bench_control);
 criterion_main!(benches);

@@ -116,6 +116,42 @@ enum Cmd {
         #[command(flatten)]
         cfg: ConfigArgs,
     },
+    /// Evaluate a controller: seeded episodes per path, the paper's Table 1, plots.
+    #[command(alias = "test")]
+    Eval {
+        /// Baseline controller: fixed-gain pid or fuzzy pid.
+        #[arg(long, value_parser = ["pid", "fuzzy"], default_value = "fuzzy")]
+        controller: String,
+        /// One path (name or TOML file); all shipped paths when omitted.
+        #[arg(long, conflicts_with = "all")]
+        path: Option<String>,
+        /// All shipped paths (the default).
+        #[arg(long)]
+        all: bool,
+        #[arg(long, default_value_t = 20)]
+        episodes: usize,
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Start every episode exactly at the start pose (no seeded jitter).
+        #[arg(long)]
+        no_jitter: bool,
+        /// Camera appearance randomisation.
+        #[arg(long)]
+        randomize: bool,
+        /// Print one JSON object to stdout (the table goes to stderr).
+        #[arg(long)]
+        json: bool,
+        /// Run folder (default runs/eval-<controller>-<time>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        cfg: ConfigArgs,
+    },
+    /// Print a table of per-stage timings and closed-loop throughput.
+    Bench {
+        #[command(flatten)]
+        cfg: ConfigArgs,
+    },
     /// Print the resolved configuration (defaults, --config file, --set overrides) as TOML.
     Config {
         #[command(flatten)]
@@ -147,6 +183,13 @@ pub enum Command {
     Vision {
         config: Config,
         args: crate::commands::vision::VisionArgs,
+    },
+    Eval {
+        config: Config,
+        args: crate::commands::eval::EvalArgs,
+    },
+    Bench {
+        config: Config,
     },
     VisionEval {
         config: Config,
@@ -253,6 +296,41 @@ fn from_cli(cli: Cli) -> Result<Command> {
                 config,
             }
         }
+        Cmd::Eval {
+            controller,
+            path,
+            all: _,
+            episodes,
+            seed,
+            no_jitter,
+            randomize,
+            json,
+            out,
+            cfg,
+        } => {
+            use crate::commands::eval::{ControllerChoice, EvalArgs};
+            let config = load_config(&cfg)?;
+            let controller = match controller.as_str() {
+                "pid" => ControllerChoice::Pid,
+                _ => ControllerChoice::Fuzzy,
+            };
+            Command::Eval {
+                args: EvalArgs {
+                    controller,
+                    paths: path_list(path),
+                    episodes: episodes.max(1),
+                    seed: seed.unwrap_or(config.seed),
+                    json,
+                    out,
+                    jitter: !no_jitter,
+                    randomize,
+                },
+                config,
+            }
+        }
+        Cmd::Bench { cfg } => Command::Bench {
+            config: load_config(&cfg)?,
+        },
         Cmd::Config { cfg } => Command::Config {
             config: load_config(&cfg)?,
         },

@@ -354,6 +354,9 @@ pub struct ControlConfig {
     pub fixed_main: PidGains,
     /// Fixed-gain baseline: auxiliary PID on e_c.
     pub fixed_aux: PidGains,
+    /// Fuzzy PID output ranges [kmp, kmi, kmd, kcp, kci, kcd]; the crisp output maps linearly
+    /// onto them (paper Appendix B; see the note on Table B in the default).
+    pub fuzzy_ranges: [GainRange; 6],
 }
 
 impl Default for ControlConfig {
@@ -374,6 +377,19 @@ impl Default for ControlConfig {
                 ki: 0.02,
                 kd: 0.0,
             },
+            // Table B's ranges are in the paper's Gazebo gain scale: k_mp in [-20, 20] diverges
+            // here (any k_mp > ~5 oscillates off the line, see README). These ranges keep the
+            // table's shape but centre each on the fixed-gain baseline (ZO -> fixed gains) with
+            // +-100 %: the classic "base gain + fuzzy increment" form. configs/fuzzy-tableb.toml
+            // restores Table B verbatim.
+            fuzzy_ranges: [
+                [0.0, 5.0],
+                [0.0, 0.7],
+                [0.0, 0.6],
+                [0.0, 0.1],
+                [0.0, 0.04],
+                [0.0, 0.02],
+            ],
         }
     }
 }
@@ -530,31 +546,34 @@ impl Config {
     }
 
     /// Load `file` (or the built-in defaults) and apply `--set key=value` overrides in order.
+    ///
+    /// Values merge key by key onto the built-in defaults, so a file or `--set` that gives one
+    /// key of a table (`control.fixed_main.kp`) keeps the table's other default values.
     pub fn load(file: Option<&Path>, overrides: &[String]) -> Result<Self, ConfigError> {
-        let (mut table, origin) = match file {
-            Some(path) => {
-                let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-                    path: path.to_path_buf(),
-                    source,
-                })?;
-                let origin = path.display().to_string();
-                // Parse once on its own so that line numbers in errors refer to the file.
-                let table: toml::Table = toml::from_str(&text).map_err(|e| ConfigError::Parse {
-                    origin: origin.clone(),
-                    message: e.to_string(),
-                })?;
-                Self::from_table(table.clone(), &origin)?;
-                (table, origin)
-            }
-            None => (toml::Table::new(), "built-in defaults".to_string()),
-        };
-        if overrides.is_empty() {
-            return Self::from_table(table, &origin);
+        let mut table: toml::Table =
+            toml::from_str(&Config::default().to_toml()).expect("defaults serialise to TOML");
+        let mut origin = "built-in defaults".to_string();
+        if let Some(path) = file {
+            let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+            origin = path.display().to_string();
+            // Deserialise the file on its own first: errors then name the file's line.
+            toml::from_str::<Config>(&text).map_err(|e| ConfigError::Parse {
+                origin: origin.clone(),
+                message: e.to_string(),
+            })?;
+            let user: toml::Table = toml::from_str(&text).expect("parsed above");
+            merge(&mut table, user);
         }
         for item in overrides {
             apply_override(&mut table, item)?;
         }
-        Self::from_table(table, &format!("{origin} with --set {}", overrides.join(" ")))
+        if !overrides.is_empty() {
+            origin = format!("{origin} with --set {}", overrides.join(" "));
+        }
+        Self::from_table(table, &origin)
     }
 
     /// The resolved config as TOML (saved next to every run, model and recording).
@@ -615,6 +634,18 @@ impl Config {
             Ok(())
         } else {
             Err(errs.join("; "))
+        }
+    }
+}
+
+/// Deep-merge `src` into `dst` (tables merge, other values replace).
+fn merge(dst: &mut toml::Table, src: toml::Table) {
+    for (k, v) in src {
+        match (dst.get_mut(&k), v) {
+            (Some(toml::Value::Table(d)), toml::Value::Table(s)) => merge(d, s),
+            (_, v) => {
+                dst.insert(k, v);
+            }
         }
     }
 }
@@ -680,6 +711,28 @@ mod tests {
         assert_eq!(cfg.seed, 7);
         let err = Config::load(None, &["sim.nope=1".into()]).unwrap_err();
         assert!(err.to_string().contains("nope"));
+    }
+
+    #[test]
+    fn one_key_of_a_nested_table_keeps_the_other_defaults() {
+        let cfg = Config::load(None, &["control.fixed_main.kp=5".into()]).unwrap();
+        assert_eq!(cfg.control.fixed_main.kp, 5.0);
+        assert_eq!(cfg.control.fixed_main.ki, Config::default().control.fixed_main.ki);
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("c.toml");
+        std::fs::write(&f, "[control.fixed_main]\nkd = 0.5\n").unwrap();
+        let cfg = Config::load(Some(&f), &[]).unwrap();
+        assert_eq!(cfg.control.fixed_main.kd, 0.5);
+        assert_eq!(cfg.control.fixed_main.kp, Config::default().control.fixed_main.kp);
+    }
+
+    #[test]
+    fn unknown_key_in_a_file_names_the_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("c.toml");
+        std::fs::write(&f, "seed = 2\n[camera]\npitch = 30\n").unwrap();
+        let msg = Config::load(Some(&f), &[]).unwrap_err().to_string();
+        assert!(msg.contains("line 3") && msg.contains("pitch"), "{msg}");
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! The CLI verbs, each a function over a typed [`Command`]. Errors carry context naming the
 //! file and the problem; [`exit_code`] maps bad input to exit code 2.
 
+mod bench;
+pub mod eval;
 mod paths;
 mod render;
 pub mod vision;
@@ -26,6 +28,8 @@ pub fn run(cmd: Command) -> Result<()> {
         } => render::render(&config, &path, at, offset, heading_deg, randomize, seed, &output),
         Command::Vision { config, args } => vision::run(&config, &args),
         Command::VisionEval { config, args } => vision_eval::run(&config, &args),
+        Command::Eval { config, args } => eval::run(&config, &args),
+        Command::Bench { config } => bench::closed_loop_table(&config),
         Command::Config { config } => {
             print!("{}", config.to_toml());
             Ok(())

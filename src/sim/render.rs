@@ -28,7 +28,14 @@ pub struct FloorMap {
     w: usize,
     h: usize,
     data: Vec<u8>,
+    /// Coarse occupancy: one flag per 16 x 16 cells (8 cm), set where tape lies within one
+    /// coarse cell (dilated), so a pixel whose samples start in an empty coarse cell is floor.
+    coarse: Vec<bool>,
+    cw: usize,
 }
+
+/// log2 of the coarse cell size in fine cells.
+const COARSE_SHIFT: u32 = 4;
 
 impl FloorMap {
     /// Rasterise every tape line of `track`.
@@ -43,6 +50,8 @@ impl FloorMap {
             w,
             h,
             data: vec![0; w * h],
+            coarse: Vec::new(),
+            cw: 0,
         };
         let r = track.line_width / 2.0;
         let lines = std::iter::once(&track.main).chain(track.branches.iter().map(|b| &b.line));
@@ -53,7 +62,34 @@ impl FloorMap {
                 map.stamp_capsule(line.pts[i], line.pts[(i + 1) % n], r);
             }
         }
+        map.build_coarse();
         map
+    }
+
+    fn build_coarse(&mut self) {
+        let (cw, ch) = ((self.w >> COARSE_SHIFT) + 1, (self.h >> COARSE_SHIFT) + 1);
+        let mut occ = vec![false; cw * ch];
+        for iy in 0..self.h {
+            for ix in 0..self.w {
+                if self.data[iy * self.w + ix] > 0 {
+                    occ[(iy >> COARSE_SHIFT) * cw + (ix >> COARSE_SHIFT)] = true;
+                }
+            }
+        }
+        let mut dil = vec![false; cw * ch];
+        for cy in 0..ch {
+            for cx in 0..cw {
+                if occ[cy * cw + cx] {
+                    for y in cy.saturating_sub(1)..(cy + 2).min(ch) {
+                        for x in cx.saturating_sub(1)..(cx + 2).min(cw) {
+                            dil[y * cw + x] = true;
+                        }
+                    }
+                }
+            }
+        }
+        self.coarse = dil;
+        self.cw = cw;
     }
 
     fn stamp_capsule(&mut self, a: P2, b: P2, r: f64) {
@@ -95,7 +131,17 @@ impl FloorMap {
         let dy = (step[1] * self.inv_cell * ONE) as i64;
         let (w, h) = (self.w as u64, self.h as u64);
         let data = &self.data[..];
+        let (cw, coarse) = (self.cw as u64, &self.coarse[..]);
+        let sh = 16 + COARSE_SHIFT;
         for a in acc.iter_mut() {
+            // Skip pixels whose samples start in floor-only coarse cells (the dilation covers
+            // a pixel footprint of up to one coarse cell).
+            let (cx, cy) = ((fx >> sh) as u64, (fy >> sh) as u64);
+            if cx >= cw || (cy * cw + cx) as usize >= coarse.len() || !coarse[(cy * cw + cx) as usize] {
+                fx += dx * n as i64;
+                fy += dy * n as i64;
+                continue;
+            }
             let mut sum = 0u32;
             for _ in 0..n {
                 let (ix, iy) = ((fx >> 16) as u64, (fy >> 16) as u64);

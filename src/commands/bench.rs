@@ -1,0 +1,96 @@
+//! `sacpid bench`: a table of per-stage timings and the closed-loop throughput
+//! (render + vision + controller + sim) on one core, measured on path4.
+
+use crate::config::Config;
+use crate::control::{Controller, DualPid, FixedPid, FuzzyPid};
+use crate::env::Env;
+use crate::sim::{Renderer, World};
+use crate::track::Track;
+use crate::vision::Pipeline;
+use anyhow::Result;
+use std::hint::black_box;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Median of per-call wall times (microseconds) of `f` over `n` calls after a warm-up.
+fn median_us(n: usize, mut f: impl FnMut(usize)) -> f64 {
+    for i in 0..n / 10 {
+        f(i);
+    }
+    let mut t: Vec<f64> = (0..n)
+        .map(|i| {
+            let t0 = Instant::now();
+            f(i);
+            t0.elapsed().as_secs_f64() * 1e6
+        })
+        .collect();
+    t.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    t[n / 2]
+}
+
+/// Closed-loop steps per second of `ctrl` over `steps` control periods.
+fn closed_loop(cfg: &Config, track: Arc<Track>, ctrl: &mut dyn Controller, steps: usize) -> f64 {
+    let mut env = Env::new(cfg, track);
+    let mut seed = 0;
+    let mut state = env.reset(seed);
+    ctrl.reset();
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        let out = ctrl.step(state.as_ref());
+        let st = env.step(out.v, out.w);
+        state = st.state;
+        if st.done || st.truncated {
+            seed += 1;
+            ctrl.reset();
+            state = env.reset(seed);
+        }
+    }
+    steps as f64 / t0.elapsed().as_secs_f64()
+}
+
+pub fn closed_loop_table(cfg: &Config) -> Result<()> {
+    let track = Arc::new(Track::load("path4")?);
+    let r = Renderer::new(&track, &cfg.camera);
+    let poses: Vec<_> = (0..64)
+        .map(|i| track.pose_at(i as f64 * track.main.length / 64.0, 0.02, 0.03))
+        .collect();
+    let frames: Vec<_> = poses.iter().map(|p| r.render(p)).collect();
+    let mut img = r.blank();
+    let render = median_us(3000, |i| r.render_into(black_box(&poses[i % 64]), &mut img));
+    let mut pipe = Pipeline::new(r.calib, &cfg.vision);
+    let vision = median_us(3000, |i| {
+        black_box(pipe.process(&frames[i % 64], 0.3, 0.1));
+    });
+    let mut world = World::new(&track, &cfg.sim, &cfg.robot);
+    let sim = median_us(3000, |i| {
+        if i % 500 == 0 {
+            world.reset(&track, track.start);
+        }
+        black_box(world.step(&track, 0.3, 0.05));
+    });
+    let states: Vec<_> = frames.iter().filter_map(|f| pipe.process(f, 0.3, 0.1).state).collect();
+    let mut fz = FuzzyPid::new(&cfg.control);
+    let fuzzy = median_us(20000, |i| {
+        black_box(fz.step(Some(&states[i % states.len()])));
+    });
+    let mut dual = DualPid::new(&cfg.control);
+    let k = [2.5, 0.35, 0.3, 0.05, 0.02, 0.0];
+    let t0 = Instant::now();
+    let n = 1_000_000;
+    for i in 0..n {
+        black_box(dual.step(black_box(0.001 * (i % 100) as f64), 0.01, &k));
+    }
+    let dual_us = t0.elapsed().as_secs_f64() * 1e6 / n as f64;
+    let pid_sps = closed_loop(cfg, track.clone(), &mut FixedPid::new(&cfg.control), 5000);
+    let fuzzy_sps = closed_loop(cfg, track.clone(), &mut FuzzyPid::new(&cfg.control), 5000);
+    println!("sacpid bench (path4, one thread; medians)");
+    println!("{:<40} {:>12}", "stage", "time");
+    println!("{:<40} {:>9.1} us", format!("render 128x72, {}x{} supersampling", cfg.camera.supersample, cfg.camera.supersample), render);
+    println!("{:<40} {:>9.1} us", "vision frame -> state (both views)", vision);
+    println!("{:<40} {:>9.1} us", "sim control period (physics + truth)", sim);
+    println!("{:<40} {:>9.2} us", "fuzzy PID step (2 Mamdani + dual PID)", fuzzy);
+    println!("{:<40} {:>9.3} us", "dual PID step (mean)", dual_us);
+    println!("{:<40} {:>9.0} steps/s", "closed loop, fixed PID", pid_sps);
+    println!("{:<40} {:>9.0} steps/s", "closed loop, fuzzy PID", fuzzy_sps);
+    Ok(())
+}

@@ -1,0 +1,222 @@
+//! `sacpid eval` (alias `test`): seeded episodes of one controller on one or all paths, the
+//! paper's Table 1 layout, JSON on stdout, a run folder with per-episode CSV and plots.
+
+use crate::config::Config;
+use crate::control::{Controller, FixedPid, FuzzyPid};
+use crate::env::Env;
+use crate::episode::{self, EpisodeMetrics, TraceRow};
+use crate::report::plot::{self, Series, Trace};
+use crate::track::Track;
+use anyhow::Result;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Which controller to evaluate.
+#[derive(Debug, Clone)]
+pub enum ControllerChoice {
+    Pid,
+    Fuzzy,
+}
+
+/// Options of `sacpid eval`.
+#[derive(Debug, Clone)]
+pub struct EvalArgs {
+    pub controller: ControllerChoice,
+    pub paths: Vec<String>,
+    pub episodes: usize,
+    pub seed: u64,
+    pub json: bool,
+    pub out: Option<PathBuf>,
+    /// Seeded start jitter (lateral offset and heading) for each episode.
+    pub jitter: bool,
+    /// Camera appearance randomisation.
+    pub randomize: bool,
+}
+
+/// One row of Table 1.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    pub path: String,
+    pub controller: String,
+    pub model: Option<String>,
+    pub episodes: usize,
+    pub successes: usize,
+    pub success_rate: f64,
+    pub velocity_mean: f64,
+    pub velocity_std: f64,
+    pub x4_abs_mean: f64,
+    pub iteration_us: f64,
+}
+
+/// Build the controller for a choice.
+pub fn make_controller(cfg: &Config, choice: &ControllerChoice) -> Result<(Box<dyn Controller>, Option<String>)> {
+    Ok(match choice {
+        ControllerChoice::Pid => (Box::new(FixedPid::new(&cfg.control)), None),
+        ControllerChoice::Fuzzy => (Box::new(FuzzyPid::new(&cfg.control)), None),
+    })
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    if v.is_empty() {
+        return (0.0, 0.0);
+    }
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / v.len() as f64;
+    (m, var.sqrt())
+}
+
+/// Evaluate `ctrl` on one track; returns the row and each episode's metrics. Traces of the
+/// first `keep_traces` episodes are collected for plots.
+pub fn eval_track(
+    cfg: &Config,
+    track: Arc<Track>,
+    ctrl: &mut dyn Controller,
+    episodes: usize,
+    seed: u64,
+    keep_traces: usize,
+    progress: Option<&ProgressBar>,
+) -> (Vec<EpisodeMetrics>, Vec<Vec<TraceRow>>) {
+    let mut env = Env::new(cfg, track);
+    let mut metrics = Vec::with_capacity(episodes);
+    let mut traces = Vec::new();
+    for i in 0..episodes {
+        let mut tr = Vec::new();
+        let keep = i < keep_traces;
+        let m = episode::run(&mut env, ctrl, seed.wrapping_add(i as u64), keep.then_some(&mut tr));
+        if keep {
+            traces.push(tr);
+        }
+        metrics.push(m);
+        if let Some(p) = progress {
+            p.inc(1);
+        }
+    }
+    (metrics, traces)
+}
+
+/// Summarise episodes into a Table 1 row.
+pub fn summarise(path: &str, controller: &str, model: Option<String>, m: &[EpisodeMetrics]) -> Row {
+    let successes = m.iter().filter(|e| e.success).count();
+    let v: Vec<f64> = m.iter().filter(|e| e.success).map(|e| e.velocity).collect();
+    let v = if v.is_empty() { m.iter().map(|e| e.velocity).collect() } else { v };
+    let (vm, vs) = mean_std(&v);
+    Row {
+        path: path.to_string(),
+        controller: controller.to_string(),
+        model,
+        episodes: m.len(),
+        successes,
+        success_rate: successes as f64 / m.len().max(1) as f64,
+        velocity_mean: vm,
+        velocity_std: vs,
+        x4_abs_mean: mean_std(&m.iter().map(|e| e.x4_abs_mean).collect::<Vec<_>>()).0,
+        iteration_us: mean_std(&m.iter().map(|e| e.iteration_us).collect::<Vec<_>>()).0,
+    }
+}
+
+/// Write the trajectory and x4 plots of one path.
+pub fn plot_path(dir: &Path, track: &Track, label: &str, traces: &[Vec<TraceRow>]) -> Result<()> {
+    let xy: Vec<Vec<[f64; 2]>> = traces.iter().map(|t| t.iter().map(|r| [r.x, r.y]).collect()).collect();
+    let labels: Vec<String> = (0..xy.len()).map(|i| format!("{label} episode {}", i + 1)).collect();
+    let tr: Vec<Trace<'_>> = xy
+        .iter()
+        .zip(&labels)
+        .map(|(p, l)| Trace { label: l, points: p })
+        .collect();
+    plot::track_png(track, &tr, &dir.join(format!("trajectory_{}.png", track.name)))?;
+    let x4: Vec<Vec<(f64, f64)>> = traces
+        .iter()
+        .map(|t| t.iter().filter_map(|r| r.x4.map(|x| (r.t, x))).collect())
+        .collect();
+    let series: Vec<Series<'_>> = x4.iter().zip(&labels).map(|(p, l)| Series { label: l, points: p }).collect();
+    plot::series_png(
+        &format!("{} - {label}: error x4 over time", track.name),
+        "time [s]",
+        "x4 [-1, 1]",
+        &series,
+        &dir.join(format!("x4_{}.png", track.name)),
+    )
+}
+
+pub fn episodes_csv(rows: &[(String, String, EpisodeMetrics)]) -> String {
+    let mut s = String::from(
+        "path,controller,seed,status,success,steps,time_s,distance_m,velocity_mps,x4_abs_mean,x4_abs_max,return,iteration_us\n",
+    );
+    for (p, c, m) in rows {
+        let _ = writeln!(
+            s,
+            "{p},{c},{},{:?},{},{},{:.2},{:.3},{:.4},{:.4},{:.4},{:.3},{:.1}",
+            m.seed, m.status, m.success as u8, m.steps, m.time, m.distance, m.velocity, m.x4_abs_mean, m.x4_abs_max, m.ret, m.iteration_us
+        );
+    }
+    s
+}
+
+/// Print Table 1 (stdout, or stderr when JSON goes to stdout).
+pub fn print_table(rows: &[Row], to_stderr: bool) {
+    let mut t = format!(
+        "{:<7} {:<10} {:<10} {:>5} {:>9} {:>9} {:>17} {:>8} {:>9}\n",
+        "path", "controller", "model", "tests", "successes", "success%", "velocity m/s", "|x4|", "iter_us"
+    );
+    for r in rows {
+        let _ = writeln!(
+            t,
+            "{:<7} {:<10} {:<10} {:>5} {:>9} {:>8.0}% {:>9.3} +- {:.3} {:>8.4} {:>9.1}",
+            r.path,
+            r.controller,
+            r.model.as_deref().unwrap_or("-"),
+            r.episodes,
+            r.successes,
+            100.0 * r.success_rate,
+            r.velocity_mean,
+            r.velocity_std,
+            r.x4_abs_mean,
+            r.iteration_us
+        );
+    }
+    if to_stderr {
+        eprint!("{t}");
+    } else {
+        print!("{t}");
+    }
+}
+
+pub fn run(cfg: &Config, args: &EvalArgs) -> Result<()> {
+    let mut cfg = cfg.clone();
+    cfg.sim.start_jitter.enabled |= args.jitter;
+    cfg.camera.randomize.enabled |= args.randomize;
+    let cfg = &cfg;
+    let tracks: Vec<Arc<Track>> = args.paths.iter().map(|p| Track::load(p).map(Arc::new)).collect::<Result<_, _>>()?;
+    let (mut ctrl, model) = make_controller(cfg, &args.controller)?;
+    let label = model.clone().unwrap_or_else(|| ctrl.label());
+    let dir = crate::rundir::create(args.out.as_deref(), &format!("eval-{label}"), cfg)?;
+    let bar = ProgressBar::new((tracks.len() * args.episodes) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} eval {msg} [{bar:30}] {pos}/{len} episodes ({elapsed})")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    let mut rows = Vec::new();
+    let mut all = Vec::new();
+    for track in &tracks {
+        bar.set_message(track.name.clone());
+        let (m, traces) = eval_track(cfg, track.clone(), ctrl.as_mut(), args.episodes, args.seed, 3, Some(&bar));
+        plot_path(&dir, track, &label, &traces)?;
+        let controller = if model.is_some() { "sac-pid".to_string() } else { ctrl.label() };
+        rows.push(summarise(&track.name, &controller, model.clone(), &m));
+        all.extend(m.into_iter().map(|e| (track.name.clone(), label.clone(), e)));
+    }
+    bar.finish_and_clear();
+    crate::atomic::write(&dir.join("episodes.csv"), episodes_csv(&all).as_bytes())?;
+    let json = serde_json::json!({ "rows": rows, "run_dir": dir });
+    crate::atomic::write(&dir.join("results.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+    print_table(&rows, args.json);
+    if args.json {
+        println!("{json}");
+    }
+    eprintln!("run folder: {}", dir.display());
+    Ok(())
+}

@@ -1,0 +1,163 @@
+//! The environment seam: world + camera + vision + reward, one control period per `step`.
+//!
+//! `reset(seed)` puts the robot at the start (with seeded jitter when enabled) and returns the
+//! first state; `step(v, w)` applies a command and returns [`Step`] { state, reward, done,
+//! info }. Controllers and the agent see only [`State`]s and rewards, never rapier types or
+//! ground truth (the truth in `info` is for logs and metrics). The lower PID lives in the
+//! controller, not here, so baselines and SAC-PID drive the same environment.
+
+use crate::config::Config;
+use crate::sim::{Renderer, Status, Truth, World};
+use crate::track::Track;
+use crate::vision::{Pipeline, State};
+use image::RgbImage;
+use rand::{Rng, SeedableRng, rngs::StdRng};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// What one step returns besides the state.
+#[derive(Debug, Clone, Copy)]
+pub struct Info {
+    pub truth: Truth,
+    /// Episode outcome so far (OffLine also when vision lost the line too long).
+    pub status: Status,
+    /// Frames in a row without a line.
+    pub lost_frames: u32,
+    /// Wall time of the vision pipeline this step, microseconds.
+    pub vision_us: f64,
+}
+
+/// Result of one control period.
+#[derive(Debug, Clone, Copy)]
+pub struct Step {
+    /// None when the line is lost this frame.
+    pub state: Option<State>,
+    pub reward: f64,
+    /// Goal or off the line: a real end (no bootstrapping through it).
+    pub done: bool,
+    /// Time limit: the episode is cut, the state is not terminal.
+    pub truncated: bool,
+    pub info: Info,
+}
+
+/// One robot on one track.
+pub struct Env {
+    cfg: Config,
+    track: Arc<Track>,
+    world: World,
+    renderer: Renderer,
+    pipe: Pipeline,
+    frame: RgbImage,
+    rng: StdRng,
+    x4_hist: [f64; 3],
+    lost: u32,
+}
+
+impl Env {
+    pub fn new(cfg: &Config, track: Arc<Track>) -> Self {
+        let renderer = Renderer::new(&track, &cfg.camera);
+        let pipe = Pipeline::new(renderer.calib, &cfg.vision);
+        Self {
+            world: World::new(&track, &cfg.sim, &cfg.robot),
+            frame: renderer.blank(),
+            renderer,
+            pipe,
+            cfg: cfg.clone(),
+            track,
+            rng: StdRng::seed_from_u64(cfg.seed),
+            x4_hist: [0.0; 3],
+            lost: 0,
+        }
+    }
+
+    pub fn track(&self) -> &Track {
+        &self.track
+    }
+
+    /// The last rendered frame.
+    pub fn frame(&self) -> &RgbImage {
+        &self.frame
+    }
+
+    /// The vision pipeline (for debug output of the last frame).
+    pub fn pipeline(&self) -> &Pipeline {
+        &self.pipe
+    }
+
+    /// Start an episode; returns the first state (None if the line is not in view).
+    pub fn reset(&mut self, seed: u64) -> Option<State> {
+        self.rng = StdRng::seed_from_u64(seed);
+        let j = &self.cfg.sim.start_jitter;
+        let s0 = self.track.start_s();
+        let (off, hd) = if j.enabled {
+            (
+                self.rng.random_range(-j.lateral..=j.lateral),
+                self.rng.random_range(-j.heading_deg..=j.heading_deg).to_radians(),
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        let pose = self.track.pose_at(s0, off, hd);
+        self.world.reset(&self.track, pose);
+        self.lost = 0;
+        self.x4_hist = [0.0; 3];
+        self.observe().0
+    }
+
+    fn observe(&mut self) -> (Option<State>, f64) {
+        let truth = *self.world.truth();
+        self.renderer.render_random(&truth.pose, &mut self.frame, &mut self.rng);
+        let t0 = Instant::now();
+        let p = self.pipe.process(&self.frame, truth.twist.vx, truth.twist.w);
+        (p.state, t0.elapsed().as_secs_f64() * 1e6)
+    }
+
+    /// One control period with command v (m/s), w (rad/s).
+    pub fn step(&mut self, v: f64, w: f64) -> Step {
+        let truth = self.world.step(&self.track, v, w);
+        let (state, vision_us) = self.observe();
+        match state {
+            Some(s) => {
+                self.lost = 0;
+                self.x4_hist = [s.x4().abs(), self.x4_hist[0], self.x4_hist[1]];
+            }
+            None => {
+                self.lost += 1;
+                self.x4_hist = [1.0, self.x4_hist[0], self.x4_hist[1]];
+            }
+        }
+        let mut status = truth.status;
+        if status == Status::Running && self.lost > self.cfg.control.lost_frames {
+            status = Status::OffLine;
+        }
+        let reward = self.reward(status, &truth);
+        Step {
+            state,
+            reward,
+            done: matches!(status, Status::Goal | Status::OffLine),
+            truncated: status == Status::Timeout,
+            info: Info {
+                truth,
+                status,
+                lost_frames: self.lost,
+                vision_us,
+            },
+        }
+    }
+
+    /// The paper's r(t) (section 3.1): terminal bonus/penalty with the episode's distance and
+    /// average velocity, otherwise the stability term on |x4| at t, t-1, t-2.
+    fn reward(&self, status: Status, truth: &Truth) -> f64 {
+        let r = &self.cfg.reward;
+        let avg_v = if truth.time > 0.0 { truth.distance / truth.time } else { 0.0 };
+        let episode = r.zeta_s * truth.distance + r.zeta_v * avg_v;
+        match status {
+            Status::Goal => episode + r.g,
+            Status::OffLine => episode - r.g,
+            Status::Running | Status::Timeout => {
+                let e = &self.x4_hist;
+                r.zeta_r / (1.0 + r.beta[0] * e[0] + r.beta[1] * e[1] + r.beta[2] * e[2])
+            }
+        }
+    }
+}

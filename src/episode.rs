@@ -1,0 +1,99 @@
+//! Episode runner: one controller, one lap attempt, with its metrics (and optionally the
+//! per-step trace for plots and logs).
+
+use crate::control::Controller;
+use crate::env::Env;
+use crate::sim::Status;
+use serde::Serialize;
+use std::time::Instant;
+
+/// One row of the per-step trace.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct TraceRow {
+    /// s
+    pub t: f64,
+    /// Robot position, m.
+    pub x: f64,
+    pub y: f64,
+    /// Vision x4 (None when lost).
+    pub x4: Option<f64>,
+    /// Ground-truth lateral offset from the main loop, m.
+    pub offset: f64,
+    /// Command, m/s and rad/s.
+    pub v: f64,
+    pub w: f64,
+    pub gains: [f64; 6],
+    pub reward: f64,
+}
+
+/// Metrics of one episode.
+#[derive(Debug, Clone, Serialize)]
+pub struct EpisodeMetrics {
+    pub seed: u64,
+    pub status: Status,
+    pub success: bool,
+    pub steps: usize,
+    /// Simulated time, s (the lap time on success).
+    pub time: f64,
+    /// Distance driven, m.
+    pub distance: f64,
+    /// Average velocity, m/s.
+    pub velocity: f64,
+    pub x4_abs_mean: f64,
+    pub x4_abs_max: f64,
+    /// Sum of rewards.
+    pub ret: f64,
+    /// Mean wall time of vision + controller per step, microseconds.
+    pub iteration_us: f64,
+}
+
+/// Run one episode of `ctrl` in `env`, seeded; `trace` collects the per-step rows if given.
+pub fn run(env: &mut Env, ctrl: &mut dyn Controller, seed: u64, mut trace: Option<&mut Vec<TraceRow>>) -> EpisodeMetrics {
+    ctrl.reset();
+    let mut state = env.reset(seed);
+    let (mut steps, mut ret, mut sum_x4, mut max_x4, mut iter_us) = (0usize, 0.0, 0.0, 0.0f64, 0.0);
+    loop {
+        let t0 = Instant::now();
+        let out = ctrl.step(state.as_ref());
+        let ctrl_us = t0.elapsed().as_secs_f64() * 1e6;
+        let st = env.step(out.v, out.w);
+        steps += 1;
+        ret += st.reward;
+        iter_us += ctrl_us + st.info.vision_us;
+        if let Some(s) = &st.state {
+            sum_x4 += s.x4().abs();
+            max_x4 = max_x4.max(s.x4().abs());
+        }
+        if let Some(tr) = trace.as_deref_mut() {
+            let t = &st.info.truth;
+            tr.push(TraceRow {
+                t: t.time,
+                x: t.pose.x,
+                y: t.pose.y,
+                x4: st.state.map(|s| s.x4()),
+                offset: t.offset,
+                v: out.v,
+                w: out.w,
+                gains: out.gains,
+                reward: st.reward,
+            });
+        }
+        state = st.state;
+        if st.done || st.truncated {
+            let t = st.info.truth;
+            return EpisodeMetrics {
+                seed,
+                status: st.info.status,
+                success: st.info.status == Status::Goal,
+                steps,
+                time: t.time,
+                distance: t.distance,
+                velocity: if t.time > 0.0 { t.distance / t.time } else { 0.0 },
+                x4_abs_mean: sum_x4 / steps as f64,
+                x4_abs_max: max_x4,
+                ret,
+                iteration_us: iter_us / steps as f64,
+            };
+        }
+    }
+}
