@@ -116,12 +116,41 @@ enum Cmd {
         #[command(flatten)]
         cfg: ConfigArgs,
     },
+    /// Train a SAC-PID model on one path.
+    Train {
+        /// Shipped path name or TOML file.
+        #[arg(long)]
+        path: String,
+        /// Model name: saved as models/<name>/ (default model-<path>).
+        #[arg(long)]
+        name: Option<String>,
+        /// Training episodes (overrides train.episodes; extends a resumed run).
+        #[arg(long)]
+        episodes: Option<usize>,
+        /// Master seed (overrides the config seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Continue the run in this run folder from its checkpoint.
+        #[arg(long, value_name = "RUN")]
+        resume: Option<PathBuf>,
+        /// Run folder (default runs/train-<path>-<time>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Folder that holds models (default models).
+        #[arg(long, default_value = "models")]
+        models_dir: PathBuf,
+        #[command(flatten)]
+        cfg: ConfigArgs,
+    },
     /// Evaluate a controller: seeded episodes per path, the paper's Table 1, plots.
     #[command(alias = "test")]
     Eval {
-        /// Baseline controller: fixed-gain pid or fuzzy pid.
+        /// Baseline controller: fixed-gain pid or fuzzy pid (ignored with --model).
         #[arg(long, value_parser = ["pid", "fuzzy"], default_value = "fuzzy")]
         controller: String,
+        /// A trained SAC-PID model: a name under models/ or a model folder.
+        #[arg(long)]
+        model: Option<String>,
         /// One path (name or TOML file); all shipped paths when omitted.
         #[arg(long, conflicts_with = "all")]
         path: Option<String>,
@@ -147,8 +176,11 @@ enum Cmd {
         #[command(flatten)]
         cfg: ConfigArgs,
     },
-    /// Print a table of per-stage timings and closed-loop throughput.
+    /// Print timing tables: `loop` (per-stage and closed-loop throughput), `train` (SAC
+    /// gradient updates and policy inference), or `all`.
     Bench {
+        #[arg(value_parser = ["loop", "train", "all"], default_value = "all")]
+        what: String,
         #[command(flatten)]
         cfg: ConfigArgs,
     },
@@ -188,8 +220,13 @@ pub enum Command {
         config: Config,
         args: crate::commands::eval::EvalArgs,
     },
+    Train {
+        config: Config,
+        args: crate::commands::train::TrainArgs,
+    },
     Bench {
         config: Config,
+        what: String,
     },
     VisionEval {
         config: Config,
@@ -296,8 +333,35 @@ fn from_cli(cli: Cli) -> Result<Command> {
                 config,
             }
         }
+        Cmd::Train {
+            path,
+            name,
+            episodes,
+            seed,
+            resume,
+            out,
+            models_dir,
+            cfg,
+        } => {
+            let mut config = load_config(&cfg)?;
+            if let Some(s) = seed {
+                config.seed = s;
+            }
+            Command::Train {
+                config,
+                args: crate::commands::train::TrainArgs {
+                    path,
+                    name,
+                    out,
+                    resume,
+                    episodes,
+                    models_dir,
+                },
+            }
+        }
         Cmd::Eval {
             controller,
+            model,
             path,
             all: _,
             episodes,
@@ -310,9 +374,10 @@ fn from_cli(cli: Cli) -> Result<Command> {
         } => {
             use crate::commands::eval::{ControllerChoice, EvalArgs};
             let config = load_config(&cfg)?;
-            let controller = match controller.as_str() {
-                "pid" => ControllerChoice::Pid,
-                _ => ControllerChoice::Fuzzy,
+            let controller = match (model, controller.as_str()) {
+                (Some(m), _) => ControllerChoice::Model(m),
+                (None, "pid") => ControllerChoice::Pid,
+                (None, _) => ControllerChoice::Fuzzy,
             };
             Command::Eval {
                 args: EvalArgs {
@@ -328,8 +393,9 @@ fn from_cli(cli: Cli) -> Result<Command> {
                 config,
             }
         }
-        Cmd::Bench { cfg } => Command::Bench {
+        Cmd::Bench { what, cfg } => Command::Bench {
             config: load_config(&cfg)?,
+            what,
         },
         Cmd::Config { cfg } => Command::Config {
             config: load_config(&cfg)?,

@@ -14,6 +14,7 @@ pub mod env;
 pub mod episode;
 pub mod report;
 pub mod rundir;
+pub mod sac;
 pub mod sim;
 pub mod track;
 pub mod vision;

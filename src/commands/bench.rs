@@ -94,3 +94,75 @@ pub fn closed_loop_table(cfg: &Config) -> Result<()> {
     println!("{:<40} {:>9.0} steps/s", "closed loop, fuzzy PID", fuzzy_sps);
     Ok(())
 }
+
+/// Gradient updates per second of the agent for `cfg`'s network and batch.
+fn update_rate(cfg: &crate::config::SacConfig, seed: u64) -> (f64, f64) {
+    use crate::sac::agent::{Agent, rng_for};
+    use crate::sac::replay::{ACT, Batch, OBS, Replay};
+    use rand::Rng;
+    let mut agent = Agent::new(cfg, seed);
+    let mut replay = Replay::new(20_000);
+    let mut rng = rng_for(seed, 7, 0);
+    for _ in 0..20_000 {
+        let o: [f32; OBS] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let a: [f32; ACT] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        replay.push(&o, &a, rng.random_range(0.0..0.5), &o, rng.random_bool(0.01));
+    }
+    let mut batch = Batch::default();
+    for _ in 0..3 {
+        replay.sample(cfg.batch_size, &mut rng, &mut batch);
+        agent.update(&batch);
+    }
+    let n = 20;
+    let t0 = Instant::now();
+    for _ in 0..n {
+        replay.sample(cfg.batch_size, &mut rng, &mut batch);
+        black_box(agent.update(&batch));
+    }
+    let ms = t0.elapsed().as_secs_f64() * 1e3 / n as f64;
+    let obs = [0.1f32; OBS];
+    let infer = median_us(500, |_| {
+        black_box(agent.act(&obs, true, &mut rng));
+    });
+    (ms, infer)
+}
+
+pub fn train_table(cfg: &Config) -> Result<()> {
+    let paper = crate::config::SacConfig::default();
+    let fast = crate::config::Config::load(Some(std::path::Path::new("configs/fast.toml")), &[])
+        .map(|c| c.sac)
+        .unwrap_or_else(|_| crate::config::SacConfig {
+            hidden_units: 64,
+            batch_size: 128,
+            ..paper.clone()
+        });
+    // Where the time goes: one raw 512 x 512 x 512 GEMM on the same backend.
+    let dev = crate::sac::backend::device().inner();
+    let a = burn::tensor::Tensor::<2>::ones([512, 512], &dev);
+    let b = burn::tensor::Tensor::<2>::ones([512, 512], &dev);
+    let gemm = median_us(50, |_| {
+        black_box(a.clone().matmul(b.clone()).into_data());
+    });
+    println!(
+        "raw GEMM 512x512x512 (flex): {:.2} ms = {:.0} GFLOP/s",
+        gemm / 1e3,
+        2.0 * 512f64.powi(3) / (gemm * 1e3)
+    );
+    println!("sacpid bench train (burn flex CPU backend, one process)");
+    println!("{:<34} {:>12} {:>10} {:>14}", "network / batch", "update ms", "updates/s", "policy act us");
+    for (label, sc) in [
+        (format!("paper {}x{} / {}", sc_layers(&paper), paper.hidden_units, paper.batch_size), paper.clone()),
+        (format!("fast {}x{} / {}", sc_layers(&fast), fast.hidden_units, fast.batch_size), fast.clone()),
+    ] {
+        for algo in [crate::config::SacAlgo::SacV1, crate::config::SacAlgo::SacV2] {
+            let sc = crate::config::SacConfig { algo, ..sc.clone() };
+            let (ms, infer) = update_rate(&sc, cfg.seed);
+            println!("{:<34} {:>12.2} {:>10.1} {:>14.1}", format!("{label} {algo:?}"), ms, 1e3 / ms, infer);
+        }
+    }
+    Ok(())
+}
+
+fn sc_layers(c: &crate::config::SacConfig) -> usize {
+    c.hidden_layers
+}

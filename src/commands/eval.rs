@@ -19,6 +19,8 @@ use std::sync::Arc;
 pub enum ControllerChoice {
     Pid,
     Fuzzy,
+    /// A trained SAC-PID model (name under models/ or a folder).
+    Model(String),
 }
 
 /// Options of `sacpid eval`.
@@ -56,6 +58,10 @@ pub fn make_controller(cfg: &Config, choice: &ControllerChoice) -> Result<(Box<d
     Ok(match choice {
         ControllerChoice::Pid => (Box::new(FixedPid::new(&cfg.control)), None),
         ControllerChoice::Fuzzy => (Box::new(FuzzyPid::new(&cfg.control)), None),
+        ControllerChoice::Model(m) => {
+            let (ctrl, name) = crate::sac::load_controller(m, cfg)?;
+            (Box::new(ctrl), Some(name))
+        }
     })
 }
 

@@ -3,6 +3,7 @@
 
 mod bench;
 pub mod eval;
+pub mod train;
 mod paths;
 mod render;
 pub mod vision;
@@ -29,7 +30,16 @@ pub fn run(cmd: Command) -> Result<()> {
         Command::Vision { config, args } => vision::run(&config, &args),
         Command::VisionEval { config, args } => vision_eval::run(&config, &args),
         Command::Eval { config, args } => eval::run(&config, &args),
-        Command::Bench { config } => bench::closed_loop_table(&config),
+        Command::Train { config, args } => train::run(&config, &args),
+        Command::Bench { config, what } => {
+            if what != "train" {
+                bench::closed_loop_table(&config)?;
+            }
+            if what != "loop" {
+                bench::train_table(&config)?;
+            }
+            Ok(())
+        }
         Command::Config { config } => {
             print!("{}", config.to_toml());
             Ok(())

@@ -1,0 +1,316 @@
+//! The SAC agent (paper section 3.1, Algorithm 1, Appendix A) as small named update steps.
+//!
+//! sac-v1 (the paper): value net V with an EMA target, twin soft Q (their minimum feeds the
+//! value target and the policy loss), tanh-squashed Gaussian policy, fixed alpha.
+//! sac-v2: no V, target twin Q, learned temperature on log alpha (target entropy -|A|).
+//! Each step returns its loss; [`Agent::update`] runs value, critics, actor, target in the
+//! paper's order, with all losses of one update computed on the same parameters (the critic
+//! and actor steps do not see each other's change within the update).
+//!
+//! All randomness (exploration and reparameterisation noise) is drawn on the host from RNGs
+//! seeded by (seed, counter), so a resumed run redraws exactly what an uninterrupted one would.
+
+use super::backend;
+use super::nets::{Mlp, MlpConfig};
+use super::replay::{ACT, Batch, OBS};
+use crate::config::{SacAlgo, SacConfig};
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use rand_distr::{Distribution, StandardNormal};
+
+const LOG_STD_MIN: f64 = -20.0;
+const LOG_STD_MAX: f64 = 2.0;
+
+/// Losses and statistics of one gradient update.
+#[derive(Debug, Clone, Copy, Default, serde::Serialize)]
+pub struct Losses {
+    pub value: f64,
+    pub critic: f64,
+    pub actor: f64,
+    pub alpha: f64,
+    /// Mean log pi of the sampled actions.
+    pub log_prob: f64,
+}
+
+/// Every network and optimiser of the agent.
+pub struct Agent {
+    pub cfg: SacConfig,
+    pub device: Device,
+    pub policy: Mlp,
+    pub q1: Mlp,
+    pub q2: Mlp,
+    /// sac-v1: V and its EMA target; sac-v2: unused (None).
+    pub v: Option<Mlp>,
+    pub v_target: Option<Mlp>,
+    /// sac-v2: target twin Q.
+    pub q1_target: Option<Mlp>,
+    pub q2_target: Option<Mlp>,
+    /// log alpha (learned in sac-v2, fixed in sac-v1).
+    pub log_alpha: f64,
+    alpha_adam: (f64, f64, u64),
+    pub opt_policy: ModuleOptimizer,
+    pub opt_q1: ModuleOptimizer,
+    pub opt_q2: ModuleOptimizer,
+    pub opt_v: Option<ModuleOptimizer>,
+    /// Gradient updates done so far.
+    pub updates: u64,
+    seed: u64,
+}
+
+fn adam() -> ModuleOptimizer {
+    // PyTorch's epsilon, so the optimiser matches the reference implementations.
+    AdamConfig::new().with_epsilon(1e-8).init()
+}
+
+/// Upload a row-major host buffer as a [rows, cols] tensor.
+pub fn tensor2(data: &[f32], rows: usize, cols: usize, device: &Device) -> Tensor<2> {
+    Tensor::from_data(TensorData::new(data.to_vec(), [rows, cols]), device)
+}
+
+/// Deterministic RNG for one use: a hash of (seed, stream, counter).
+pub fn rng_for(seed: u64, stream: u64, counter: u64) -> StdRng {
+    let mut x = seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ counter.wrapping_mul(0xD1B5_4A32_D192_ED03);
+    x = (x ^ (x >> 33)).wrapping_mul(0xFF51_AFD7_ED55_8CCD);
+    x ^= x >> 33;
+    StdRng::seed_from_u64(x)
+}
+
+fn normal(n: usize, rng: &mut StdRng) -> Vec<f32> {
+    (0..n).map(|_| StandardNormal.sample(rng)).collect()
+}
+
+/// log(1 - tanh(u)^2), computed stably as 2 (log 2 - u - softplus(-2u)).
+fn log1m_tanh2(u: Tensor<2>) -> Tensor<2> {
+    let sp = burn::tensor::activation::softplus(u.clone().mul_scalar(-2.0), 1.0);
+    u.neg().sub(sp).add_scalar(std::f64::consts::LN_2).mul_scalar(2.0)
+}
+
+/// Sample a squashed action and its log-probability from policy outputs.
+///
+/// # Shapes
+/// - `out`: `[batch, 2 * ACT]` (mean, log std); `eps`: `[batch, ACT]`
+/// - returns `([batch, ACT] in (-1, 1), [batch, 1])`
+pub fn squashed_sample(out: Tensor<2>, eps: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+    let b = out.dims()[0];
+    let mean = out.clone().slice([0..b, 0..ACT]);
+    let log_std = out.slice([0..b, ACT..2 * ACT]).clamp(LOG_STD_MIN, LOG_STD_MAX);
+    let u = mean.add(log_std.clone().exp().mul(eps.clone()));
+    // Gaussian log density of u: -eps^2/2 - log std - log(2 pi)/2, summed over dims.
+    let gauss = eps
+        .powi_scalar(2)
+        .mul_scalar(-0.5)
+        .sub(log_std)
+        .sub_scalar(0.5 * (2.0 * std::f64::consts::PI).ln());
+    let logp = gauss.sub(log1m_tanh2(u.clone())).sum_dim(1);
+    (u.tanh(), logp)
+}
+
+impl Agent {
+    pub fn new(cfg: &SacConfig, seed: u64) -> Self {
+        let device = backend::device();
+        device.seed(seed);
+        let net = |input, output| MlpConfig {
+            input,
+            hidden: cfg.hidden_units,
+            layers: cfg.hidden_layers,
+            output,
+        };
+        let policy = net(OBS, 2 * ACT).init(&device);
+        let q1 = net(OBS + ACT, 1).init(&device);
+        let q2 = net(OBS + ACT, 1).init(&device);
+        let (v, v_target, q1_target, q2_target, opt_v) = match cfg.algo {
+            // Target nets live off the autodiff graph (`valid()`): they are only read and
+            // Polyak-averaged, and ops on tracked tensors that never see a backward would pile
+            // up as orphaned graph entries.
+            SacAlgo::SacV1 => {
+                let v = net(OBS, 1).init(&device);
+                let t = v.valid();
+                (Some(v), Some(t), None, None, Some(adam()))
+            }
+            SacAlgo::SacV2 => (None, None, Some(q1.valid()), Some(q2.valid()), None),
+        };
+        Self {
+            cfg: cfg.clone(),
+            device,
+            policy,
+            q1,
+            q2,
+            v,
+            v_target,
+            q1_target,
+            q2_target,
+            log_alpha: cfg.alpha.ln(),
+            alpha_adam: (0.0, 0.0, 0),
+            opt_policy: adam(),
+            opt_q1: adam(),
+            opt_q2: adam(),
+            opt_v,
+            updates: 0,
+            seed,
+        }
+    }
+
+    pub fn alpha(&self) -> f64 {
+        self.log_alpha.exp()
+    }
+
+    /// The temperature optimiser's (m, v, t) (sac-v2), for checkpoints.
+    pub fn alpha_adam(&self) -> (f64, f64, u64) {
+        self.alpha_adam
+    }
+    pub fn set_alpha_adam(&mut self, s: (f64, f64, u64)) {
+        self.alpha_adam = s;
+    }
+
+    /// Action for one state: the mean (deterministic) or a sample, squashed to (-1, 1)^6.
+    pub fn act(&self, obs: &[f32; OBS], deterministic: bool, rng: &mut StdRng) -> [f32; ACT] {
+        let dev = self.device.clone().inner();
+        let x = tensor2(obs, 1, OBS, &dev);
+        let out = self.policy.valid().forward(x).into_data().try_to_vec::<f32>().expect("f32 output");
+        let mut a = [0f32; ACT];
+        for i in 0..ACT {
+            let mean = out[i] as f64;
+            let u = if deterministic {
+                mean
+            } else {
+                let ls = (out[ACT + i] as f64).clamp(LOG_STD_MIN, LOG_STD_MAX);
+                let e: f64 = StandardNormal.sample(rng);
+                mean + ls.exp() * e
+            };
+            a[i] = u.tanh() as f32;
+        }
+        a
+    }
+
+    fn q_in(obs: Tensor<2>, act: Tensor<2>) -> Tensor<2> {
+        Tensor::cat(vec![obs, act], 1)
+    }
+
+    /// sac-v1 step 1: V(s) towards min Q(s, a~pi) - alpha log pi (both detached).
+    pub fn update_value(&mut self, obs: &Tensor<2>, target: Tensor<2>) -> f64 {
+        let v = self.v.take().expect("sac-v1 has a value net");
+        let loss = v.forward(obs.clone()).sub(target).powi_scalar(2).mean().mul_scalar(0.5);
+        let value = loss.clone().into_scalar::<f64>();
+        let grads = GradientsParams::from_grads(loss.backward(), &v);
+        let opt = self.opt_v.as_mut().expect("sac-v1 has a value optimiser");
+        self.v = Some(opt.step(self.cfg.lr, v, grads));
+        value
+    }
+
+    /// Step 2: twin soft Q towards `target` = r + gamma (1 - done) V'(s'), one backward.
+    pub fn update_critics(&mut self, obs: &Tensor<2>, act: &Tensor<2>, target: Tensor<2>) -> f64 {
+        let x = Self::q_in(obs.clone(), act.clone());
+        let l1 = self.q1.forward(x.clone()).sub(target.clone()).powi_scalar(2).mean();
+        let l2 = self.q2.forward(x).sub(target).powi_scalar(2).mean();
+        let loss = l1.add(l2).mul_scalar(0.5);
+        let value = loss.clone().into_scalar::<f64>();
+        let mut g = loss.backward();
+        let g1 = GradientsParams::from_module(&mut g, &self.q1);
+        let g2 = GradientsParams::from_module(&mut g, &self.q2);
+        self.q1 = self.opt_q1.step(self.cfg.lr, self.q1.clone(), g1);
+        self.q2 = self.opt_q2.step(self.cfg.lr, self.q2.clone(), g2);
+        value
+    }
+
+    /// Step 3: policy loss mean(alpha log pi - min Q(s, a~pi)); only the policy steps.
+    pub fn update_actor(&mut self, loss: Tensor<2>) -> f64 {
+        let value = loss.clone().into_scalar::<f64>();
+        let grads = GradientsParams::from_grads(loss.backward(), &self.policy);
+        self.policy = self.opt_policy.step(self.cfg.lr, self.policy.clone(), grads);
+        value
+    }
+
+    /// Step 4: Polyak averaging of the target net(s) by tau.
+    pub fn soft_update(&mut self) {
+        let tau = self.cfg.tau;
+        if let (Some(t), Some(v)) = (self.v_target.take(), &self.v) {
+            self.v_target = Some(t.soft_update(v, tau));
+        }
+        if let Some(t) = self.q1_target.take() {
+            self.q1_target = Some(t.soft_update(&self.q1, tau));
+        }
+        if let Some(t) = self.q2_target.take() {
+            self.q2_target = Some(t.soft_update(&self.q2, tau));
+        }
+    }
+
+    /// sac-v2 temperature: one host-side Adam step on log alpha for the entropy target -|A|.
+    fn update_alpha(&mut self, mean_logp: f64) -> f64 {
+        let target_entropy = -(ACT as f64);
+        // d/d(log alpha) of -log_alpha * (logp + target) is -(logp + target).
+        let g = -(mean_logp + target_entropy);
+        let (m, v, t) = &mut self.alpha_adam;
+        *t += 1;
+        *m = 0.9 * *m + 0.1 * g;
+        *v = 0.999 * *v + 0.001 * g * g;
+        let mh = *m / (1.0 - 0.9f64.powi(*t as i32));
+        let vh = *v / (1.0 - 0.999f64.powi(*t as i32));
+        self.log_alpha -= self.cfg.lr * mh / (vh.sqrt() + 1e-8);
+        -self.log_alpha * (mean_logp + target_entropy)
+    }
+
+    /// One full gradient update from a host minibatch.
+    ///
+    /// Only the three losses that are back-propagated are built on the autodiff device; every
+    /// target and statistic is computed on plain tensors (`inner`), so no graph node is left
+    /// without a backward.
+    pub fn update(&mut self, b: &Batch) -> Losses {
+        let n = b.len;
+        let dev = self.device.clone();
+        let plain = dev.clone().inner();
+        let obs = tensor2(&b.obs, n, OBS, &dev);
+        let act = tensor2(&b.act, n, ACT, &dev);
+        let rew = tensor2(&b.rew, n, 1, &plain);
+        let next = tensor2(&b.next, n, OBS, &plain);
+        let not_done = tensor2(&b.done.iter().map(|d| 1.0 - d).collect::<Vec<_>>(), n, 1, &plain);
+        let mut rng = rng_for(self.seed, 1, self.updates);
+        let eps = tensor2(&normal(n * ACT, &mut rng), n, ACT, &dev);
+        let alpha = self.alpha();
+        let gamma = self.cfg.gamma;
+
+        // The policy sample at s, with its graph (for the actor loss).
+        let (a_new, logp) = squashed_sample(self.policy.forward(obs.clone()), eps);
+        // Constant copies: the actor loss differentiates through Q into the action but needs no
+        // Q weight gradients (two wasted weight-gradient GEMMs per layer otherwise).
+        let x_new = Self::q_in(obs.clone(), a_new);
+        let (fq1, fq2) = (self.q1.constant_copy(), self.q2.constant_copy());
+        let q_new = fq1.forward(x_new.clone()).min_pair(fq2.forward(x_new));
+        let mean_logp = logp.clone().inner().mean().into_scalar::<f64>();
+        let mut losses = Losses {
+            log_prob: mean_logp,
+            alpha,
+            ..Default::default()
+        };
+        let q_target = match self.cfg.algo {
+            SacAlgo::SacV1 => {
+                let v_target = q_new.clone().inner().sub(logp.clone().inner().mul_scalar(alpha));
+                losses.value = self.update_value(&obs, v_target.autodiff());
+                let v_next = self.v_target.as_ref().expect("v1 target").forward(next);
+                rew.add(not_done.mul(v_next).mul_scalar(gamma))
+            }
+            SacAlgo::SacV2 => {
+                let eps2 = tensor2(&normal(n * ACT, &mut rng), n, ACT, &plain);
+                let (a2, logp2) = squashed_sample(self.policy.valid().forward(next.clone()), eps2);
+                let x2 = Self::q_in(next, a2);
+                let qt = self.q1_target.as_ref().expect("v2 target").forward(x2.clone())
+                    .min_pair(self.q2_target.as_ref().expect("v2 target").forward(x2));
+                let soft = qt.sub(logp2.mul_scalar(alpha));
+                rew.add(not_done.mul(soft).mul_scalar(gamma))
+            }
+        };
+        losses.critic = self.update_critics(&obs, &act, q_target.autodiff());
+        let actor_loss = logp.mul_scalar(alpha).sub(q_new).mean().reshape([1, 1]);
+        losses.actor = self.update_actor(actor_loss);
+        if self.cfg.algo == SacAlgo::SacV2 {
+            self.update_alpha(mean_logp);
+        }
+        self.updates += 1;
+        if self.updates % self.cfg.target_interval.max(1) as u64 == 0 {
+            self.soft_update();
+        }
+        losses
+    }
+}

@@ -1,0 +1,177 @@
+//! Saving and loading: model folders (`models/<name>/`: policy weights, the resolved config,
+//! a summary) and training checkpoints (every network and optimiser, the replay buffer,
+//! counters). Folders are written under a temporary name and renamed into place, so a crash or
+//! Ctrl-C mid-write leaves the previous version intact. Bad files give errors naming the file.
+
+use super::agent::Agent;
+use super::replay::Replay;
+use crate::commands::InputError;
+use crate::config::{Config, SacAlgo};
+use anyhow::{Context, Result};
+use burn::module::Module;
+use std::path::{Path, PathBuf};
+
+/// Counters and bookkeeping that a resumed run continues from.
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize, PartialEq)]
+pub struct TrainState {
+    /// Episodes finished.
+    pub episode: u64,
+    /// Environment steps taken.
+    pub env_steps: u64,
+    /// Gradient updates done.
+    pub updates: u64,
+    pub log_alpha: f64,
+    pub alpha_adam: (f64, f64, u64),
+    /// Wall time spent training so far, s.
+    pub wall_s: f64,
+}
+
+/// Write a folder atomically: `fill` writes into a temp sibling, which then replaces `dir`.
+pub fn write_dir_atomic(dir: &Path, fill: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+    let tmp = parent.join(format!(".{name}.tmp{}", std::process::id()));
+    let old = parent.join(format!(".{name}.old{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp)?;
+    fill(&tmp).inspect_err(|_| {
+        let _ = std::fs::remove_dir_all(&tmp);
+    })?;
+    if dir.exists() {
+        std::fs::rename(dir, &old).with_context(|| format!("replacing {}", dir.display()))?;
+    }
+    std::fs::rename(&tmp, dir).with_context(|| format!("writing {}", dir.display()))?;
+    let _ = std::fs::remove_dir_all(&old);
+    Ok(())
+}
+
+fn save_net(m: &super::nets::Mlp, path: &Path) -> Result<()> {
+    m.clone()
+        .save_file(path)
+        .map_err(|e| anyhow::anyhow!("saving {}: {e}", path.display()))
+}
+
+fn load_net(m: super::nets::Mlp, path: &Path) -> Result<super::nets::Mlp> {
+    if !path.is_file() {
+        return Err(InputError(format!("missing model file {}", path.display())).into());
+    }
+    m.try_load_file(path)
+        .map_err(|e| InputError(format!("corrupt or incompatible model file {}: {e}", path.display())).into())
+}
+
+/// Save a deployable model: policy weights, the resolved config and a summary.
+pub fn save_model(dir: &Path, agent: &Agent, cfg: &Config, summary: &serde_json::Value) -> Result<()> {
+    write_dir_atomic(dir, |tmp| {
+        save_net(&agent.policy, &tmp.join("policy.bpk"))?;
+        std::fs::write(tmp.join("config.toml"), cfg.to_toml())?;
+        std::fs::write(tmp.join("summary.json"), serde_json::to_string_pretty(summary)?)?;
+        Ok(())
+    })
+}
+
+/// `--model` semantics: a folder path, or a name under `models/`.
+pub fn resolve_model(name_or_dir: &str) -> Result<PathBuf> {
+    let p = PathBuf::from(name_or_dir);
+    let dir = if p.is_dir() { p } else { PathBuf::from("models").join(name_or_dir) };
+    if !dir.is_dir() {
+        return Err(InputError(format!(
+            "model '{name_or_dir}' not found: no folder {} (give a model name under models/ or a model folder)",
+            dir.display()
+        ))
+        .into());
+    }
+    Ok(dir)
+}
+
+/// Load a model folder: its config (from its own config.toml) and the agent with its policy.
+pub fn load_model(name_or_dir: &str) -> Result<(Agent, Config, PathBuf)> {
+    let dir = resolve_model(name_or_dir)?;
+    let cfg_path = dir.join("config.toml");
+    if !cfg_path.is_file() {
+        return Err(InputError(format!("missing model file {}", cfg_path.display())).into());
+    }
+    let cfg = Config::load(Some(&cfg_path), &[]).with_context(|| format!("model {}", dir.display()))?;
+    let mut agent = Agent::new(&cfg.sac, cfg.seed);
+    agent.policy = load_net(agent.policy, &dir.join("policy.bpk"))?;
+    Ok((agent, cfg, dir))
+}
+
+/// Save a full training checkpoint into `dir` (atomically).
+pub fn save_checkpoint(dir: &Path, agent: &Agent, replay: Option<&Replay>, state: &TrainState, cfg: &Config) -> Result<()> {
+    write_dir_atomic(dir, |tmp| {
+        save_net(&agent.policy, &tmp.join("policy.bpk"))?;
+        save_net(&agent.q1, &tmp.join("q1.bpk"))?;
+        save_net(&agent.q2, &tmp.join("q2.bpk"))?;
+        let opt = |o: &burn::optim::ModuleOptimizer, name: &str| {
+            o.save(tmp.join(name)).map_err(|e| anyhow::anyhow!("saving optimiser {name}: {e}"))
+        };
+        opt(&agent.opt_policy, "opt_policy.bpk")?;
+        opt(&agent.opt_q1, "opt_q1.bpk")?;
+        opt(&agent.opt_q2, "opt_q2.bpk")?;
+        if let (Some(v), Some(t), Some(o)) = (&agent.v, &agent.v_target, &agent.opt_v) {
+            save_net(v, &tmp.join("v.bpk"))?;
+            save_net(t, &tmp.join("v_target.bpk"))?;
+            opt(o, "opt_v.bpk")?;
+        }
+        if let (Some(t1), Some(t2)) = (&agent.q1_target, &agent.q2_target) {
+            save_net(t1, &tmp.join("q1_target.bpk"))?;
+            save_net(t2, &tmp.join("q2_target.bpk"))?;
+        }
+        if let Some(r) = replay {
+            let mut f = std::io::BufWriter::new(std::fs::File::create(tmp.join("replay.bin"))?);
+            r.write_to(&mut f)?;
+            use std::io::Write;
+            f.flush()?;
+        }
+        std::fs::write(tmp.join("config.toml"), cfg.to_toml())?;
+        std::fs::write(tmp.join("state.json"), serde_json::to_string_pretty(state)?)?;
+        Ok(())
+    })
+}
+
+/// Load a checkpoint written by [`save_checkpoint`] into a fresh agent built from `cfg`.
+pub fn load_checkpoint(dir: &Path, cfg: &Config) -> Result<(Agent, Option<Replay>, TrainState)> {
+    let state_path = dir.join("state.json");
+    let text = std::fs::read_to_string(&state_path)
+        .map_err(|e| InputError(format!("cannot read checkpoint {}: {e}", state_path.display())))?;
+    let state: TrainState = serde_json::from_str(&text)
+        .map_err(|e| InputError(format!("corrupt checkpoint {}: {e}", state_path.display())))?;
+    let mut a = Agent::new(&cfg.sac, cfg.seed);
+    a.policy = load_net(a.policy, &dir.join("policy.bpk"))?;
+    a.q1 = load_net(a.q1, &dir.join("q1.bpk"))?;
+    a.q2 = load_net(a.q2, &dir.join("q2.bpk"))?;
+    let opt = |o: burn::optim::ModuleOptimizer, name: &str| -> Result<burn::optim::ModuleOptimizer> {
+        let p = dir.join(name);
+        o.load(&p)
+            .map_err(|e| InputError(format!("corrupt optimiser state {}: {e}", p.display())).into())
+    };
+    a.opt_policy = opt(a.opt_policy, "opt_policy.bpk")?;
+    a.opt_q1 = opt(a.opt_q1, "opt_q1.bpk")?;
+    a.opt_q2 = opt(a.opt_q2, "opt_q2.bpk")?;
+    match cfg.sac.algo {
+        SacAlgo::SacV1 => {
+            a.v = Some(load_net(a.v.take().expect("v1"), &dir.join("v.bpk"))?);
+            a.v_target = Some(load_net(a.v_target.take().expect("v1"), &dir.join("v_target.bpk"))?);
+            a.opt_v = Some(opt(a.opt_v.take().expect("v1"), "opt_v.bpk")?);
+        }
+        SacAlgo::SacV2 => {
+            a.q1_target = Some(load_net(a.q1_target.take().expect("v2"), &dir.join("q1_target.bpk"))?);
+            a.q2_target = Some(load_net(a.q2_target.take().expect("v2"), &dir.join("q2_target.bpk"))?);
+        }
+    }
+    a.updates = state.updates;
+    a.log_alpha = state.log_alpha;
+    a.set_alpha_adam(state.alpha_adam);
+    let rp = dir.join("replay.bin");
+    let replay = if rp.is_file() {
+        let mut f = std::io::BufReader::new(std::fs::File::open(&rp)?);
+        Some(
+            Replay::read_from(&mut f, cfg.sac.buffer_size)
+                .map_err(|e| InputError(format!("corrupt replay buffer {}: {e}", rp.display())))?,
+        )
+    } else {
+        None
+    };
+    Ok((a, replay, state))
+}

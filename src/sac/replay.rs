@@ -1,0 +1,167 @@
+//! Replay buffer: flat preallocated f32 storage, O(1) insert (ring), seeded uniform sampling.
+//!
+//! One transition (s, a, r, s', done) is 13 + 6 + 1 + 13 + 1 = 34 f32 = 136 bytes, so the
+//! paper's 2e6 buffer takes 272 MB (allocated zeroed up front, pages touched as it fills);
+//! `configs/fast.toml`'s 2e5 takes 27 MB.
+
+use rand::Rng;
+use std::io::{Read, Write};
+
+pub const OBS: usize = 13;
+pub const ACT: usize = 6;
+/// f32 values per transition.
+pub const STRIDE: usize = OBS + ACT + 1 + OBS + 1;
+/// Bytes per transition.
+pub const BYTES_PER_TRANSITION: usize = STRIDE * 4;
+
+/// A minibatch in row-major host buffers, ready to upload as tensors.
+#[derive(Debug, Clone, Default)]
+pub struct Batch {
+    pub obs: Vec<f32>,
+    pub act: Vec<f32>,
+    pub rew: Vec<f32>,
+    pub next: Vec<f32>,
+    /// 1.0 where the transition ended the episode for real (goal or off the line), 0.0 else
+    /// (including time-limit cuts, which bootstrap).
+    pub done: Vec<f32>,
+    pub len: usize,
+}
+
+/// Ring buffer of transitions.
+#[derive(Debug, Clone)]
+pub struct Replay {
+    data: Vec<f32>,
+    capacity: usize,
+    len: usize,
+    head: usize,
+}
+
+impl Replay {
+    pub fn new(capacity: usize) -> Self {
+        Self {
+            data: vec![0.0; capacity * STRIDE],
+            capacity,
+            len: 0,
+            head: 0,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Insert one transition, overwriting the oldest when full.
+    pub fn push(&mut self, obs: &[f32; OBS], act: &[f32; ACT], rew: f32, next: &[f32; OBS], done: bool) {
+        let row = &mut self.data[self.head * STRIDE..(self.head + 1) * STRIDE];
+        row[..OBS].copy_from_slice(obs);
+        row[OBS..OBS + ACT].copy_from_slice(act);
+        row[OBS + ACT] = rew;
+        row[OBS + ACT + 1..OBS + ACT + 1 + OBS].copy_from_slice(next);
+        row[STRIDE - 1] = done as u8 as f32;
+        self.head = (self.head + 1) % self.capacity;
+        self.len = (self.len + 1).min(self.capacity);
+    }
+
+    /// Sample `n` transitions uniformly (with replacement) into `out`.
+    pub fn sample<R: Rng>(&self, n: usize, rng: &mut R, out: &mut Batch) {
+        assert!(self.len > 0, "sampling an empty replay buffer");
+        out.obs.clear();
+        out.act.clear();
+        out.rew.clear();
+        out.next.clear();
+        out.done.clear();
+        for _ in 0..n {
+            let i = rng.random_range(0..self.len);
+            let row = &self.data[i * STRIDE..(i + 1) * STRIDE];
+            out.obs.extend_from_slice(&row[..OBS]);
+            out.act.extend_from_slice(&row[OBS..OBS + ACT]);
+            out.rew.push(row[OBS + ACT]);
+            out.next.extend_from_slice(&row[OBS + ACT + 1..OBS + ACT + 1 + OBS]);
+            out.done.push(row[STRIDE - 1]);
+        }
+        out.len = n;
+    }
+
+    /// Serialise (header: capacity, len, head as u64 LE; then the used f32 rows).
+    pub fn write_to(&self, w: &mut impl Write) -> std::io::Result<()> {
+        for v in [self.capacity as u64, self.len as u64, self.head as u64] {
+            w.write_all(&v.to_le_bytes())?;
+        }
+        let used = &self.data[..self.len * STRIDE];
+        let mut buf = Vec::with_capacity(used.len() * 4);
+        for v in used {
+            buf.extend_from_slice(&v.to_le_bytes());
+        }
+        w.write_all(&buf)
+    }
+
+    /// Read what [`Replay::write_to`] wrote; the capacity must match the configured one.
+    pub fn read_from(r: &mut impl Read, capacity: usize) -> std::io::Result<Self> {
+        let mut h = [0u8; 8];
+        let mut next = || -> std::io::Result<u64> {
+            r.read_exact(&mut h)?;
+            Ok(u64::from_le_bytes(h))
+        };
+        let (cap, len, head) = (next()? as usize, next()? as usize, next()? as usize);
+        if cap != capacity || len > cap || head >= cap.max(1) {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("replay buffer header: capacity {cap} (config {capacity}), len {len}, head {head}"),
+            ));
+        }
+        let mut out = Self::new(capacity);
+        let mut bytes = vec![0u8; len * STRIDE * 4];
+        r.read_exact(&mut bytes)?;
+        for (d, c) in out.data.iter_mut().zip(bytes.chunks_exact(4)) {
+            *d = f32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+        }
+        out.len = len;
+        out.head = head;
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn ring_overwrites_the_oldest_and_sampling_is_seeded() {
+        let mut r = Replay::new(3);
+        for k in 0..5 {
+            let o = [k as f32; OBS];
+            r.push(&o, &[0.0; ACT], k as f32, &o, k == 4);
+        }
+        assert_eq!(r.len(), 3);
+        let mut b1 = Batch::default();
+        let mut b2 = Batch::default();
+        r.sample(64, &mut rand::rngs::StdRng::seed_from_u64(9), &mut b1);
+        r.sample(64, &mut rand::rngs::StdRng::seed_from_u64(9), &mut b2);
+        assert_eq!(b1.rew, b2.rew);
+        // Only transitions 2, 3, 4 remain.
+        assert!(b1.rew.iter().all(|&x| (2.0..=4.0).contains(&x)));
+        assert!(b1.rew.iter().zip(&b1.done).all(|(r, d)| (*d == 1.0) == (*r == 4.0)));
+    }
+
+    #[test]
+    fn serialisation_round_trips_exactly() {
+        let mut r = Replay::new(10);
+        for k in 0..7 {
+            r.push(&[k as f32 * 0.1; OBS], &[0.5; ACT], -1.25 * k as f32, &[1.0; OBS], false);
+        }
+        let mut buf = Vec::new();
+        r.write_to(&mut buf).unwrap();
+        let back = Replay::read_from(&mut buf.as_slice(), 10).unwrap();
+        assert_eq!(back.data, r.data);
+        assert_eq!((back.len, back.head), (r.len, r.head));
+        assert!(Replay::read_from(&mut &buf[..buf.len() - 3], 10).is_err(), "truncated file");
+        assert!(Replay::read_from(&mut buf.as_slice(), 11).is_err(), "capacity mismatch");
+    }
+}
