@@ -462,7 +462,10 @@ pub struct SacConfig {
     pub gradient_steps: usize,
     /// Environment steps with uniformly random gains before learning starts.
     pub warmup_steps: usize,
-    /// Gain ranges [kmp, kmi, kmd, kcp, kci, kcd].
+    /// Gain ranges [kmp, kmi, kmd, kcp, kci, kcd] onto which the squashed action in [-1, 1]
+    /// maps linearly. Each starts at 0 (the policy can switch a term off) and ends at about twice
+    /// the tuned fixed-gain baseline, where the closed loop is still stable in this simulator
+    /// (k_mp above ~5 oscillates off the line); the range midpoint is close to the baseline.
     pub gain_ranges: [GainRange; 6],
 }
 

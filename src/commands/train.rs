@@ -46,7 +46,11 @@ const CSV_HEADER: &str = "episode,env_steps,updates,success,status,steps,return,
 loss_value,loss_critic,loss_actor,alpha,log_prob,kmp,kmi,kmd,kcp,kci,kcd,eval_success,wall_s";
 
 /// Deterministic evaluation of the current policy (separate env, no learning).
+/// Episodes start with the seeded start jitter on, as in `sacpid eval`.
 fn evaluate(cfg: &Config, track: &Arc<Track>, agent_policy: &Agent, episodes: usize, seed: u64) -> f64 {
+    let mut cfg = cfg.clone();
+    cfg.sim.start_jitter.enabled = true;
+    let cfg = &cfg;
     let mut a = Agent::new(&cfg.sac, cfg.seed);
     a.policy = agent_policy.policy.clone();
     let mut ctrl = SacPid::new("eval".into(), a, &cfg.control);
