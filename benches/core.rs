@@ -89,5 +89,11 @@ fn bench_control(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_render, bench_sim, bench_vision, bench_control);
+criterion_group!(
+    benches,
+    bench_render,
+    bench_sim,
+    bench_vision,
+    bench_control
+);
 criterion_main!(benches);

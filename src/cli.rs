@@ -7,7 +7,11 @@ use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
-#[command(name = "sacpid", version, about = "Self-adaptive SAC-PID line following: train, evaluate, deploy")]
+#[command(
+    name = "sacpid",
+    version,
+    about = "Self-adaptive SAC-PID line following: train, evaluate, deploy"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -238,7 +242,10 @@ pub enum Command {
 fn path_list(path: Option<String>) -> Vec<String> {
     match path {
         Some(p) => vec![p],
-        None => crate::track::shipped_names().iter().map(|s| s.to_string()).collect(),
+        None => crate::track::shipped_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
     }
 }
 

@@ -630,7 +630,9 @@ impl Config {
         }
         for (i, r) in self.sac.gain_ranges.iter().enumerate() {
             if !(r[0].is_finite() && r[1].is_finite() && r[0] < r[1]) {
-                errs.push(format!("sac.gain_ranges[{i}] must be [min, max] with min < max"));
+                errs.push(format!(
+                    "sac.gain_ranges[{i}] must be [min, max] with min < max"
+                ));
             }
         }
         if errs.is_empty() {
@@ -720,13 +722,19 @@ mod tests {
     fn one_key_of_a_nested_table_keeps_the_other_defaults() {
         let cfg = Config::load(None, &["control.fixed_main.kp=5".into()]).unwrap();
         assert_eq!(cfg.control.fixed_main.kp, 5.0);
-        assert_eq!(cfg.control.fixed_main.ki, Config::default().control.fixed_main.ki);
+        assert_eq!(
+            cfg.control.fixed_main.ki,
+            Config::default().control.fixed_main.ki
+        );
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("c.toml");
         std::fs::write(&f, "[control.fixed_main]\nkd = 0.5\n").unwrap();
         let cfg = Config::load(Some(&f), &[]).unwrap();
         assert_eq!(cfg.control.fixed_main.kd, 0.5);
-        assert_eq!(cfg.control.fixed_main.kp, Config::default().control.fixed_main.kp);
+        assert_eq!(
+            cfg.control.fixed_main.kp,
+            Config::default().control.fixed_main.kp
+        );
     }
 
     #[test]

@@ -92,7 +92,9 @@ impl Env {
         let (off, hd) = if j.enabled {
             (
                 self.rng.random_range(-j.lateral..=j.lateral),
-                self.rng.random_range(-j.heading_deg..=j.heading_deg).to_radians(),
+                self.rng
+                    .random_range(-j.heading_deg..=j.heading_deg)
+                    .to_radians(),
             )
         } else {
             (0.0, 0.0)
@@ -106,9 +108,12 @@ impl Env {
 
     fn observe(&mut self) -> (Option<State>, f64) {
         let truth = *self.world.truth();
-        self.renderer.render_random(&truth.pose, &mut self.frame, &mut self.rng);
+        self.renderer
+            .render_random(&truth.pose, &mut self.frame, &mut self.rng);
         let t0 = Instant::now();
-        let p = self.pipe.process(&self.frame, truth.twist.vx, truth.twist.w);
+        let p = self
+            .pipe
+            .process(&self.frame, truth.twist.vx, truth.twist.w);
         (p.state, t0.elapsed().as_secs_f64() * 1e6)
     }
 
@@ -149,7 +154,11 @@ impl Env {
     /// average velocity, otherwise the stability term on |x4| at t, t-1, t-2.
     fn reward(&self, status: Status, truth: &Truth) -> f64 {
         let r = &self.cfg.reward;
-        let avg_v = if truth.time > 0.0 { truth.distance / truth.time } else { 0.0 };
+        let avg_v = if truth.time > 0.0 {
+            truth.distance / truth.time
+        } else {
+            0.0
+        };
         let episode = r.zeta_s * truth.distance + r.zeta_v * avg_v;
         match status {
             Status::Goal => episode + r.g,

@@ -48,7 +48,12 @@ pub struct EpisodeMetrics {
 }
 
 /// Run one episode of `ctrl` in `env`, seeded; `trace` collects the per-step rows if given.
-pub fn run(env: &mut Env, ctrl: &mut dyn Controller, seed: u64, mut trace: Option<&mut Vec<TraceRow>>) -> EpisodeMetrics {
+pub fn run(
+    env: &mut Env,
+    ctrl: &mut dyn Controller,
+    seed: u64,
+    mut trace: Option<&mut Vec<TraceRow>>,
+) -> EpisodeMetrics {
     ctrl.reset();
     let mut state = env.reset(seed);
     let (mut steps, mut ret, mut sum_x4, mut max_x4, mut iter_us) = (0usize, 0.0, 0.0, 0.0f64, 0.0);
@@ -88,7 +93,11 @@ pub fn run(env: &mut Env, ctrl: &mut dyn Controller, seed: u64, mut trace: Optio
                 steps,
                 time: t.time,
                 distance: t.distance,
-                velocity: if t.time > 0.0 { t.distance / t.time } else { 0.0 },
+                velocity: if t.time > 0.0 {
+                    t.distance / t.time
+                } else {
+                    0.0
+                },
                 x4_abs_mean: sum_x4 / steps as f64,
                 x4_abs_max: max_x4,
                 ret,

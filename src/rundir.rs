@@ -22,7 +22,12 @@ pub fn timestamp() -> String {
     let d = doy - (153 * mp + 2) / 5 + 1;
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = yoe + era * 400 + (m <= 2) as i64;
-    format!("{y:04}{m:02}{d:02}-{:02}{:02}{:02}", rem / 3600, rem / 60 % 60, rem % 60)
+    format!(
+        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60
+    )
 }
 
 /// Create the run folder (`out`, or `runs/<kind>-<timestamp>`, made unique) and save the
@@ -41,7 +46,8 @@ pub fn create(out: Option<&Path>, kind: &str, cfg: &Config) -> Result<PathBuf> {
             dir
         }
     };
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating run folder {}", dir.display()))?;
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("creating run folder {}", dir.display()))?;
     crate::atomic::write(&dir.join("config.toml"), cfg.to_toml().as_bytes())?;
     Ok(dir)
 }

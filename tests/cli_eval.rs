@@ -12,8 +12,22 @@ fn eval_json_has_the_table_shape_and_an_easy_loop_is_always_completed() {
     for controller in ["pid", "fuzzy"] {
         let o = Command::new(env!("CARGO_BIN_EXE_sacpid"))
             .current_dir(dir.path())
-            .args(["eval", "--controller", controller, "--path", &fixture("straight.toml")])
-            .args(["--episodes", "6", "--seed", "5", "--json", "--out", controller])
+            .args([
+                "eval",
+                "--controller",
+                controller,
+                "--path",
+                &fixture("straight.toml"),
+            ])
+            .args([
+                "--episodes",
+                "6",
+                "--seed",
+                "5",
+                "--json",
+                "--out",
+                controller,
+            ])
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -22,8 +36,16 @@ fn eval_json_has_the_table_shape_and_an_easy_loop_is_always_completed() {
         assert_eq!(rows.len(), 1);
         let r = &rows[0];
         for key in [
-            "path", "controller", "model", "episodes", "successes", "success_rate",
-            "velocity_mean", "velocity_std", "x4_abs_mean", "iteration_us",
+            "path",
+            "controller",
+            "model",
+            "episodes",
+            "successes",
+            "success_rate",
+            "velocity_mean",
+            "velocity_std",
+            "x4_abs_mean",
+            "iteration_us",
         ] {
             assert!(r.get(key).is_some(), "missing {key} in {r}");
         }
@@ -34,7 +56,13 @@ fn eval_json_has_the_table_shape_and_an_easy_loop_is_always_completed() {
         assert!((0.1..=0.35).contains(&v_mean), "{v_mean}");
         // The run folder holds the config, per-episode CSV and the plots.
         let run = dir.path().join(controller);
-        for f in ["config.toml", "episodes.csv", "results.json", "trajectory_straight.png", "x4_straight.png"] {
+        for f in [
+            "config.toml",
+            "episodes.csv",
+            "results.json",
+            "trajectory_straight.png",
+            "x4_straight.png",
+        ] {
             assert!(run.join(f).is_file(), "missing {f}");
         }
         let csv = std::fs::read_to_string(run.join("episodes.csv")).unwrap();
@@ -47,7 +75,17 @@ fn test_is_an_alias_of_eval() {
     let dir = tempfile::tempdir().unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_sacpid"))
         .current_dir(dir.path())
-        .args(["test", "--controller", "pid", "--path", "path1", "--episodes", "1", "--out", "r"])
+        .args([
+            "test",
+            "--controller",
+            "pid",
+            "--path",
+            "path1",
+            "--episodes",
+            "1",
+            "--out",
+            "r",
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -45,7 +45,19 @@ fn show_and_render_write_pngs_of_the_right_size() {
     assert!(image::open(dir.path().join("p4.png")).unwrap().width() > 500);
     let o = sacpid(
         dir.path(),
-        &["render", "--path", "path4", "--at", "12.5", "--offset", "-0.05", "--heading", "5", "-o", "f.png"],
+        &[
+            "render",
+            "--path",
+            "path4",
+            "--at",
+            "12.5",
+            "--offset",
+            "-0.05",
+            "--heading",
+            "5",
+            "-o",
+            "f.png",
+        ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let img = image::open(dir.path().join("f.png")).unwrap();
@@ -92,14 +104,22 @@ fn unknown_path_name_exits_2_listing_known_names() {
     let o = sacpid(dir.path(), &["show", "--path", "path7"]);
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
-    assert!(e.contains("path7") && e.contains("path1, path2, path3, path4, test"), "{e}");
+    assert!(
+        e.contains("path7") && e.contains("path1, path2, path3, path4, test"),
+        "{e}"
+    );
 }
 
 #[test]
 fn bad_config_exits_2_naming_the_key() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("c.toml"), "[camera]\npitch = 30\n").unwrap();
-    let o = sacpid(dir.path(), &["render", "--path", "path1", "--at", "1", "--config", "c.toml"]);
+    let o = sacpid(
+        dir.path(),
+        &[
+            "render", "--path", "path1", "--at", "1", "--config", "c.toml",
+        ],
+    );
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
     assert!(e.contains("c.toml") && e.contains("pitch"), "{e}");
@@ -110,17 +130,27 @@ fn bad_config_exits_2_naming_the_key() {
 #[test]
 fn vision_prints_a_13_dim_state_and_writes_the_debug_picture() {
     let dir = tempfile::tempdir().unwrap();
-    let o = sacpid(dir.path(), &["vision", "--path", "path4", "--at", "31.2", "-o", "dbg.png", "--json"]);
+    let o = sacpid(
+        dir.path(),
+        &[
+            "vision", "--path", "path4", "--at", "31.2", "-o", "dbg.png", "--json",
+        ],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["state"].as_array().unwrap().len(), 13);
     assert_eq!(v["line_lost"], false);
     assert!(image::open(dir.path().join("dbg.png")).unwrap().width() == 1024);
     // The same pipeline on a frame file (as from a real camera), 2x the calibrated size.
-    let o = sacpid(dir.path(), &["render", "--path", "path1", "--at", "2", "-o", "f.png"]);
+    let o = sacpid(
+        dir.path(),
+        &["render", "--path", "path1", "--at", "2", "-o", "f.png"],
+    );
     assert!(o.status.success());
     let img = image::open(dir.path().join("f.png")).unwrap();
-    img.resize_exact(256, 144, image::imageops::FilterType::Triangle).save(dir.path().join("big.png")).unwrap();
+    img.resize_exact(256, 144, image::imageops::FilterType::Triangle)
+        .save(dir.path().join("big.png"))
+        .unwrap();
     let o = sacpid(dir.path(), &["vision", "--image", "big.png", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

@@ -5,7 +5,11 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn sacpid(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sacpid")).current_dir(dir).args(args).output().expect("run sacpid")
+    Command::new(env!("CARGO_BIN_EXE_sacpid"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("run sacpid")
 }
 
 fn tiny() -> String {
@@ -25,21 +29,62 @@ fn metrics(run: &Path) -> Vec<String> {
 fn train_writes_a_run_folder_and_a_model_that_eval_loads() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let o = sacpid(d, &["train", "--path", "path1", "--config", &tiny(), "--name", "m1", "--out", "run"]);
+    let o = sacpid(
+        d,
+        &[
+            "train",
+            "--path",
+            "path1",
+            "--config",
+            &tiny(),
+            "--name",
+            "m1",
+            "--out",
+            "run",
+        ],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["config.toml", "metrics.csv", "summary.json", "success.png", "return.png", "error.png", "checkpoint/state.json"] {
+    for f in [
+        "config.toml",
+        "metrics.csv",
+        "summary.json",
+        "success.png",
+        "return.png",
+        "error.png",
+        "checkpoint/state.json",
+    ] {
         assert!(d.join("run").join(f).is_file(), "missing {f}");
     }
     for f in ["policy.bpk", "config.toml", "summary.json"] {
-        assert!(d.join("models/m1").join(f).is_file(), "missing model file {f}");
+        assert!(
+            d.join("models/m1").join(f).is_file(),
+            "missing model file {f}"
+        );
     }
     let rows = metrics(&d.join("run"));
     assert_eq!(rows.len(), 5, "header + 4 episodes");
     assert!(rows[0].starts_with("episode,env_steps,updates,success"));
     // Periodic deterministic evaluation every 2 episodes (eval_success column filled).
     let eval_col = |r: &str| r.split(',').nth(21).unwrap().to_string();
-    assert!(eval_col(&rows[1]).is_empty() && !eval_col(&rows[2]).is_empty(), "{rows:?}");
-    let o = sacpid(d, &["eval", "--model", "m1", "--path", "path1", "--episodes", "2", "--json", "--out", "ev"]);
+    assert!(
+        eval_col(&rows[1]).is_empty() && !eval_col(&rows[2]).is_empty(),
+        "{rows:?}"
+    );
+    let o = sacpid(
+        d,
+        &[
+            "eval",
+            "--model",
+            "m1",
+            "--path",
+            "path1",
+            "--episodes",
+            "2",
+            "--json",
+            "--out",
+            "ev",
+        ],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["rows"][0]["model"], "m1");
@@ -51,11 +96,56 @@ fn train_writes_a_run_folder_and_a_model_that_eval_loads() {
 fn resumed_run_equals_the_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let full = sacpid(d, &["train", "--path", "path1", "--config", &tiny(), "--out", "full", "--models-dir", "m"]);
-    assert!(full.status.success(), "{}", String::from_utf8_lossy(&full.stderr));
-    let a = sacpid(d, &["train", "--path", "path1", "--config", &tiny(), "--episodes", "2", "--out", "part", "--models-dir", "m"]);
+    let full = sacpid(
+        d,
+        &[
+            "train",
+            "--path",
+            "path1",
+            "--config",
+            &tiny(),
+            "--out",
+            "full",
+            "--models-dir",
+            "m",
+        ],
+    );
+    assert!(
+        full.status.success(),
+        "{}",
+        String::from_utf8_lossy(&full.stderr)
+    );
+    let a = sacpid(
+        d,
+        &[
+            "train",
+            "--path",
+            "path1",
+            "--config",
+            &tiny(),
+            "--episodes",
+            "2",
+            "--out",
+            "part",
+            "--models-dir",
+            "m",
+        ],
+    );
     assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
-    let b = sacpid(d, &["train", "--path", "path1", "--resume", "part", "--episodes", "4", "--models-dir", "m"]);
+    let b = sacpid(
+        d,
+        &[
+            "train",
+            "--path",
+            "path1",
+            "--resume",
+            "part",
+            "--episodes",
+            "4",
+            "--models-dir",
+            "m",
+        ],
+    );
     assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
     assert_eq!(metrics(&d.join("full")), metrics(&d.join("part")));
 }
@@ -66,7 +156,17 @@ fn ctrl_c_saves_a_checkpoint_and_exits_nonzero() {
     let d = dir.path();
     let mut child = Command::new(env!("CARGO_BIN_EXE_sacpid"))
         .current_dir(d)
-        .args(["train", "--path", "path1", "--config", &tiny(), "--episodes", "500", "--out", "run"])
+        .args([
+            "train",
+            "--path",
+            "path1",
+            "--config",
+            &tiny(),
+            "--episodes",
+            "500",
+            "--out",
+            "run",
+        ])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -76,15 +176,24 @@ fn ctrl_c_saves_a_checkpoint_and_exits_nonzero() {
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
     assert!(csv.exists(), "no episode finished");
-    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
     let out = child.wait_with_output().unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("interrupted") && err.contains("--resume"), "{err}");
+    assert!(
+        err.contains("interrupted") && err.contains("--resume"),
+        "{err}"
+    );
     assert!(d.join("run/checkpoint/state.json").is_file());
     // No temporary folders are left behind.
-    let leftovers: Vec<_> = std::fs::read_dir(d.join("run")).unwrap().filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().starts_with('.')).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(d.join("run"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
 
@@ -95,10 +204,28 @@ fn missing_or_corrupt_model_gives_a_clear_error_naming_the_file() {
     let o = sacpid(d, &["eval", "--model", "nope", "--path", "path1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("models/nope"));
-    let o = sacpid(d, &["train", "--path", "path1", "--config", &tiny(), "--episodes", "1", "--name", "m", "--out", "r"]);
+    let o = sacpid(
+        d,
+        &[
+            "train",
+            "--path",
+            "path1",
+            "--config",
+            &tiny(),
+            "--episodes",
+            "1",
+            "--name",
+            "m",
+            "--out",
+            "r",
+        ],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     std::fs::write(d.join("models/m/policy.bpk"), b"garbage").unwrap();
-    let o = sacpid(d, &["eval", "--model", "m", "--path", "path1", "--episodes", "1"]);
+    let o = sacpid(
+        d,
+        &["eval", "--model", "m", "--path", "path1", "--episodes", "1"],
+    );
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("policy.bpk") && e.contains("corrupt"), "{e}");

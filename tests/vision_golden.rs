@@ -67,7 +67,16 @@ fn regenerate_golden_frames() {
         let k = truth::curvature_ahead(&track, s, cfg.vision.topview_near, cfg.vision.topview_far);
         let curve_sign = if k.abs() < 0.2 { 0 } else { k.signum() as i32 };
         let junction = truth::junction_ahead(&track, s, 1.4).is_some();
-        cases.push(Case { name: name.into(), path: path.into(), at, offset, heading_deg: hd, x4, curve_sign, junction });
+        cases.push(Case {
+            name: name.into(),
+            path: path.into(),
+            at,
+            offset,
+            heading_deg: hd,
+            x4,
+            curve_sign,
+            junction,
+        });
     }
     let text = toml::to_string_pretty(&Golden { case: cases }).unwrap();
     std::fs::write(data_dir().join("golden.toml"), text).unwrap();
@@ -82,25 +91,47 @@ fn golden_frames_give_the_expected_states() {
     let calib = Calibration::from_config(&cfg.camera);
     let mut pipe = Pipeline::new(calib, &cfg.vision);
     for c in &golden.case {
-        let img = image::open(data_dir().join(format!("{}.png", c.name))).unwrap().to_rgb8();
+        let img = image::open(data_dir().join(format!("{}.png", c.name)))
+            .unwrap()
+            .to_rgb8();
         let p = pipe.process(&img, 0.3, 0.0);
         match (c.x4, p.state) {
             (None, None) => continue,
             (None, Some(s)) => panic!("{}: expected line lost, got x4 = {}", c.name, s.x4()),
             (Some(_), None) => panic!("{}: line lost", c.name),
             (Some(x4), Some(s)) => {
-                assert!((s.x4() - x4).abs() < 0.05, "{}: x4 {} vs truth {x4}", c.name, s.x4());
+                assert!(
+                    (s.x4() - x4).abs() < 0.05,
+                    "{}: x4 {} vs truth {x4}",
+                    c.name,
+                    s.x4()
+                );
                 // x1..x5 ordered top to bottom, all in [-1, 1].
                 for d in 1..=5 {
                     let (x, y) = s.point(d);
-                    assert!((-1.0..=1.0).contains(&x) && (-1.0..=1.0).contains(&y), "{}", c.name);
+                    assert!(
+                        (-1.0..=1.0).contains(&x) && (-1.0..=1.0).contains(&y),
+                        "{}",
+                        c.name
+                    );
                 }
                 assert!(s.point(1).1 < s.point(5).1, "{}", c.name);
                 // With w = 0, e_c = -c_line / scale: its sign is the curve's, flipped.
                 if c.curve_sign != 0 {
-                    assert_eq!(-(s.ec().signum() as i32), c.curve_sign, "{}: e_c {}", c.name, s.ec());
+                    assert_eq!(
+                        -(s.ec().signum() as i32),
+                        c.curve_sign,
+                        "{}: e_c {}",
+                        c.name,
+                        s.ec()
+                    );
                 } else {
-                    assert!(s.ec().abs() < 0.15, "{}: e_c {} on a straight", c.name, s.ec());
+                    assert!(
+                        s.ec().abs() < 0.15,
+                        "{}: e_c {} on a straight",
+                        c.name,
+                        s.ec()
+                    );
                 }
                 if c.junction {
                     assert!(!pipe.trace().forks.is_empty(), "{}: no fork pixels", c.name);

@@ -68,7 +68,10 @@ pub fn closed_loop_table(cfg: &Config) -> Result<()> {
         }
         black_box(world.step(&track, 0.3, 0.05));
     });
-    let states: Vec<_> = frames.iter().filter_map(|f| pipe.process(f, 0.3, 0.1).state).collect();
+    let states: Vec<_> = frames
+        .iter()
+        .filter_map(|f| pipe.process(f, 0.3, 0.1).state)
+        .collect();
     let mut fz = FuzzyPid::new(&cfg.control);
     let fuzzy = median_us(20000, |i| {
         black_box(fz.step(Some(&states[i % states.len()])));
@@ -85,13 +88,32 @@ pub fn closed_loop_table(cfg: &Config) -> Result<()> {
     let fuzzy_sps = closed_loop(cfg, track.clone(), &mut FuzzyPid::new(&cfg.control), 5000);
     println!("sacpid bench (path4, one thread; medians)");
     println!("{:<40} {:>12}", "stage", "time");
-    println!("{:<40} {:>9.1} us", format!("render 128x72, {}x{} supersampling", cfg.camera.supersample, cfg.camera.supersample), render);
-    println!("{:<40} {:>9.1} us", "vision frame -> state (both views)", vision);
-    println!("{:<40} {:>9.1} us", "sim control period (physics + truth)", sim);
-    println!("{:<40} {:>9.2} us", "fuzzy PID step (2 Mamdani + dual PID)", fuzzy);
+    println!(
+        "{:<40} {:>9.1} us",
+        format!(
+            "render 128x72, {}x{} supersampling",
+            cfg.camera.supersample, cfg.camera.supersample
+        ),
+        render
+    );
+    println!(
+        "{:<40} {:>9.1} us",
+        "vision frame -> state (both views)", vision
+    );
+    println!(
+        "{:<40} {:>9.1} us",
+        "sim control period (physics + truth)", sim
+    );
+    println!(
+        "{:<40} {:>9.2} us",
+        "fuzzy PID step (2 Mamdani + dual PID)", fuzzy
+    );
     println!("{:<40} {:>9.3} us", "dual PID step (mean)", dual_us);
     println!("{:<40} {:>9.0} steps/s", "closed loop, fixed PID", pid_sps);
-    println!("{:<40} {:>9.0} steps/s", "closed loop, fuzzy PID", fuzzy_sps);
+    println!(
+        "{:<40} {:>9.0} steps/s",
+        "closed loop, fuzzy PID", fuzzy_sps
+    );
     Ok(())
 }
 
@@ -106,7 +128,13 @@ fn update_rate(cfg: &crate::config::SacConfig, seed: u64) -> (f64, f64) {
     for _ in 0..20_000 {
         let o: [f32; OBS] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
         let a: [f32; ACT] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        replay.push(&o, &a, rng.random_range(0.0..0.5), &o, rng.random_bool(0.01));
+        replay.push(
+            &o,
+            &a,
+            rng.random_range(0.0..0.5),
+            &o,
+            rng.random_bool(0.01),
+        );
     }
     let mut batch = Batch::default();
     for _ in 0..3 {
@@ -148,16 +176,58 @@ pub fn train_table(cfg: &Config) -> Result<()> {
         gemm / 1e3,
         2.0 * 512f64.powi(3) / (gemm * 1e3)
     );
+    // One control step of SAC-PID with the paper's policy: vision + 2x512 policy + dual PID.
+    {
+        use crate::control::Controller;
+        let track = Track::load("path4")?;
+        let r = Renderer::new(&track, &cfg.camera);
+        let frames: Vec<_> = (0..32)
+            .map(|i| r.render(&track.pose_at(i as f64 * track.main.length / 32.0, 0.02, 0.03)))
+            .collect();
+        let mut pipe = Pipeline::new(r.calib, &cfg.vision);
+        let agent = crate::sac::agent::Agent::new(&crate::config::SacConfig::default(), cfg.seed);
+        let mut ctrl = crate::sac::controller::SacPid::new("bench".into(), agent, &cfg.control);
+        let step = median_us(2000, |i| {
+            let p = pipe.process(&frames[i % 32], 0.3, 0.1);
+            black_box(ctrl.step(p.state.as_ref()));
+        });
+        println!("control step, vision + 2x512 policy + dual PID: {step:.1} us (median)");
+    }
     println!("sacpid bench train (burn flex CPU backend, one process)");
-    println!("{:<34} {:>12} {:>10} {:>14}", "network / batch", "update ms", "updates/s", "policy act us");
+    println!(
+        "{:<34} {:>12} {:>10} {:>14}",
+        "network / batch", "update ms", "updates/s", "policy act us"
+    );
     for (label, sc) in [
-        (format!("paper {}x{} / {}", sc_layers(&paper), paper.hidden_units, paper.batch_size), paper.clone()),
-        (format!("fast {}x{} / {}", sc_layers(&fast), fast.hidden_units, fast.batch_size), fast.clone()),
+        (
+            format!(
+                "paper {}x{} / {}",
+                sc_layers(&paper),
+                paper.hidden_units,
+                paper.batch_size
+            ),
+            paper.clone(),
+        ),
+        (
+            format!(
+                "fast {}x{} / {}",
+                sc_layers(&fast),
+                fast.hidden_units,
+                fast.batch_size
+            ),
+            fast.clone(),
+        ),
     ] {
         for algo in [crate::config::SacAlgo::SacV1, crate::config::SacAlgo::SacV2] {
             let sc = crate::config::SacConfig { algo, ..sc.clone() };
             let (ms, infer) = update_rate(&sc, cfg.seed);
-            println!("{:<34} {:>12.2} {:>10.1} {:>14.1}", format!("{label} {algo:?}"), ms, 1e3 / ms, infer);
+            println!(
+                "{:<34} {:>12.2} {:>10.1} {:>14.1}",
+                format!("{label} {algo:?}"),
+                ms,
+                1e3 / ms,
+                infer
+            );
         }
     }
     Ok(())

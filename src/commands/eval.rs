@@ -54,7 +54,10 @@ pub struct Row {
 }
 
 /// Build the controller for a choice.
-pub fn make_controller(cfg: &Config, choice: &ControllerChoice) -> Result<(Box<dyn Controller>, Option<String>)> {
+pub fn make_controller(
+    cfg: &Config,
+    choice: &ControllerChoice,
+) -> Result<(Box<dyn Controller>, Option<String>)> {
     Ok(match choice {
         ControllerChoice::Pid => (Box::new(FixedPid::new(&cfg.control)), None),
         ControllerChoice::Fuzzy => (Box::new(FuzzyPid::new(&cfg.control)), None),
@@ -91,7 +94,12 @@ pub fn eval_track(
     for i in 0..episodes {
         let mut tr = Vec::new();
         let keep = i < keep_traces;
-        let m = episode::run(&mut env, ctrl, seed.wrapping_add(i as u64), keep.then_some(&mut tr));
+        let m = episode::run(
+            &mut env,
+            ctrl,
+            seed.wrapping_add(i as u64),
+            keep.then_some(&mut tr),
+        );
         if keep {
             traces.push(tr);
         }
@@ -107,7 +115,11 @@ pub fn eval_track(
 pub fn summarise(path: &str, controller: &str, model: Option<String>, m: &[EpisodeMetrics]) -> Row {
     let successes = m.iter().filter(|e| e.success).count();
     let v: Vec<f64> = m.iter().filter(|e| e.success).map(|e| e.velocity).collect();
-    let v = if v.is_empty() { m.iter().map(|e| e.velocity).collect() } else { v };
+    let v = if v.is_empty() {
+        m.iter().map(|e| e.velocity).collect()
+    } else {
+        v
+    };
     let (vm, vs) = mean_std(&v);
     Row {
         path: path.to_string(),
@@ -125,19 +137,38 @@ pub fn summarise(path: &str, controller: &str, model: Option<String>, m: &[Episo
 
 /// Write the trajectory and x4 plots of one path.
 pub fn plot_path(dir: &Path, track: &Track, label: &str, traces: &[Vec<TraceRow>]) -> Result<()> {
-    let xy: Vec<Vec<[f64; 2]>> = traces.iter().map(|t| t.iter().map(|r| [r.x, r.y]).collect()).collect();
-    let labels: Vec<String> = (0..xy.len()).map(|i| format!("{label} episode {}", i + 1)).collect();
+    let xy: Vec<Vec<[f64; 2]>> = traces
+        .iter()
+        .map(|t| t.iter().map(|r| [r.x, r.y]).collect())
+        .collect();
+    let labels: Vec<String> = (0..xy.len())
+        .map(|i| format!("{label} episode {}", i + 1))
+        .collect();
     let tr: Vec<Trace<'_>> = xy
         .iter()
         .zip(&labels)
-        .map(|(p, l)| Trace { label: l, points: p })
+        .map(|(p, l)| Trace {
+            label: l,
+            points: p,
+        })
         .collect();
-    plot::track_png(track, &tr, &dir.join(format!("trajectory_{}.png", track.name)))?;
+    plot::track_png(
+        track,
+        &tr,
+        &dir.join(format!("trajectory_{}.png", track.name)),
+    )?;
     let x4: Vec<Vec<(f64, f64)>> = traces
         .iter()
         .map(|t| t.iter().filter_map(|r| r.x4.map(|x| (r.t, x))).collect())
         .collect();
-    let series: Vec<Series<'_>> = x4.iter().zip(&labels).map(|(p, l)| Series { label: l, points: p }).collect();
+    let series: Vec<Series<'_>> = x4
+        .iter()
+        .zip(&labels)
+        .map(|(p, l)| Series {
+            label: l,
+            points: p,
+        })
+        .collect();
     plot::series_png(
         &format!("{} - {label}: error x4 over time", track.name),
         "time [s]",
@@ -155,7 +186,17 @@ pub fn episodes_csv(rows: &[(String, String, EpisodeMetrics)]) -> String {
         let _ = writeln!(
             s,
             "{p},{c},{},{:?},{},{},{:.2},{:.3},{:.4},{:.4},{:.4},{:.3},{:.1}",
-            m.seed, m.status, m.success as u8, m.steps, m.time, m.distance, m.velocity, m.x4_abs_mean, m.x4_abs_max, m.ret, m.iteration_us
+            m.seed,
+            m.status,
+            m.success as u8,
+            m.steps,
+            m.time,
+            m.distance,
+            m.velocity,
+            m.x4_abs_mean,
+            m.x4_abs_max,
+            m.ret,
+            m.iteration_us
         );
     }
     s
@@ -165,7 +206,15 @@ pub fn episodes_csv(rows: &[(String, String, EpisodeMetrics)]) -> String {
 pub fn print_table(rows: &[Row], to_stderr: bool) {
     let mut t = format!(
         "{:<7} {:<10} {:<10} {:>5} {:>9} {:>9} {:>17} {:>8} {:>9}\n",
-        "path", "controller", "model", "tests", "successes", "success%", "velocity m/s", "|x4|", "iter_us"
+        "path",
+        "controller",
+        "model",
+        "tests",
+        "successes",
+        "success%",
+        "velocity m/s",
+        "|x4|",
+        "iter_us"
     );
     for r in rows {
         let _ = writeln!(
@@ -195,30 +244,54 @@ pub fn run(cfg: &Config, args: &EvalArgs) -> Result<()> {
     cfg.sim.start_jitter.enabled |= args.jitter;
     cfg.camera.randomize.enabled |= args.randomize;
     let cfg = &cfg;
-    let tracks: Vec<Arc<Track>> = args.paths.iter().map(|p| Track::load(p).map(Arc::new)).collect::<Result<_, _>>()?;
+    let tracks: Vec<Arc<Track>> = args
+        .paths
+        .iter()
+        .map(|p| Track::load(p).map(Arc::new))
+        .collect::<Result<_, _>>()?;
     let (mut ctrl, model) = make_controller(cfg, &args.controller)?;
     let label = model.clone().unwrap_or_else(|| ctrl.label());
     let dir = crate::rundir::create(args.out.as_deref(), &format!("eval-{label}"), cfg)?;
     let bar = ProgressBar::new((tracks.len() * args.episodes) as u64);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} eval {msg} [{bar:30}] {pos}/{len} episodes ({elapsed})")
-            .expect("static template")
-            .progress_chars("=> "),
+        ProgressStyle::with_template(
+            "{spinner} eval {msg} [{bar:30}] {pos}/{len} episodes ({elapsed})",
+        )
+        .expect("static template")
+        .progress_chars("=> "),
     );
     let mut rows = Vec::new();
     let mut all = Vec::new();
     for track in &tracks {
         bar.set_message(track.name.clone());
-        let (m, traces) = eval_track(cfg, track.clone(), ctrl.as_mut(), args.episodes, args.seed, 3, Some(&bar));
+        let (m, traces) = eval_track(
+            cfg,
+            track.clone(),
+            ctrl.as_mut(),
+            args.episodes,
+            args.seed,
+            3,
+            Some(&bar),
+        );
         plot_path(&dir, track, &label, &traces)?;
-        let controller = if model.is_some() { "sac-pid".to_string() } else { ctrl.label() };
+        let controller = if model.is_some() {
+            "sac-pid".to_string()
+        } else {
+            ctrl.label()
+        };
         rows.push(summarise(&track.name, &controller, model.clone(), &m));
-        all.extend(m.into_iter().map(|e| (track.name.clone(), label.clone(), e)));
+        all.extend(
+            m.into_iter()
+                .map(|e| (track.name.clone(), label.clone(), e)),
+        );
     }
     bar.finish_and_clear();
     crate::atomic::write(&dir.join("episodes.csv"), episodes_csv(&all).as_bytes())?;
     let json = serde_json::json!({ "rows": rows, "run_dir": dir });
-    crate::atomic::write(&dir.join("results.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+    crate::atomic::write(
+        &dir.join("results.json"),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
     print_table(&rows, args.json);
     if args.json {
         println!("{json}");

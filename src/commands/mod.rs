@@ -3,9 +3,9 @@
 
 mod bench;
 pub mod eval;
-pub mod train;
 mod paths;
 mod render;
+pub mod train;
 pub mod vision;
 pub mod vision_eval;
 
@@ -26,7 +26,16 @@ pub fn run(cmd: Command) -> Result<()> {
             randomize,
             seed,
             output,
-        } => render::render(&config, &path, at, offset, heading_deg, randomize, seed, &output),
+        } => render::render(
+            &config,
+            &path,
+            at,
+            offset,
+            heading_deg,
+            randomize,
+            seed,
+            &output,
+        ),
         Command::Vision { config, args } => vision::run(&config, &args),
         Command::VisionEval { config, args } => vision_eval::run(&config, &args),
         Command::Eval { config, args } => eval::run(&config, &args),

@@ -21,7 +21,9 @@ pub fn render(
 ) -> Result<()> {
     let track = Track::load(path)?;
     if !at.is_finite() || !offset.is_finite() || !heading_deg.is_finite() {
-        return Err(InputError("--at, --offset and --heading must be finite numbers".into()).into());
+        return Err(
+            InputError("--at, --offset and --heading must be finite numbers".into()).into(),
+        );
     }
     let mut cam = cfg.camera.clone();
     cam.randomize.enabled |= randomize;

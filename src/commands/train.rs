@@ -47,7 +47,13 @@ loss_value,loss_critic,loss_actor,alpha,log_prob,kmp,kmi,kmd,kcp,kci,kcd,eval_su
 
 /// Deterministic evaluation of the current policy (separate env, no learning).
 /// Episodes start with the seeded start jitter on, as in `sacpid eval`.
-fn evaluate(cfg: &Config, track: &Arc<Track>, agent_policy: &Agent, episodes: usize, seed: u64) -> f64 {
+fn evaluate(
+    cfg: &Config,
+    track: &Arc<Track>,
+    agent_policy: &Agent,
+    episodes: usize,
+    seed: u64,
+) -> f64 {
     let mut cfg = cfg.clone();
     cfg.sim.start_jitter.enabled = true;
     let cfg = &cfg;
@@ -56,7 +62,15 @@ fn evaluate(cfg: &Config, track: &Arc<Track>, agent_policy: &Agent, episodes: us
     let mut ctrl = SacPid::new("eval".into(), a, &cfg.control);
     let mut env = Env::new(cfg, track.clone());
     let ok = (0..episodes)
-        .filter(|&i| episode::run(&mut env, &mut ctrl, seed.wrapping_add(1_000_003 * (i as u64 + 1)), None).success)
+        .filter(|&i| {
+            episode::run(
+                &mut env,
+                &mut ctrl,
+                seed.wrapping_add(1_000_003 * (i as u64 + 1)),
+                None,
+            )
+            .success
+        })
         .count();
     ok as f64 / episodes.max(1) as f64
 }
@@ -75,23 +89,46 @@ fn smooth(v: &[(f64, f64)], k: usize) -> Vec<(f64, f64)> {
 fn plots(dir: &Path, rows: &[String], name: &str) -> Result<()> {
     let col = |r: &str, i: usize| r.split(',').nth(i).and_then(|x| x.parse::<f64>().ok());
     let series = |i: usize| -> Vec<(f64, f64)> {
-        rows.iter().filter_map(|r| Some((col(r, 0)?, col(r, i)?))).collect()
+        rows.iter()
+            .filter_map(|r| Some((col(r, 0)?, col(r, i)?)))
+            .collect()
     };
     let success = series(3);
     let eval: Vec<(f64, f64)> = series(21);
     let s_success = smooth(&success, 20);
-    let mut sets = vec![Series { label: "smoothed success rate (20 episodes)", points: &s_success }];
+    let mut sets = vec![Series {
+        label: "smoothed success rate (20 episodes)",
+        points: &s_success,
+    }];
     if !eval.is_empty() {
-        sets.push(Series { label: "deterministic evaluation", points: &eval });
+        sets.push(Series {
+            label: "deterministic evaluation",
+            points: &eval,
+        });
     }
-    plot::series_png(&format!("{name}: success rate"), "episode", "success rate", &sets, &dir.join("success.png"))?;
+    plot::series_png(
+        &format!("{name}: success rate"),
+        "episode",
+        "success rate",
+        &sets,
+        &dir.join("success.png"),
+    )?;
     let ret = series(6);
     let s_ret = smooth(&ret, 20);
     plot::series_png(
         &format!("{name}: episode return"),
         "episode",
         "return",
-        &[Series { label: "return", points: &ret }, Series { label: "smoothed (20)", points: &s_ret }],
+        &[
+            Series {
+                label: "return",
+                points: &ret,
+            },
+            Series {
+                label: "smoothed (20)",
+                points: &s_ret,
+            },
+        ],
         &dir.join("return.png"),
     )?;
     let err = smooth(&series(9), 20);
@@ -99,7 +136,10 @@ fn plots(dir: &Path, rows: &[String], name: &str) -> Result<()> {
         &format!("{name}: error |x4|"),
         "episode",
         "mean |x4| (smoothed, 20)",
-        &[Series { label: "smoothed error", points: &err }],
+        &[Series {
+            label: "smoothed error",
+            points: &err,
+        }],
         &dir.join("error.png"),
     )
 }
@@ -110,12 +150,24 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
         Some(run) => {
             let c = run.join("config.toml");
             if !c.is_file() {
-                return Err(InputError(format!("cannot resume {}: no config.toml in it", run.display())).into());
+                return Err(InputError(format!(
+                    "cannot resume {}: no config.toml in it",
+                    run.display()
+                ))
+                .into());
             }
-            (Config::load(Some(&c), &[]).with_context(|| format!("resuming {}", run.display()))?, run.clone())
+            (
+                Config::load(Some(&c), &[])
+                    .with_context(|| format!("resuming {}", run.display()))?,
+                run.clone(),
+            )
         }
         None => {
-            let dir = crate::rundir::create(args.out.as_deref(), &format!("train-{}", args.path), cli_cfg)?;
+            let dir = crate::rundir::create(
+                args.out.as_deref(),
+                &format!("train-{}", args.path),
+                cli_cfg,
+            )?;
             (cli_cfg.clone(), dir)
         }
     };
@@ -124,7 +176,10 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     }
     crate::atomic::write(&dir.join("config.toml"), cfg.to_toml().as_bytes())?;
     let track = Arc::new(Track::load(&args.path)?);
-    let name = args.name.clone().unwrap_or_else(|| format!("model-{}", track.name));
+    let name = args
+        .name
+        .clone()
+        .unwrap_or_else(|| format!("model-{}", track.name));
     let seed = cfg.seed;
     let ckpt_dir = dir.join("checkpoint");
 
@@ -135,10 +190,20 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
             ckpt_dir.display()
         )))?;
         let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap_or_default();
-        let rows: Vec<String> = text.lines().skip(1).take(s.episode as usize).map(str::to_string).collect();
+        let rows: Vec<String> = text
+            .lines()
+            .skip(1)
+            .take(s.episode as usize)
+            .map(str::to_string)
+            .collect();
         (a, r, s, rows)
     } else {
-        (Agent::new(&cfg.sac, seed), Replay::new(cfg.sac.buffer_size), TrainState::default(), Vec::new())
+        (
+            Agent::new(&cfg.sac, seed),
+            Replay::new(cfg.sac.buffer_size),
+            TrainState::default(),
+            Vec::new(),
+        )
     };
 
     STOP.store(false, Ordering::SeqCst);
@@ -150,9 +215,11 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     let total = cfg.train.episodes as u64;
     let bar = ProgressBar::new(total);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} train {prefix} [{bar:25}] {pos}/{len} ep ({elapsed}) {msg}")
-            .expect("static template")
-            .progress_chars("=> "),
+        ProgressStyle::with_template(
+            "{spinner} train {prefix} [{bar:25}] {pos}/{len} ep ({elapsed}) {msg}",
+        )
+        .expect("static template")
+        .progress_chars("=> "),
     );
     bar.set_prefix(track.name.clone());
     bar.set_position(st.episode);
@@ -208,7 +275,10 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
             // Store (s, a, r, s', done): s' falls back to the last seen state when the line is
             // lost on a terminal step (its value is masked by done).
             if let Some(o) = obs {
-                let next = step.state.map(|s| s.0).or(if step.done { last_obs } else { None });
+                let next = step
+                    .state
+                    .map(|s| s.0)
+                    .or(if step.done { last_obs } else { None });
                 if let Some(n) = next {
                     replay.push(&o, &action, step.reward as f32, &n, step.done);
                 }
@@ -226,7 +296,11 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
                         bail!(
                             "training diverged: non-finite loss at episode {ep}, update {} (value {}, critic {}, actor {}); \
                              the last good checkpoint is in {}",
-                            st.updates, l.value, l.critic, l.actor, ckpt_dir.display()
+                            st.updates,
+                            l.value,
+                            l.critic,
+                            l.actor,
+                            ckpt_dir.display()
                         );
                     }
                     loss_sum.value += l.value;
@@ -251,7 +325,15 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
             recent.pop_front();
         }
         let eval = (cfg.train.eval_every > 0 && st.episode % cfg.train.eval_every as u64 == 0)
-            .then(|| evaluate(&cfg, &track, &agent, cfg.train.eval_episodes, seed ^ st.episode));
+            .then(|| {
+                evaluate(
+                    &cfg,
+                    &track,
+                    &agent,
+                    cfg.train.eval_episodes,
+                    seed ^ st.episode,
+                )
+            });
         let nl = n_loss.max(1) as f64;
         let t = &status.truth;
         let mut row = String::new();
@@ -266,7 +348,11 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
             steps,
             ret,
             t.distance,
-            if t.time > 0.0 { t.distance / t.time } else { 0.0 },
+            if t.time > 0.0 {
+                t.distance / t.time
+            } else {
+                0.0
+            },
             sum_x4 / steps as f64,
             loss_sum.value / nl,
             loss_sum.critic / nl,
@@ -277,7 +363,12 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
         for g in gain_sum {
             let _ = write!(row, ",{:.5}", g / steps as f64);
         }
-        let _ = write!(row, ",{},{:.1}", eval.map_or(String::new(), |e| format!("{e:.3}")), st.wall_s);
+        let _ = write!(
+            row,
+            ",{},{:.1}",
+            eval.map_or(String::new(), |e| format!("{e:.3}")),
+            st.wall_s
+        );
         rows.push(row);
         let mut csv = String::from(CSV_HEADER);
         csv.push('\n');
@@ -297,7 +388,10 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
             eval.map_or(String::new(), |e| format!(" | eval {:.0}%", 100.0 * e))
         ));
         let interrupted = STOP.load(Ordering::SeqCst);
-        if interrupted || (cfg.train.checkpoint_every > 0 && st.episode % cfg.train.checkpoint_every as u64 == 0) {
+        if interrupted
+            || (cfg.train.checkpoint_every > 0
+                && st.episode % cfg.train.checkpoint_every as u64 == 0)
+        {
             save(&agent, &replay, &st)?;
         }
         if interrupted {
@@ -315,7 +409,13 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     bar.finish_and_clear();
     save(&agent, &replay, &st)?;
     plots(&dir, &rows, &name)?;
-    let final_eval = evaluate(&cfg, &track, &agent, cfg.train.eval_episodes.max(5), seed ^ 0xE7A1);
+    let final_eval = evaluate(
+        &cfg,
+        &track,
+        &agent,
+        cfg.train.eval_episodes.max(5),
+        seed ^ 0xE7A1,
+    );
     let summary = serde_json::json!({
         "name": name,
         "path": track.name,
@@ -327,7 +427,10 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
         "algo": cfg.sac.algo,
         "run_dir": dir,
     });
-    crate::atomic::write(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    crate::atomic::write(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
     let model_dir = args.models_dir.join(&name);
     checkpoint::save_model(&model_dir, &agent, &cfg, &summary)?;
     eprintln!(
@@ -342,4 +445,3 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     println!("{summary}");
     Ok(())
 }
-

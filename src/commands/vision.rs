@@ -20,7 +20,10 @@ pub enum Source {
         heading_deg: f64,
     },
     /// An image file, with an optional camera calibration TOML (CameraConfig keys).
-    Image { file: PathBuf, camera: Option<PathBuf> },
+    Image {
+        file: PathBuf,
+        camera: Option<PathBuf>,
+    },
 }
 
 /// Options of `sacpid vision`.
@@ -44,9 +47,9 @@ fn load_camera(file: &Path) -> Result<CameraConfig> {
         Some(v) if table.len() == 1 => v.clone(),
         _ => toml::Value::Table(table),
     };
-    value
-        .try_into()
-        .map_err(|e: toml::de::Error| InputError(format!("invalid camera file {}: {e}", file.display())).into())
+    value.try_into().map_err(|e: toml::de::Error| {
+        InputError(format!("invalid camera file {}: {e}", file.display())).into()
+    })
 }
 
 pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {

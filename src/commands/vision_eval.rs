@@ -53,7 +53,13 @@ fn p95(v: &mut [f64]) -> f64 {
 }
 
 /// Evaluate one path.
-pub fn eval_path(cfg: &Config, name: &str, samples: usize, seed: u64, randomize: bool) -> Result<PathRow> {
+pub fn eval_path(
+    cfg: &Config,
+    name: &str,
+    samples: usize,
+    seed: u64,
+    randomize: bool,
+) -> Result<PathRow> {
     let track = Track::load(name)?;
     let mut cam = cfg.camera.clone();
     cam.randomize.enabled = randomize;
@@ -64,7 +70,8 @@ pub fn eval_path(cfg: &Config, name: &str, samples: usize, seed: u64, randomize:
     let (near, far) = (cfg.vision.topview_near, cfg.vision.topview_far);
     let mut frame = renderer.blank();
     let (mut errs, mut fork_errs) = (Vec::new(), Vec::new());
-    let (mut curve_n, mut curve_ok, mut lost_false, mut captured) = (0usize, 0usize, 0usize, 0usize);
+    let (mut curve_n, mut curve_ok, mut lost_false, mut captured) =
+        (0usize, 0usize, 0usize, 0usize);
     for i in 0..samples {
         let at_fork = !junctions.is_empty() && rng.random_bool(0.3);
         let (s, off, hd) = if at_fork {
@@ -116,7 +123,11 @@ pub fn eval_path(cfg: &Config, name: &str, samples: usize, seed: u64, randomize:
             }
         }
     }
-    let mean = if errs.is_empty() { 0.0 } else { errs.iter().sum::<f64>() / errs.len() as f64 };
+    let mean = if errs.is_empty() {
+        0.0
+    } else {
+        errs.iter().sum::<f64>() / errs.len() as f64
+    };
     Ok(PathRow {
         path: track.name.clone(),
         samples,
@@ -124,9 +135,17 @@ pub fn eval_path(cfg: &Config, name: &str, samples: usize, seed: u64, randomize:
         x4_err_p95: p95(&mut errs),
         fork_samples: fork_errs.len(),
         fork_x4_err_p95: p95(&mut fork_errs),
-        fork_capture_rate: if fork_errs.is_empty() { 0.0 } else { captured as f64 / fork_errs.len() as f64 },
+        fork_capture_rate: if fork_errs.is_empty() {
+            0.0
+        } else {
+            captured as f64 / fork_errs.len() as f64
+        },
         curve_samples: curve_n,
-        ec_sign_agreement: if curve_n == 0 { 1.0 } else { curve_ok as f64 / curve_n as f64 },
+        ec_sign_agreement: if curve_n == 0 {
+            1.0
+        } else {
+            curve_ok as f64 / curve_n as f64
+        },
         line_lost_false: lost_false,
         randomize,
     })
@@ -135,7 +154,13 @@ pub fn eval_path(cfg: &Config, name: &str, samples: usize, seed: u64, randomize:
 pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
     let mut rows = Vec::new();
     for (k, name) in args.paths.iter().enumerate() {
-        rows.push(eval_path(cfg, name, args.samples, args.seed.wrapping_add(k as u64), args.randomize)?);
+        rows.push(eval_path(
+            cfg,
+            name,
+            args.samples,
+            args.seed.wrapping_add(k as u64),
+            args.randomize,
+        )?);
     }
     if args.json {
         println!("{}", serde_json::json!({ "paths": rows }));
@@ -143,7 +168,16 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
     }
     println!(
         "{:<7} {:>7} {:>8} {:>8} {:>6} {:>9} {:>8} {:>6} {:>8} {:>5}",
-        "path", "samples", "x4_mean", "x4_p95", "forks", "fork_p95", "capture", "curves", "ec_sign", "lost"
+        "path",
+        "samples",
+        "x4_mean",
+        "x4_p95",
+        "forks",
+        "fork_p95",
+        "capture",
+        "curves",
+        "ec_sign",
+        "lost"
     );
     for r in &rows {
         println!(

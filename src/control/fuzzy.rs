@@ -134,7 +134,10 @@ mod tests {
     fn zero_error_fires_the_centre_rule_only() {
         // (ZO, ZO): kp ZO -> 0, ki ZO -> 0, kd NS -> -1 (a single full-strength rule).
         let u = infer(0.0, 0.0);
-        assert!(u[0].abs() < 1e-9 && u[1].abs() < 1e-9 && (u[2] + 1.0).abs() < 1e-9, "{u:?}");
+        assert!(
+            u[0].abs() < 1e-9 && u[1].abs() < 1e-9 && (u[2] + 1.0).abs() < 1e-9,
+            "{u:?}"
+        );
         assert!(to_range(u[0], [-20.0, 20.0]).abs() < 1e-9);
         assert!((to_range(u[1], [0.0, 0.5]) - 0.25).abs() < 1e-9);
     }

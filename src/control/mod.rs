@@ -101,7 +101,12 @@ impl Controller for FuzzyPid {
         let (x4, ec) = (s.x4(), s.ec());
         let (px, pc) = self.prev.unwrap_or((x4, ec));
         self.prev = Some((x4, ec));
-        self.last = self.schedule(x4, (x4 - px).clamp(-1.0, 1.0), ec, (ec - pc).clamp(-1.0, 1.0));
+        self.last = self.schedule(
+            x4,
+            (x4 - px).clamp(-1.0, 1.0),
+            ec,
+            (ec - pc).clamp(-1.0, 1.0),
+        );
         self.pid.step(x4, ec, &self.last)
     }
 }

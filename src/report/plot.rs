@@ -31,7 +31,8 @@ pub fn draw_png(
         let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
         draw(root)?;
     }
-    let img = image::RgbImage::from_raw(size.0, size.1, buf).ok_or_else(|| anyhow!("bad buffer"))?;
+    let img =
+        image::RgbImage::from_raw(size.0, size.1, buf).ok_or_else(|| anyhow!("bad buffer"))?;
     crate::atomic::write_png(output, &img)
 }
 
@@ -65,7 +66,12 @@ pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<(
         root.fill(&WHITE).map_err(e)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!("{} - {:.1} m loop, {} branches", track.name, track.main.length, track.branches.len()),
+                format!(
+                    "{} - {:.1} m loop, {} branches",
+                    track.name,
+                    track.main.length,
+                    track.branches.len()
+                ),
                 ("sans-serif", 22),
             )
             .margin(12)
@@ -90,11 +96,17 @@ pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<(
         for (i, b) in track.branches.iter().enumerate() {
             let pts: Vec<(f64, f64)> = b.line.pts.iter().map(|p| (p[0], p[1])).collect();
             let s = chart
-                .draw_series(LineSeries::new(pts, RGBColor(110, 110, 110).stroke_width(3)))
+                .draw_series(LineSeries::new(
+                    pts,
+                    RGBColor(110, 110, 110).stroke_width(3),
+                ))
                 .map_err(e)?;
             if i == 0 {
                 s.label("branches / crossings").legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(110, 110, 110).stroke_width(3))
+                    PathElement::new(
+                        vec![(x, y), (x + 20, y)],
+                        RGBColor(110, 110, 110).stroke_width(3),
+                    )
                 });
             }
         }
@@ -105,7 +117,9 @@ pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<(
                 .draw_series(LineSeries::new(pts, c.stroke_width(2)))
                 .map_err(e)?
                 .label(t.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
         }
         // Start arrow.
         let st = track.start;
@@ -121,10 +135,18 @@ pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<(
             (tip.0 + ly * 0.2, tip.1 + lx * 0.2),
         ];
         chart
-            .draw_series(std::iter::once(PathElement::new(arrow, RGBColor(0, 150, 60).stroke_width(4))))
+            .draw_series(std::iter::once(PathElement::new(
+                arrow,
+                RGBColor(0, 150, 60).stroke_width(4),
+            )))
             .map_err(e)?
             .label("start = goal")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(0, 150, 60).stroke_width(4)));
+            .legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 20, y)],
+                    RGBColor(0, 150, 60).stroke_width(4),
+                )
+            });
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
@@ -144,8 +166,19 @@ pub struct Series<'a> {
 }
 
 /// Line chart of several series (e.g. x4 over time, smoothed success over episodes).
-pub fn series_png(title: &str, x_desc: &str, y_desc: &str, series: &[Series<'_>], output: &Path) -> Result<()> {
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+pub fn series_png(
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[Series<'_>],
+    output: &Path,
+) -> Result<()> {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for s in series {
         for &(x, y) in s.points {
             if x.is_finite() && y.is_finite() {
@@ -186,7 +219,9 @@ pub fn series_png(title: &str, x_desc: &str, y_desc: &str, series: &[Series<'_>]
                 .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(2)))
                 .map_err(e)?
                 .label(s.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
         }
         if series.len() > 1 || !series.is_empty() && !series[0].label.is_empty() {
             chart

@@ -32,7 +32,15 @@ fn cell(img: &mut RgbImage, ox: i64, oy: i64, k: i64, x: f64, y: f64, c: Rgb<u8>
     }
 }
 
-fn blit_scaled(dst: &mut RgbImage, ox: u32, oy: u32, k: u32, w: usize, h: usize, px: impl Fn(usize, usize) -> Rgb<u8>) {
+fn blit_scaled(
+    dst: &mut RgbImage,
+    ox: u32,
+    oy: u32,
+    k: u32,
+    w: usize,
+    h: usize,
+    px: impl Fn(usize, usize) -> Rgb<u8>,
+) {
     for y in 0..h {
         for x in 0..w {
             let c = px(x, y);
@@ -46,7 +54,13 @@ fn blit_scaled(dst: &mut RgbImage, ox: u32, oy: u32, k: u32, w: usize, h: usize,
 }
 
 fn mask_px(m: &Mask) -> impl Fn(usize, usize) -> Rgb<u8> + '_ {
-    move |x, y| if m.at(x, y) == 1 { Rgb([40, 40, 40]) } else { Rgb([235, 235, 235]) }
+    move |x, y| {
+        if m.at(x, y) == 1 {
+            Rgb([40, 40, 40])
+        } else {
+            Rgb([235, 235, 235])
+        }
+    }
 }
 
 fn overlay_trace(img: &mut RgbImage, ox: i64, oy: i64, k: i64, t: &Trace) {
@@ -65,16 +79,27 @@ fn overlay_trace(img: &mut RgbImage, ox: i64, oy: i64, k: i64, t: &Trace) {
 }
 
 /// Compose the debug picture of the last frame `frame` processed by `pipe`.
-pub fn compose(frame: &RgbImage, pipe: &Pipeline, perception: &crate::vision::Perception) -> RgbImage {
+pub fn compose(
+    frame: &RgbImage,
+    pipe: &Pipeline,
+    perception: &crate::vision::Perception,
+) -> RgbImage {
     let mut out = RgbImage::from_pixel(1024, 576, Rgb([255, 255, 255]));
     let (w, h) = (pipe.mask().width, pipe.mask().height);
     let frame = if frame.dimensions() != (w as u32, h as u32) {
-        image::imageops::resize(frame, w as u32, h as u32, image::imageops::FilterType::Triangle)
+        image::imageops::resize(
+            frame,
+            w as u32,
+            h as u32,
+            image::imageops::FilterType::Triangle,
+        )
     } else {
         frame.clone()
     };
     let k = (512 / w).min(288 / h).max(1) as u32;
-    blit_scaled(&mut out, 0, 0, k, w, h, |x, y| *frame.get_pixel(x as u32, y as u32));
+    blit_scaled(&mut out, 0, 0, k, w, h, |x, y| {
+        *frame.get_pixel(x as u32, y as u32)
+    });
     blit_scaled(&mut out, 512, 0, k, w, h, mask_px(pipe.mask()));
     overlay_trace(&mut out, 512, 0, k as i64, pipe.trace());
     if let Some(st) = perception.state {

@@ -72,7 +72,9 @@ pub fn tensor2(data: &[f32], rows: usize, cols: usize, device: &Device) -> Tenso
 
 /// Deterministic RNG for one use: a hash of (seed, stream, counter).
 pub fn rng_for(seed: u64, stream: u64, counter: u64) -> StdRng {
-    let mut x = seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ counter.wrapping_mul(0xD1B5_4A32_D192_ED03);
+    let mut x = seed
+        ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ counter.wrapping_mul(0xD1B5_4A32_D192_ED03);
     x = (x ^ (x >> 33)).wrapping_mul(0xFF51_AFD7_ED55_8CCD);
     x ^= x >> 33;
     StdRng::seed_from_u64(x)
@@ -85,7 +87,10 @@ fn normal(n: usize, rng: &mut StdRng) -> Vec<f32> {
 /// log(1 - tanh(u)^2), computed stably as 2 (log 2 - u - softplus(-2u)).
 fn log1m_tanh2(u: Tensor<2>) -> Tensor<2> {
     let sp = burn::tensor::activation::softplus(u.clone().mul_scalar(-2.0), 1.0);
-    u.neg().sub(sp).add_scalar(std::f64::consts::LN_2).mul_scalar(2.0)
+    u.neg()
+        .sub(sp)
+        .add_scalar(std::f64::consts::LN_2)
+        .mul_scalar(2.0)
 }
 
 /// Sample a squashed action and its log-probability from policy outputs.
@@ -96,7 +101,9 @@ fn log1m_tanh2(u: Tensor<2>) -> Tensor<2> {
 pub fn squashed_sample(out: Tensor<2>, eps: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
     let b = out.dims()[0];
     let mean = out.clone().slice([0..b, 0..ACT]);
-    let log_std = out.slice([0..b, ACT..2 * ACT]).clamp(LOG_STD_MIN, LOG_STD_MAX);
+    let log_std = out
+        .slice([0..b, ACT..2 * ACT])
+        .clamp(LOG_STD_MIN, LOG_STD_MAX);
     let u = mean.add(log_std.clone().exp().mul(eps.clone()));
     // Gaussian log density of u: -eps^2/2 - log std - log(2 pi)/2, summed over dims.
     let gauss = eps
@@ -169,7 +176,13 @@ impl Agent {
     pub fn act(&self, obs: &[f32; OBS], deterministic: bool, rng: &mut StdRng) -> [f32; ACT] {
         let dev = self.device.clone().inner();
         let x = tensor2(obs, 1, OBS, &dev);
-        let out = self.policy.valid().forward(x).into_data().try_to_vec::<f32>().expect("f32 output");
+        let out = self
+            .policy
+            .valid()
+            .forward(x)
+            .into_data()
+            .try_to_vec::<f32>()
+            .expect("f32 output");
         let mut a = [0f32; ACT];
         for i in 0..ACT {
             let mean = out[i] as f64;
@@ -192,7 +205,12 @@ impl Agent {
     /// sac-v1 step 1: V(s) towards min Q(s, a~pi) - alpha log pi (both detached).
     pub fn update_value(&mut self, obs: &Tensor<2>, target: Tensor<2>) -> f64 {
         let v = self.v.take().expect("sac-v1 has a value net");
-        let loss = v.forward(obs.clone()).sub(target).powi_scalar(2).mean().mul_scalar(0.5);
+        let loss = v
+            .forward(obs.clone())
+            .sub(target)
+            .powi_scalar(2)
+            .mean()
+            .mul_scalar(0.5);
         let value = loss.clone().into_scalar::<f64>();
         let grads = GradientsParams::from_grads(loss.backward(), &v);
         let opt = self.opt_v.as_mut().expect("sac-v1 has a value optimiser");
@@ -203,7 +221,12 @@ impl Agent {
     /// Step 2: twin soft Q towards `target` = r + gamma (1 - done) V'(s'), one backward.
     pub fn update_critics(&mut self, obs: &Tensor<2>, act: &Tensor<2>, target: Tensor<2>) -> f64 {
         let x = Self::q_in(obs.clone(), act.clone());
-        let l1 = self.q1.forward(x.clone()).sub(target.clone()).powi_scalar(2).mean();
+        let l1 = self
+            .q1
+            .forward(x.clone())
+            .sub(target.clone())
+            .powi_scalar(2)
+            .mean();
         let l2 = self.q2.forward(x).sub(target).powi_scalar(2).mean();
         let loss = l1.add(l2).mul_scalar(0.5);
         let value = loss.clone().into_scalar::<f64>();
@@ -219,7 +242,9 @@ impl Agent {
     pub fn update_actor(&mut self, loss: Tensor<2>) -> f64 {
         let value = loss.clone().into_scalar::<f64>();
         let grads = GradientsParams::from_grads(loss.backward(), &self.policy);
-        self.policy = self.opt_policy.step(self.cfg.lr, self.policy.clone(), grads);
+        self.policy = self
+            .opt_policy
+            .step(self.cfg.lr, self.policy.clone(), grads);
         value
     }
 
@@ -265,7 +290,12 @@ impl Agent {
         let act = tensor2(&b.act, n, ACT, &dev);
         let rew = tensor2(&b.rew, n, 1, &plain);
         let next = tensor2(&b.next, n, OBS, &plain);
-        let not_done = tensor2(&b.done.iter().map(|d| 1.0 - d).collect::<Vec<_>>(), n, 1, &plain);
+        let not_done = tensor2(
+            &b.done.iter().map(|d| 1.0 - d).collect::<Vec<_>>(),
+            n,
+            1,
+            &plain,
+        );
         let mut rng = rng_for(self.seed, 1, self.updates);
         let eps = tensor2(&normal(n * ACT, &mut rng), n, ACT, &dev);
         let alpha = self.alpha();
@@ -286,7 +316,10 @@ impl Agent {
         };
         let q_target = match self.cfg.algo {
             SacAlgo::SacV1 => {
-                let v_target = q_new.clone().inner().sub(logp.clone().inner().mul_scalar(alpha));
+                let v_target = q_new
+                    .clone()
+                    .inner()
+                    .sub(logp.clone().inner().mul_scalar(alpha));
                 losses.value = self.update_value(&obs, v_target.autodiff());
                 let v_next = self.v_target.as_ref().expect("v1 target").forward(next);
                 rew.add(not_done.mul(v_next).mul_scalar(gamma))
@@ -295,7 +328,11 @@ impl Agent {
                 let eps2 = tensor2(&normal(n * ACT, &mut rng), n, ACT, &plain);
                 let (a2, logp2) = squashed_sample(self.policy.valid().forward(next.clone()), eps2);
                 let x2 = Self::q_in(next, a2);
-                let qt = self.q1_target.as_ref().expect("v2 target").forward(x2.clone())
+                let qt = self
+                    .q1_target
+                    .as_ref()
+                    .expect("v2 target")
+                    .forward(x2.clone())
                     .min_pair(self.q2_target.as_ref().expect("v2 target").forward(x2));
                 let soft = qt.sub(logp2.mul_scalar(alpha));
                 rew.add(not_done.mul(soft).mul_scalar(gamma))

@@ -28,8 +28,14 @@ pub struct TrainState {
 
 /// Write a folder atomically: `fill` writes into a temp sibling, which then replaces `dir`.
 pub fn write_dir_atomic(dir: &Path, fill: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let parent = dir
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
     let tmp = parent.join(format!(".{name}.tmp{}", std::process::id()));
     let old = parent.join(format!(".{name}.old{}", std::process::id()));
@@ -56,16 +62,29 @@ fn load_net(m: super::nets::Mlp, path: &Path) -> Result<super::nets::Mlp> {
     if !path.is_file() {
         return Err(InputError(format!("missing model file {}", path.display())).into());
     }
-    m.try_load_file(path)
-        .map_err(|e| InputError(format!("corrupt or incompatible model file {}: {e}", path.display())).into())
+    m.try_load_file(path).map_err(|e| {
+        InputError(format!(
+            "corrupt or incompatible model file {}: {e}",
+            path.display()
+        ))
+        .into()
+    })
 }
 
 /// Save a deployable model: policy weights, the resolved config and a summary.
-pub fn save_model(dir: &Path, agent: &Agent, cfg: &Config, summary: &serde_json::Value) -> Result<()> {
+pub fn save_model(
+    dir: &Path,
+    agent: &Agent,
+    cfg: &Config,
+    summary: &serde_json::Value,
+) -> Result<()> {
     write_dir_atomic(dir, |tmp| {
         save_net(&agent.policy, &tmp.join("policy.bpk"))?;
         std::fs::write(tmp.join("config.toml"), cfg.to_toml())?;
-        std::fs::write(tmp.join("summary.json"), serde_json::to_string_pretty(summary)?)?;
+        std::fs::write(
+            tmp.join("summary.json"),
+            serde_json::to_string_pretty(summary)?,
+        )?;
         Ok(())
     })
 }
@@ -73,7 +92,11 @@ pub fn save_model(dir: &Path, agent: &Agent, cfg: &Config, summary: &serde_json:
 /// `--model` semantics: a folder path, or a name under `models/`.
 pub fn resolve_model(name_or_dir: &str) -> Result<PathBuf> {
     let p = PathBuf::from(name_or_dir);
-    let dir = if p.is_dir() { p } else { PathBuf::from("models").join(name_or_dir) };
+    let dir = if p.is_dir() {
+        p
+    } else {
+        PathBuf::from("models").join(name_or_dir)
+    };
     if !dir.is_dir() {
         return Err(InputError(format!(
             "model '{name_or_dir}' not found: no folder {} (give a model name under models/ or a model folder)",
@@ -91,20 +114,28 @@ pub fn load_model(name_or_dir: &str) -> Result<(Agent, Config, PathBuf)> {
     if !cfg_path.is_file() {
         return Err(InputError(format!("missing model file {}", cfg_path.display())).into());
     }
-    let cfg = Config::load(Some(&cfg_path), &[]).with_context(|| format!("model {}", dir.display()))?;
+    let cfg =
+        Config::load(Some(&cfg_path), &[]).with_context(|| format!("model {}", dir.display()))?;
     let mut agent = Agent::new(&cfg.sac, cfg.seed);
     agent.policy = load_net(agent.policy, &dir.join("policy.bpk"))?;
     Ok((agent, cfg, dir))
 }
 
 /// Save a full training checkpoint into `dir` (atomically).
-pub fn save_checkpoint(dir: &Path, agent: &Agent, replay: Option<&Replay>, state: &TrainState, cfg: &Config) -> Result<()> {
+pub fn save_checkpoint(
+    dir: &Path,
+    agent: &Agent,
+    replay: Option<&Replay>,
+    state: &TrainState,
+    cfg: &Config,
+) -> Result<()> {
     write_dir_atomic(dir, |tmp| {
         save_net(&agent.policy, &tmp.join("policy.bpk"))?;
         save_net(&agent.q1, &tmp.join("q1.bpk"))?;
         save_net(&agent.q2, &tmp.join("q2.bpk"))?;
         let opt = |o: &burn::optim::ModuleOptimizer, name: &str| {
-            o.save(tmp.join(name)).map_err(|e| anyhow::anyhow!("saving optimiser {name}: {e}"))
+            o.save(tmp.join(name))
+                .map_err(|e| anyhow::anyhow!("saving optimiser {name}: {e}"))
         };
         opt(&agent.opt_policy, "opt_policy.bpk")?;
         opt(&agent.opt_q1, "opt_q1.bpk")?;
@@ -133,15 +164,21 @@ pub fn save_checkpoint(dir: &Path, agent: &Agent, replay: Option<&Replay>, state
 /// Load a checkpoint written by [`save_checkpoint`] into a fresh agent built from `cfg`.
 pub fn load_checkpoint(dir: &Path, cfg: &Config) -> Result<(Agent, Option<Replay>, TrainState)> {
     let state_path = dir.join("state.json");
-    let text = std::fs::read_to_string(&state_path)
-        .map_err(|e| InputError(format!("cannot read checkpoint {}: {e}", state_path.display())))?;
+    let text = std::fs::read_to_string(&state_path).map_err(|e| {
+        InputError(format!(
+            "cannot read checkpoint {}: {e}",
+            state_path.display()
+        ))
+    })?;
     let state: TrainState = serde_json::from_str(&text)
         .map_err(|e| InputError(format!("corrupt checkpoint {}: {e}", state_path.display())))?;
     let mut a = Agent::new(&cfg.sac, cfg.seed);
     a.policy = load_net(a.policy, &dir.join("policy.bpk"))?;
     a.q1 = load_net(a.q1, &dir.join("q1.bpk"))?;
     a.q2 = load_net(a.q2, &dir.join("q2.bpk"))?;
-    let opt = |o: burn::optim::ModuleOptimizer, name: &str| -> Result<burn::optim::ModuleOptimizer> {
+    let opt = |o: burn::optim::ModuleOptimizer,
+               name: &str|
+     -> Result<burn::optim::ModuleOptimizer> {
         let p = dir.join(name);
         o.load(&p)
             .map_err(|e| InputError(format!("corrupt optimiser state {}: {e}", p.display())).into())
@@ -152,12 +189,21 @@ pub fn load_checkpoint(dir: &Path, cfg: &Config) -> Result<(Agent, Option<Replay
     match cfg.sac.algo {
         SacAlgo::SacV1 => {
             a.v = Some(load_net(a.v.take().expect("v1"), &dir.join("v.bpk"))?);
-            a.v_target = Some(load_net(a.v_target.take().expect("v1"), &dir.join("v_target.bpk"))?);
+            a.v_target = Some(load_net(
+                a.v_target.take().expect("v1"),
+                &dir.join("v_target.bpk"),
+            )?);
             a.opt_v = Some(opt(a.opt_v.take().expect("v1"), "opt_v.bpk")?);
         }
         SacAlgo::SacV2 => {
-            a.q1_target = Some(load_net(a.q1_target.take().expect("v2"), &dir.join("q1_target.bpk"))?);
-            a.q2_target = Some(load_net(a.q2_target.take().expect("v2"), &dir.join("q2_target.bpk"))?);
+            a.q1_target = Some(load_net(
+                a.q1_target.take().expect("v2"),
+                &dir.join("q1_target.bpk"),
+            )?);
+            a.q2_target = Some(load_net(
+                a.q2_target.take().expect("v2"),
+                &dir.join("q2_target.bpk"),
+            )?);
         }
     }
     a.updates = state.updates;

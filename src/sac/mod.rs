@@ -21,7 +21,10 @@ pub fn load_controller(name_or_dir: &str, _cfg: &Config) -> Result<(controller::
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| name_or_dir.to_string());
-    Ok((controller::SacPid::new(name.clone(), agent, &model_cfg.control), name))
+    Ok((
+        controller::SacPid::new(name.clone(), agent, &model_cfg.control),
+        name,
+    ))
 }
 
 #[cfg(test)]

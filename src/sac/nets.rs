@@ -55,7 +55,10 @@ impl Mlp {
         use burn::module::{Param, ParamId};
         let c = |l: &Linear| Linear {
             weight: Param::initialized(ParamId::new(), l.weight.val().detach()),
-            bias: l.bias.as_ref().map(|b| Param::initialized(ParamId::new(), b.val().detach())),
+            bias: l
+                .bias
+                .as_ref()
+                .map(|b| Param::initialized(ParamId::new(), b.val().detach())),
         };
         Mlp {
             hidden: self.hidden.iter().map(c).collect(),
@@ -67,11 +70,19 @@ impl Mlp {
     /// plain (non-autodiff) tensors; `self` is a target net made with `valid()`.
     /// Both nets come from the same [`MlpConfig`]; a shape mismatch panics.
     pub fn soft_update(self, online: &Mlp, tau: f64) -> Mlp {
-        assert_eq!(self.hidden.len(), online.hidden.len(), "soft update between different nets");
+        assert_eq!(
+            self.hidden.len(),
+            online.hidden.len(),
+            "soft update between different nets"
+        );
         let mix = |t: Linear, o: &Linear| -> Linear {
             let w = o.weight.val().inner();
             let weight = t.weight.map(|x| {
-                assert_eq!(x.dims(), w.dims(), "soft update between different layer shapes");
+                assert_eq!(
+                    x.dims(),
+                    w.dims(),
+                    "soft update between different layer shapes"
+                );
                 x.inner().mul_scalar(1.0 - tau).add(w.mul_scalar(tau))
             });
             let bias = match (t.bias, &o.bias) {
@@ -100,7 +111,13 @@ impl Mlp {
 pub fn flat_params(m: &Mlp) -> Vec<f32> {
     let mut v = Vec::new();
     for l in m.hidden.iter().chain(std::iter::once(&m.out)) {
-        v.extend(l.weight.val().into_data().try_to_vec::<f32>().expect("f32 weights"));
+        v.extend(
+            l.weight
+                .val()
+                .into_data()
+                .try_to_vec::<f32>()
+                .expect("f32 weights"),
+        );
         if let Some(b) = &l.bias {
             v.extend(b.val().into_data().try_to_vec::<f32>().expect("f32 bias"));
         }

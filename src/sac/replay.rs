@@ -57,7 +57,14 @@ impl Replay {
     }
 
     /// Insert one transition, overwriting the oldest when full.
-    pub fn push(&mut self, obs: &[f32; OBS], act: &[f32; ACT], rew: f32, next: &[f32; OBS], done: bool) {
+    pub fn push(
+        &mut self,
+        obs: &[f32; OBS],
+        act: &[f32; ACT],
+        rew: f32,
+        next: &[f32; OBS],
+        done: bool,
+    ) {
         let row = &mut self.data[self.head * STRIDE..(self.head + 1) * STRIDE];
         row[..OBS].copy_from_slice(obs);
         row[OBS..OBS + ACT].copy_from_slice(act);
@@ -82,7 +89,8 @@ impl Replay {
             out.obs.extend_from_slice(&row[..OBS]);
             out.act.extend_from_slice(&row[OBS..OBS + ACT]);
             out.rew.push(row[OBS + ACT]);
-            out.next.extend_from_slice(&row[OBS + ACT + 1..OBS + ACT + 1 + OBS]);
+            out.next
+                .extend_from_slice(&row[OBS + ACT + 1..OBS + ACT + 1 + OBS]);
             out.done.push(row[STRIDE - 1]);
         }
         out.len = n;
@@ -112,7 +120,9 @@ impl Replay {
         if cap != capacity || len > cap || head >= cap.max(1) {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::InvalidData,
-                format!("replay buffer header: capacity {cap} (config {capacity}), len {len}, head {head}"),
+                format!(
+                    "replay buffer header: capacity {cap} (config {capacity}), len {len}, head {head}"
+                ),
             ));
         }
         let mut out = Self::new(capacity);
@@ -147,21 +157,38 @@ mod tests {
         assert_eq!(b1.rew, b2.rew);
         // Only transitions 2, 3, 4 remain.
         assert!(b1.rew.iter().all(|&x| (2.0..=4.0).contains(&x)));
-        assert!(b1.rew.iter().zip(&b1.done).all(|(r, d)| (*d == 1.0) == (*r == 4.0)));
+        assert!(
+            b1.rew
+                .iter()
+                .zip(&b1.done)
+                .all(|(r, d)| (*d == 1.0) == (*r == 4.0))
+        );
     }
 
     #[test]
     fn serialisation_round_trips_exactly() {
         let mut r = Replay::new(10);
         for k in 0..7 {
-            r.push(&[k as f32 * 0.1; OBS], &[0.5; ACT], -1.25 * k as f32, &[1.0; OBS], false);
+            r.push(
+                &[k as f32 * 0.1; OBS],
+                &[0.5; ACT],
+                -1.25 * k as f32,
+                &[1.0; OBS],
+                false,
+            );
         }
         let mut buf = Vec::new();
         r.write_to(&mut buf).unwrap();
         let back = Replay::read_from(&mut buf.as_slice(), 10).unwrap();
         assert_eq!(back.data, r.data);
         assert_eq!((back.len, back.head), (r.len, r.head));
-        assert!(Replay::read_from(&mut &buf[..buf.len() - 3], 10).is_err(), "truncated file");
-        assert!(Replay::read_from(&mut buf.as_slice(), 11).is_err(), "capacity mismatch");
+        assert!(
+            Replay::read_from(&mut &buf[..buf.len() - 3], 10).is_err(),
+            "truncated file"
+        );
+        assert!(
+            Replay::read_from(&mut buf.as_slice(), 11).is_err(),
+            "capacity mismatch"
+        );
     }
 }

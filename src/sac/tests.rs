@@ -3,10 +3,10 @@
 
 use super::agent::{Agent, rng_for, squashed_sample, tensor2};
 use super::checkpoint;
-use burn::module::Module;
 use super::nets::flat_params;
 use super::replay::{ACT, Batch, OBS, Replay};
 use crate::config::{Config, SacAlgo, SacConfig};
+use burn::module::Module;
 use rand::Rng;
 
 fn small(algo: SacAlgo) -> SacConfig {
@@ -65,7 +65,13 @@ fn filled_replay(seed: u64) -> Replay {
     for _ in 0..2000 {
         let o: [f32; OBS] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
         let a: [f32; ACT] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        r.push(&o, &a, rng.random_range(0.0..1.0), &o, rng.random_bool(0.05));
+        r.push(
+            &o,
+            &a,
+            rng.random_range(0.0..1.0),
+            &o,
+            rng.random_bool(0.05),
+        );
     }
     r
 }
@@ -91,7 +97,8 @@ fn checkpoint_round_trip_is_bit_exact_and_resumes_identically() {
             alpha_adam: a.alpha_adam(),
             ..Default::default()
         };
-        checkpoint::save_checkpoint(&dir.path().join("ck"), &a, Some(&replay), &state, &cfg).unwrap();
+        checkpoint::save_checkpoint(&dir.path().join("ck"), &a, Some(&replay), &state, &cfg)
+            .unwrap();
         let (mut b, rb, sb) = checkpoint::load_checkpoint(&dir.path().join("ck"), &cfg).unwrap();
         assert_eq!(sb, state);
         assert_eq!(flat_params(&a.policy), flat_params(&b.policy));
@@ -121,11 +128,17 @@ fn missing_or_corrupt_checkpoint_files_are_named_in_the_error() {
     let ck = dir.path().join("ck");
     checkpoint::save_checkpoint(&ck, &a, None, &checkpoint::TrainState::default(), &cfg).unwrap();
     std::fs::write(ck.join("q1.bpk"), b"not a burnpack file").unwrap();
-    let msg = format!("{:#}", checkpoint::load_checkpoint(&ck, &cfg).err().unwrap());
+    let msg = format!(
+        "{:#}",
+        checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
+    );
     assert!(msg.contains("q1.bpk"), "{msg}");
     checkpoint::save_checkpoint(&ck, &a, None, &checkpoint::TrainState::default(), &cfg).unwrap();
     std::fs::remove_file(ck.join("v.bpk")).unwrap();
-    let msg = format!("{:#}", checkpoint::load_checkpoint(&ck, &cfg).err().unwrap());
+    let msg = format!(
+        "{:#}",
+        checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
+    );
     assert!(msg.contains("missing") && msg.contains("v.bpk"), "{msg}");
 }
 
@@ -136,7 +149,12 @@ fn bandit_return(agent: &Agent, target: &[f32; ACT], n: usize) -> f64 {
     for _ in 0..n {
         let o: [f32; OBS] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
         let a = agent.act(&o, true, &mut rng);
-        total -= a.iter().zip(target).map(|(x, t)| ((x - t) * (x - t)) as f64).sum::<f64>() / ACT as f64;
+        total -= a
+            .iter()
+            .zip(target)
+            .map(|(x, t)| ((x - t) * (x - t)) as f64)
+            .sum::<f64>()
+            / ACT as f64;
     }
     total / n as f64
 }
@@ -160,7 +178,12 @@ fn short_training_on_a_trivial_task_improves_the_return() {
         } else {
             agent.act(&o, false, &mut rng)
         };
-        let r = -a.iter().zip(&target).map(|(x, t)| (x - t) * (x - t)).sum::<f32>() / ACT as f32;
+        let r = -a
+            .iter()
+            .zip(&target)
+            .map(|(x, t)| (x - t) * (x - t))
+            .sum::<f32>()
+            / ACT as f32;
         replay.push(&o, &a, r, &o, true);
         if step >= 300 {
             replay.sample(cfg.batch_size, &mut rng_for(11, 4, step), &mut batch);
@@ -168,5 +191,8 @@ fn short_training_on_a_trivial_task_improves_the_return() {
         }
     }
     let after = bandit_return(&agent, &target, 200);
-    assert!(after > before + 0.05 && after > -0.05, "return {before:.3} -> {after:.3}");
+    assert!(
+        after > before + 0.05 && after > -0.05,
+        "return {before:.3} -> {after:.3}"
+    );
 }

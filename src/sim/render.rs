@@ -94,10 +94,12 @@ impl FloorMap {
 
     fn stamp_capsule(&mut self, a: P2, b: P2, r: f64) {
         let reach = r + CELL;
-        let x0 = (((a[0].min(b[0]) - reach - self.origin[0]) * self.inv_cell).floor() as isize).max(0);
+        let x0 =
+            (((a[0].min(b[0]) - reach - self.origin[0]) * self.inv_cell).floor() as isize).max(0);
         let x1 = (((a[0].max(b[0]) + reach - self.origin[0]) * self.inv_cell).ceil() as isize)
             .min(self.w as isize - 1);
-        let y0 = (((a[1].min(b[1]) - reach - self.origin[1]) * self.inv_cell).floor() as isize).max(0);
+        let y0 =
+            (((a[1].min(b[1]) - reach - self.origin[1]) * self.inv_cell).floor() as isize).max(0);
         let y1 = (((a[1].max(b[1]) + reach - self.origin[1]) * self.inv_cell).ceil() as isize)
             .min(self.h as isize - 1);
         let ab = [b[0] - a[0], b[1] - a[1]];
@@ -137,7 +139,10 @@ impl FloorMap {
             // Skip pixels whose samples start in floor-only coarse cells (the dilation covers
             // a pixel footprint of up to one coarse cell).
             let (cx, cy) = ((fx >> sh) as u64, (fy >> sh) as u64);
-            if cx >= cw || (cy * cw + cx) as usize >= coarse.len() || !coarse[(cy * cw + cx) as usize] {
+            if cx >= cw
+                || (cy * cw + cx) as usize >= coarse.len()
+                || !coarse[(cy * cw + cx) as usize]
+            {
                 fx += dx * n as i64;
                 fy += dy * n as i64;
                 continue;
@@ -220,7 +225,9 @@ impl Renderer {
         let lut = (0..=255 * ss * ss)
             .map(|a| {
                 let k = a as f32 / (255 * ss * ss) as f32;
-                [0, 1, 2].map(|c| (floor_rgb[c] + (tape_rgb[c] - floor_rgb[c]) * k).clamp(0.0, 255.0) as u8)
+                [0, 1, 2].map(|c| {
+                    (floor_rgb[c] + (tape_rgb[c] - floor_rgb[c]) * k).clamp(0.0, 255.0) as u8
+                })
             })
             .collect();
         Self {
@@ -263,7 +270,9 @@ impl Renderer {
         let (w, h) = (out.width() as f64, out.height() as f64);
         for (x, y, px) in out.enumerate_pixels_mut() {
             let gain = b
-                * (1.0 + gx * ((x as f64 + 0.5) / w - 0.5) * 2.0 + gy * ((y as f64 + 0.5) / h - 0.5) * 2.0);
+                * (1.0
+                    + gx * ((x as f64 + 0.5) / w - 0.5) * 2.0
+                    + gy * ((y as f64 + 0.5) / h - 0.5) * 2.0);
             for c in px.0.iter_mut() {
                 let v = *c as f64 * gain + noise.sample(rng);
                 *c = v.clamp(0.0, 255.0) as u8;
@@ -302,7 +311,9 @@ impl Renderer {
                         for _ in 0..ss {
                             *a += self.floor.coverage(x, y) as u32;
                             let cell = ((x * 50.0).floor() as i64, (y * 50.0).floor() as i64);
-                            *nz += hash_noise((cell.0 as u64).wrapping_mul(73_856_093) ^ (cell.1 as u64));
+                            *nz += hash_noise(
+                                (cell.0 as u64).wrapping_mul(73_856_093) ^ (cell.1 as u64),
+                            );
                             x += dx;
                             y += dy;
                         }
@@ -399,9 +410,15 @@ mod tests {
             let rel = [p[0] - pose.x, p[1] - pose.y];
             let local = [c * rel[0] + s * rel[1], -s * rel[0] + c * rel[1]];
             if let Some([u, v]) = r.calib.project(local)
-                && u >= 1.0 && u < 127.0 && v >= 1.0 && v < 71.0
+                && u >= 1.0
+                && u < 127.0
+                && v >= 1.0
+                && v < 71.0
             {
-                assert!(grey(&img, u, v) < 100, "tape centre at ({u:.1},{v:.1}) is light");
+                assert!(
+                    grey(&img, u, v) < 100,
+                    "tape centre at ({u:.1},{v:.1}) is light"
+                );
                 checked += 1;
             }
         }
@@ -417,12 +434,18 @@ mod tests {
         let img = r.render(&pose);
         // Some row shows a dark run far wider than one tape: the crossing line.
         let widest = (0..72)
-            .map(|v| (0..128).filter(|&u| grey(&img, u as f64, v as f64) < 100).count())
+            .map(|v| {
+                (0..128)
+                    .filter(|&u| grey(&img, u as f64, v as f64) < 100)
+                    .count()
+            })
             .max()
             .unwrap();
         assert!(widest > 60, "widest dark run {widest}");
         // And the bottom row still shows the main line alone.
-        let bottom = (0..128).filter(|&u| grey(&img, u as f64, 71.0) < 100).count();
+        let bottom = (0..128)
+            .filter(|&u| grey(&img, u as f64, 71.0) < 100)
+            .count();
         assert!((1..20).contains(&bottom), "bottom row dark count {bottom}");
     }
 

@@ -49,7 +49,9 @@ impl Drive {
     /// (delayed by `command_delay` periods).
     pub fn command(&mut self, v: f64, w: f64) -> (f64, f64) {
         self.queue.push_back((v, w));
-        self.queue.pop_front().expect("queue holds at least the new command")
+        self.queue
+            .pop_front()
+            .expect("queue holds at least the new command")
     }
 
     /// Clamp a command to what the wheels can do.
@@ -76,7 +78,11 @@ impl Drive {
         let c = &self.cfg;
         let (tv, tw) = self.saturate(target.0, target.1);
         let lag = |x: f64, t: f64, tau: f64, amax: f64| {
-            let a = if tau > 0.0 { 1.0 - (-dt / tau).exp() } else { 1.0 };
+            let a = if tau > 0.0 {
+                1.0 - (-dt / tau).exp()
+            } else {
+                1.0
+            };
             let dx = ((t - x) * a).clamp(-amax * dt, amax * dt);
             x + dx
         };
@@ -111,7 +117,10 @@ mod tests {
         let cfg = RobotConfig::default();
         let mut d = Drive::new(&cfg);
         let t = d.advance((0.35, 0.0), 0.05);
-        assert!(t.vx > 0.0 && t.vx <= cfg.max_linear_accel * 0.05 + 1e-12, "{t:?}");
+        assert!(
+            t.vx > 0.0 && t.vx <= cfg.max_linear_accel * 0.05 + 1e-12,
+            "{t:?}"
+        );
         for _ in 0..200 {
             d.advance((0.35, 0.0), 0.05);
         }

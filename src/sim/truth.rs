@@ -15,7 +15,13 @@ fn to_robot(pose: &Pose, p: [f64; 2]) -> [f64; 2] {
 /// Normalised x (as in the state) where the main loop crosses image row `row` (pixel centre
 /// row + 0.5), following the loop forward from the robot's arc length `s` for up to 3 m.
 /// None if the loop does not cross that row inside the image.
-pub fn x_at_row(track: &Track, pose: &Pose, s: f64, calib: &Calibration, row: usize) -> Option<f64> {
+pub fn x_at_row(
+    track: &Track,
+    pose: &Pose,
+    s: f64,
+    calib: &Calibration,
+    row: usize,
+) -> Option<f64> {
     let v_row = row as f64 + 0.5;
     let step = 0.005;
     let mut prev: Option<[f64; 2]> = None;

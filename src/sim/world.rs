@@ -52,8 +52,10 @@ pub struct World {
 
 impl World {
     pub fn new(track: &Track, sim: &SimConfig, robot: &RobotConfig) -> Self {
-        let mut physics = PhysicsWorld::default();
-        physics.gravity = Vector::ZERO;
+        let mut physics = PhysicsWorld {
+            gravity: Vector::ZERO,
+            ..Default::default()
+        };
         physics.integration_parameters.dt = (sim.control_period / sim.substeps as f64) as Real;
         let (body, _) = physics.insert(
             RigidBodyBuilder::kinematic_velocity_based(),
@@ -85,7 +87,10 @@ impl World {
         self.drive.reset();
         let b = &mut self.physics.bodies[self.body];
         b.set_position(
-            Pose2::new(Vector::new(pose.x as Real, pose.y as Real), pose.theta as Real),
+            Pose2::new(
+                Vector::new(pose.x as Real, pose.y as Real),
+                pose.theta as Real,
+            ),
             true,
         );
         b.set_linvel(Vector::ZERO, true);
@@ -97,7 +102,9 @@ impl World {
             s: pr.s,
             progress: 0.0,
             offset: pr.offset,
-            heading_err: crate::track::polyline::wrap_angle(pose.theta - track.main.heading_at(pr.s)),
+            heading_err: crate::track::polyline::wrap_angle(
+                pose.theta - track.main.heading_at(pr.s),
+            ),
             distance: 0.0,
             time: 0.0,
             status: Status::Running,
@@ -114,7 +121,10 @@ impl World {
         for _ in 0..self.sim.substeps {
             let tw = self.drive.advance(target, dt);
             let (s, c) = theta.sin_cos();
-            let vel = Vector::new((c * tw.vx - s * tw.vy) as Real, (s * tw.vx + c * tw.vy) as Real);
+            let vel = Vector::new(
+                (c * tw.vx - s * tw.vy) as Real,
+                (s * tw.vx + c * tw.vy) as Real,
+            );
             let b = &mut self.physics.bodies[self.body];
             b.set_linvel(vel, true);
             b.set_angvel(tw.w as Real, true);
@@ -182,7 +192,11 @@ mod tests {
             last = w.step(&track, 0.3, 0.0);
         }
         // 5 s at up to 0.3 m/s on the first 6 m straight.
-        assert!(last.progress > 1.0 && last.progress < 1.5, "{}", last.progress);
+        assert!(
+            last.progress > 1.0 && last.progress < 1.5,
+            "{}",
+            last.progress
+        );
         assert!((last.distance - last.progress).abs() < 1e-3);
         assert!(last.offset.abs() < 1e-4 && last.status == Status::Running);
     }

@@ -57,7 +57,8 @@ impl Turtle {
                 let n = ((radius * sweep.abs()) / SPACING * 4.0).ceil().max(2.0) as usize;
                 for i in 1..=n {
                     let a = a0 + sweep * i as f64 / n as f64;
-                    self.pts.push([c[0] + radius * a.cos(), c[1] + radius * a.sin()]);
+                    self.pts
+                        .push([c[0] + radius * a.cos(), c[1] + radius * a.sin()]);
                 }
                 self.p = *self.pts.last().unwrap();
                 self.h = wrap_angle(self.h + sweep);
@@ -187,7 +188,9 @@ fn build_branch(b: &BranchSpec, main: &Polyline, at: &str) -> Result<Polyline, S
                 return Err(format!("{at}: a polyline branch needs at least 2 points"));
             }
             if !b.segments.is_empty() {
-                return Err(format!("{at}: give either points or from_s + segments, not both"));
+                return Err(format!(
+                    "{at}: give either points or from_s + segments, not both"
+                ));
             }
             let raw: Vec<P2> = if b.smooth && points.len() > 2 {
                 let d = sub(points[1], points[0]);
@@ -215,10 +218,7 @@ fn build_branch(b: &BranchSpec, main: &Polyline, at: &str) -> Result<Polyline, S
             if b.segments.is_empty() {
                 return Err(format!("{at}: a fork needs segments"));
             }
-            let mut t = Turtle::new(
-                main.point_at(s),
-                main.heading_at(s) + b.angle.to_radians(),
-            );
+            let mut t = Turtle::new(main.point_at(s), main.heading_at(s) + b.angle.to_radians());
             for (j, seg) in b.segments.iter().enumerate() {
                 t.run(seg, &format!("{at}.segments[{j}]"))?;
             }

@@ -179,7 +179,10 @@ mod tests {
                 t.main.length
             );
             let s0 = t.start_s();
-            assert!(s0 < 0.02 || s0 > t.main.length - 0.02, "{name}: start at s={s0}");
+            assert!(
+                s0 < 0.02 || s0 > t.main.length - 0.02,
+                "{name}: start at s={s0}"
+            );
         }
     }
 
@@ -204,7 +207,10 @@ mod tests {
         let msg = Track::from_toml(text, "open.toml", "open")
             .unwrap_err()
             .to_string();
-        assert!(msg.contains("does not close") && msg.contains("open.toml"), "{msg}");
+        assert!(
+            msg.contains("does not close") && msg.contains("open.toml"),
+            "{msg}"
+        );
     }
 
     #[test]

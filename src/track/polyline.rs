@@ -110,19 +110,11 @@ impl Polyline {
                 i.clamp(0, n as isize - 1) as usize
             }
         };
+        // Central differences; at the ends of an open line the clamped index makes them
+        // one-sided.
         let heading: Vec<f64> = (0..n as isize)
             .map(|i| {
-                let (a, b) = (pts[idx(i - 1)], pts[idx(i + 1)]);
-                let d = if i == 0 && !closed || i == n as isize - 1 && !closed {
-                    let (a, b) = if i == 0 {
-                        (pts[0], pts[idx(1)])
-                    } else {
-                        (pts[idx(i - 1)], pts[i as usize])
-                    };
-                    sub(b, a)
-                } else {
-                    sub(b, a)
-                };
+                let d = sub(pts[idx(i + 1)], pts[idx(i - 1)]);
                 d[1].atan2(d[0])
             })
             .collect();

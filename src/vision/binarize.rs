@@ -43,7 +43,11 @@ pub fn otsu(hist: &[u32; 256]) -> Option<(u8, f64, f64)> {
     if total == 0 {
         return None;
     }
-    let sum_all: f64 = hist.iter().enumerate().map(|(i, &h)| i as f64 * h as f64).sum();
+    let sum_all: f64 = hist
+        .iter()
+        .enumerate()
+        .map(|(i, &h)| i as f64 * h as f64)
+        .sum();
     let (mut w0, mut sum0) = (0.0f64, 0.0f64);
     let mut best: Option<(u8, f64, f64, f64)> = None;
     for t in 0..255usize {
@@ -171,7 +175,11 @@ mod tests {
         let mut grey: Vec<u8> = (0..w * h)
             .map(|i| {
                 let x = i % w;
-                if (60..63).contains(&x) { 30 } else { (90 + x * 150 / w) as u8 }
+                if (60..63).contains(&x) {
+                    30
+                } else {
+                    (90 + x * 150 / w) as u8
+                }
             })
             .collect();
         let mut m = Mask::default();

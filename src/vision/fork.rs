@@ -25,7 +25,8 @@ pub fn window_sum(mask: &Mask, x: isize, y: isize, floor_value: u32) -> u32 {
         let yy = y + dy;
         for dx in -2..=2isize {
             let xx = x + dx;
-            let inside = xx >= 0 && yy >= 0 && (xx as usize) < mask.width && (yy as usize) < mask.height;
+            let inside =
+                xx >= 0 && yy >= 0 && (xx as usize) < mask.width && (yy as usize) < mask.height;
             if !inside || mask.at(xx as usize, yy as usize) == 0 {
                 floor += 1;
             }
@@ -35,7 +36,14 @@ pub fn window_sum(mask: &Mask, x: isize, y: isize, floor_value: u32) -> u32 {
 }
 
 /// Classify the boundary pixel at (x, y) with thresholds tau1 <= tau2.
-pub fn classify(mask: &Mask, x: isize, y: isize, tau1: u32, tau2: u32, floor_value: u32) -> BoundaryKind {
+pub fn classify(
+    mask: &Mask,
+    x: isize,
+    y: isize,
+    tau1: u32,
+    tau2: u32,
+    floor_value: u32,
+) -> BoundaryKind {
     let _ = tau1; // below tau1 is inside a junction: also a fork (see module docs)
     if window_sum(mask, x, y, floor_value) > tau2 {
         BoundaryKind::Normal
@@ -53,14 +61,19 @@ mod tests {
         Mask {
             width,
             height: rows.len(),
-            data: rows.iter().flat_map(|r| r.bytes().map(|b| (b == b'#') as u8)).collect(),
+            data: rows
+                .iter()
+                .flat_map(|r| r.bytes().map(|b| (b == b'#') as u8))
+                .collect(),
             threshold: Some(100),
         }
     }
 
     #[test]
     fn straight_edge_is_a_normal_boundary() {
-        let m = mask(&["..###...", "..###...", "..###...", "..###...", "..###...", "..###..."]);
+        let m = mask(&[
+            "..###...", "..###...", "..###...", "..###...", "..###...", "..###...",
+        ]);
         // First floor pixel right of the tape: 10 tape + 15 floor -> 120 > 82.
         assert_eq!(window_sum(&m, 5, 3, 8), 120);
         assert_eq!(classify(&m, 5, 3, 41, 82, 8), BoundaryKind::Normal);
@@ -80,7 +93,9 @@ mod tests {
     #[test]
     fn one_pixel_width_step_is_not_a_fork() {
         // The tape narrows by one pixel going up (perspective): 13 floor pixels -> normal.
-        let m = mask(&["...##...", "...##...", "...##...", "..###...", "..###...", "..###..."]);
+        let m = mask(&[
+            "...##...", "...##...", "...##...", "..###...", "..###...", "..###...",
+        ]);
         assert_eq!(classify(&m, 2, 2, 41, 82, 8), BoundaryKind::Normal);
     }
 }

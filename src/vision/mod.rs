@@ -23,9 +23,9 @@ use topview::TopView;
 
 /// State s_t = [x1, y1, ..., x5, y5, e_c, v_x, v_w] (paper section 3.1).
 ///
-/// x_d, y_d: centre point d in image coordinates normalised to [-1, 1] (x = (u - W/2)/(W/2),
-/// > 0 right of the image centre; y = (v - H/2)/(H/2), > 0 towards the bottom); point 1 at the
-/// line's top row, 5 at its bottom row, 4 at 3/4 (x4 is the main error e_m).
+/// x_d, y_d: centre point d in image coordinates normalised to [-1, 1]: x = (u - W/2)/(W/2),
+/// positive right of the image centre; y = (v - H/2)/(H/2), positive towards the bottom.
+/// Point 1 is at the line's top row, 5 at its bottom row, 4 at 3/4 (x4 is the main error e_m).
 /// e_c: (c_r - c_l) / `ec_scale`, clamped to [-1, 1]. v_x: forward speed, m/s. v_w: yaw rate,
 /// rad/s (odometry).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -120,10 +120,18 @@ impl Pipeline {
         self.top_mask.threshold = self.mask.threshold;
         self.top_mask.data.clear();
         match self.mask.threshold {
-            Some(t) => self.top_mask.data.extend(self.top_grey.iter().map(|&g| (g < t) as u8)),
+            Some(t) => self
+                .top_mask
+                .data
+                .extend(self.top_grey.iter().map(|&g| (g < t) as u8)),
             None => self.top_mask.data.resize(n * n, 0),
         }
-        region::grow(&self.top_mask, &self.cfg, &mut self.top_trace, &mut self.runs);
+        region::grow(
+            &self.top_mask,
+            &self.cfg,
+            &mut self.top_trace,
+            &mut self.runs,
+        );
         let fitted = self.top.curvature(&self.top_trace);
         let c_line = fitted.as_ref().map(|f| f.0);
         self.top_poly = fitted.map(|f| f.1);

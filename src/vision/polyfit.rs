@@ -12,7 +12,12 @@ impl Poly {
     }
     /// First derivative at x.
     pub fn d1(&self, x: f64) -> f64 {
-        self.0.iter().enumerate().skip(1).map(|(i, c)| i as f64 * c * x.powi(i as i32 - 1)).sum()
+        self.0
+            .iter()
+            .enumerate()
+            .skip(1)
+            .map(|(i, c)| i as f64 * c * x.powi(i as i32 - 1))
+            .sum()
     }
     /// Second derivative at x.
     pub fn d2(&self, x: f64) -> f64 {

@@ -141,28 +141,34 @@ fn grow_once(
                     (*l as f64) <= prev.right + 1.0 && (*r as f64) >= prev.left - 1.0
                 };
                 let split = rs.iter().filter(overlaps).count() > 1;
-                let cand = rs
-                    .iter()
-                    .filter(overlaps)
-                    .min_by(|a, b| {
-                        // Where the tape splits, prefer the continuation nearest the
-                        // prediction and, of those, the narrowest run: the tape that runs most
-                        // nearly along the view, not a branch or crossing leaving sideways.
-                        let score = |r: &(usize, usize)| {
-                            ((r.0 + r.1) as f64 / 2.0 - pred).abs() + (r.1 - r.0 + 1) as f64
-                        };
-                        score(a).partial_cmp(&score(b)).unwrap()
-                    });
+                let cand = rs.iter().filter(overlaps).min_by(|a, b| {
+                    // Where the tape splits, prefer the continuation nearest the
+                    // prediction and, of those, the narrowest run: the tape that runs most
+                    // nearly along the view, not a branch or crossing leaving sideways.
+                    let score = |r: &(usize, usize)| {
+                        ((r.0 + r.1) as f64 / 2.0 - pred).abs() + (r.1 - r.0 + 1) as f64
+                    };
+                    score(a).partial_cmp(&score(b)).unwrap()
+                });
                 let Some(&(l, r)) = cand else { break };
                 let width = (r - l + 1) as f64;
                 let left_fork = !boundary_normal(mask, l as isize - 1, y, cfg);
                 let right_fork = !boundary_normal(mask, r as isize + 1, y, cfg);
                 // Widening against the recent narrowest width (perspective only narrows the
                 // tape upwards): a branch or crossing merging in, gradually or abruptly.
-                let recent = trace.spans.iter().rev().take(5).map(|s| s.width()).fold(f64::MAX, f64::min);
+                let recent = trace
+                    .spans
+                    .iter()
+                    .rev()
+                    .take(5)
+                    .map(|s| s.width())
+                    .fold(f64::MAX, f64::min);
                 let jump = width > 1.3 * recent + 1.5;
                 let tracked = trace.spans.iter().rev().take_while(|s| !s.fitted).count();
-                if (left_fork || right_fork || jump || split) && tracked >= 3 && !suppressed.contains(&y) {
+                if (left_fork || right_fork || jump || split)
+                    && tracked >= 3
+                    && !suppressed.contains(&y)
+                {
                     // Fit on the rows before the widening began: drop trailing rows already
                     // wider than the recent narrowest.
                     let mut end = n;
@@ -274,7 +280,10 @@ mod tests {
         Mask {
             width: w,
             height: h,
-            data: (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).map(|(x, y)| f(x, y) as u8).collect(),
+            data: (0..h)
+                .flat_map(|y| (0..w).map(move |x| (x, y)))
+                .map(|(x, y)| f(x, y) as u8)
+                .collect(),
             threshold: Some(100),
         }
     }
@@ -285,14 +294,20 @@ mod tests {
         let mut t = Trace::default();
         grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new());
         assert_eq!(t.spans.len(), 30);
-        assert!(t.spans.iter().all(|s| s.left == 18.0 && s.right == 21.0 && !s.fitted));
+        assert!(
+            t.spans
+                .iter()
+                .all(|s| s.left == 18.0 && s.right == 21.0 && !s.fitted)
+        );
         assert!(t.forks.is_empty());
     }
 
     #[test]
     fn crossing_is_bridged_and_does_not_pull_the_centre() {
         // Vertical tape at 18..=21 with a horizontal crossing band at rows 10..=12.
-        let m = mask_from(40, 30, |x, y| (18..=21).contains(&x) || (10..=12).contains(&y));
+        let m = mask_from(40, 30, |x, y| {
+            (18..=21).contains(&x) || (10..=12).contains(&y)
+        });
         let mut t = Trace::default();
         grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new());
         assert_eq!(t.spans.len(), 30, "{:?}", t.spans);

@@ -34,19 +34,28 @@ impl TopView {
         let mut taps = Vec::with_capacity(size * size);
         for j in 0..size {
             for i in 0..size {
-                let (x, y) = Self::floor_of(size, res, cfg.topview_far, i as f64 + 0.5, j as f64 + 0.5);
+                let (x, y) =
+                    Self::floor_of(size, res, cfg.topview_far, i as f64 + 0.5, j as f64 + 0.5);
                 let tap = calib.project([x, y]).and_then(|[u, v]| {
                     // Pixel centres are at +0.5.
                     let (fu, fv) = (u - 0.5, v - 0.5);
                     if fu < 0.0 || fv < 0.0 || fu > (w - 1) as f64 || fv > (h - 1) as f64 {
                         return None;
                     }
-                    let (u0, v0) = ((fu.floor() as usize).min(w - 2), (fv.floor() as usize).min(h - 2));
+                    let (u0, v0) = (
+                        (fu.floor() as usize).min(w - 2),
+                        (fv.floor() as usize).min(h - 2),
+                    );
                     let (a, b) = (fu - u0 as f64, fv - v0 as f64);
                     let q = |x: f64| (x * 256.0).round() as u16;
                     Some((
                         (v0 * w + u0) as u32,
-                        [q((1.0 - a) * (1.0 - b)), q(a * (1.0 - b)), q((1.0 - a) * b), q(a * b)],
+                        [
+                            q((1.0 - a) * (1.0 - b)),
+                            q(a * (1.0 - b)),
+                            q((1.0 - a) * b),
+                            q(a * b),
+                        ],
                     ))
                 });
                 taps.push(tap.unwrap_or((u32::MAX, [0; 4])));
