@@ -408,6 +408,11 @@ pub struct RewardConfig {
     pub zeta_v: f64,
     /// Goal bonus / off-line penalty g (paper: 20).
     pub g: f64,
+    /// Not in the paper (off by default): scale the per-step stability term by the distance
+    /// driven in that step over the nominal b_x * period. With the paper's reward every extra
+    /// step earns up to zeta_r, so at gamma = 0.99 (a 48-point stream against g = 20) driving
+    /// slower, i.e. tracking worse, pays; this makes the stream a reward per metre instead.
+    pub per_metre: bool,
 }
 
 impl Default for RewardConfig {
@@ -418,6 +423,7 @@ impl Default for RewardConfig {
             zeta_s: 0.3,
             zeta_v: 0.2,
             g: 20.0,
+            per_metre: false,
         }
     }
 }

@@ -119,6 +119,7 @@ impl Env {
 
     /// One control period with command v (m/s), w (rad/s).
     pub fn step(&mut self, v: f64, w: f64) -> Step {
+        let before = self.world.truth().distance;
         let truth = self.world.step(&self.track, v, w);
         let (state, vision_us) = self.observe();
         match state {
@@ -135,7 +136,7 @@ impl Env {
         if status == Status::Running && self.lost > self.cfg.control.lost_frames {
             status = Status::OffLine;
         }
-        let reward = self.reward(status, &truth);
+        let reward = self.reward(status, &truth, truth.distance - before);
         Step {
             state,
             reward,
@@ -152,7 +153,7 @@ impl Env {
 
     /// The paper's r(t) (section 3.1): terminal bonus/penalty with the episode's distance and
     /// average velocity, otherwise the stability term on |x4| at t, t-1, t-2.
-    fn reward(&self, status: Status, truth: &Truth) -> f64 {
+    fn reward(&self, status: Status, truth: &Truth, step_distance: f64) -> f64 {
         let r = &self.cfg.reward;
         let avg_v = if truth.time > 0.0 {
             truth.distance / truth.time
@@ -165,8 +166,70 @@ impl Env {
             Status::OffLine => episode - r.g,
             Status::Running | Status::Timeout => {
                 let e = &self.x4_hist;
-                r.zeta_r / (1.0 + r.beta[0] * e[0] + r.beta[1] * e[1] + r.beta[2] * e[2])
+                let stab =
+                    r.zeta_r / (1.0 + r.beta[0] * e[0] + r.beta[1] * e[1] + r.beta[2] * e[2]);
+                if r.per_metre {
+                    let nominal = self.cfg.control.b_x * self.cfg.sim.control_period;
+                    stab * step_distance / nominal.max(1e-9)
+                } else {
+                    stab
+                }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{Controller, FixedPid};
+
+    #[test]
+    fn reward_has_the_papers_three_cases() {
+        let cfg = Config::default();
+        let track = Arc::new(Track::load("path1").unwrap());
+        let mut env = Env::new(&cfg, track);
+        let mut ctrl = FixedPid::new(&cfg.control);
+        let mut state = env.reset(1);
+        loop {
+            let out = ctrl.step(state.as_ref());
+            let st = env.step(out.v, out.w);
+            let t = st.info.truth;
+            if st.done {
+                // Goal: zeta_s s(w) + zeta_v v(w) + g.
+                assert_eq!(st.info.status, Status::Goal);
+                let expect = 0.3 * t.distance + 0.2 * t.distance / t.time + 20.0;
+                assert!(
+                    (st.reward - expect).abs() < 1e-9,
+                    "{} vs {expect}",
+                    st.reward
+                );
+                break;
+            }
+            // Otherwise: zeta_r / (1 + 0.7 e_t + 0.2 e_t-1 + 0.1 e_t-2), in (0.25, 0.5].
+            assert!(st.reward > 0.25 && st.reward <= 0.5, "{}", st.reward);
+            state = st.state;
+        }
+        // Driven off the line: the penalty case.
+        env.reset(2);
+        let st = loop {
+            let st = env.step(0.3, 1.5);
+            if st.done {
+                break st;
+            }
+        };
+        assert_eq!(st.info.status, Status::OffLine);
+        let t = st.info.truth;
+        let expect = 0.3 * t.distance + 0.2 * t.distance / t.time - 20.0;
+        assert!((st.reward - expect).abs() < 1e-9);
+    }
+
+    #[test]
+    fn per_metre_reward_pays_nothing_for_standing_still() {
+        let mut cfg = Config::default();
+        cfg.reward.per_metre = true;
+        let mut env = Env::new(&cfg, Arc::new(Track::load("path1").unwrap()));
+        env.reset(1);
+        assert_eq!(env.step(0.0, 0.0).reward, 0.0);
     }
 }
