@@ -367,10 +367,11 @@ impl Default for ControlConfig {
             b_x: 0.35,
             w_max: 2.0,
             lost_frames: 3,
+            // Tuned on the shipped paths (a grid over kp, ki, kd; 20 jittered episodes each).
             fixed_main: PidGains {
                 kp: 2.5,
-                ki: 0.35,
-                kd: 0.3,
+                ki: 0.3,
+                kd: 0.7,
             },
             fixed_aux: PidGains {
                 kp: 0.05,
@@ -384,8 +385,8 @@ impl Default for ControlConfig {
             // restores Table B verbatim.
             fuzzy_ranges: [
                 [0.0, 5.0],
-                [0.0, 0.7],
                 [0.0, 0.6],
+                [0.0, 1.4],
                 [0.0, 0.1],
                 [0.0, 0.04],
                 [0.0, 0.02],
@@ -492,8 +493,8 @@ impl Default for SacConfig {
             warmup_steps: 2000,
             gain_ranges: [
                 [0.0, 5.0],
-                [0.0, 0.8],
-                [0.0, 1.0],
+                [0.0, 0.6],
+                [0.0, 1.4],
                 [0.0, 0.2],
                 [0.0, 0.1],
                 [0.0, 0.1],
