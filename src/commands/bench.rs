@@ -172,7 +172,8 @@ pub fn train_table(cfg: &Config) -> Result<()> {
         black_box(a.clone().matmul(b.clone()).into_data());
     });
     println!(
-        "raw GEMM 512x512x512 (flex): {:.2} ms = {:.0} GFLOP/s",
+        "raw GEMM 512x512x512 ({}): {:.2} ms = {:.0} GFLOP/s",
+        crate::sac::backend::NAME,
         gemm / 1e3,
         2.0 * 512f64.powi(3) / (gemm * 1e3)
     );
@@ -193,7 +194,10 @@ pub fn train_table(cfg: &Config) -> Result<()> {
         });
         println!("control step, vision + 2x512 policy + dual PID: {step:.1} us (median)");
     }
-    println!("sacpid bench train (burn flex CPU backend, one process)");
+    println!(
+        "sacpid bench train (burn {} CPU backend, one process)",
+        crate::sac::backend::NAME
+    );
     println!(
         "{:<34} {:>12} {:>10} {:>14}",
         "network / batch", "update ms", "updates/s", "policy act us"
