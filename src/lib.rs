@@ -12,6 +12,7 @@ pub mod config;
 pub mod control;
 pub mod env;
 pub mod episode;
+pub mod error;
 pub mod report;
 pub mod rundir;
 pub mod sac;

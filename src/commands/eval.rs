@@ -62,7 +62,7 @@ pub fn make_controller(
         ControllerChoice::Pid => (Box::new(FixedPid::new(&cfg.control)), None),
         ControllerChoice::Fuzzy => (Box::new(FuzzyPid::new(&cfg.control)), None),
         ControllerChoice::Model(m) => {
-            let (ctrl, name) = crate::sac::load_controller(m, cfg)?;
+            let (ctrl, name) = crate::sac::load_controller(m)?;
             (Box::new(ctrl), Some(name))
         }
     })

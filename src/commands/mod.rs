@@ -66,7 +66,4 @@ pub fn exit_code(err: &anyhow::Error) -> i32 {
     if input { 2 } else { 1 }
 }
 
-/// A user-input problem found by a command (bad argument value, unreadable image, ...).
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct InputError(pub String);
+pub use crate::error::InputError;

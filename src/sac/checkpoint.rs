@@ -5,8 +5,8 @@
 
 use super::agent::Agent;
 use super::replay::Replay;
-use crate::commands::InputError;
 use crate::config::{Config, SacAlgo};
+use crate::error::InputError;
 use anyhow::{Context, Result};
 use burn::module::Module;
 use std::path::{Path, PathBuf};

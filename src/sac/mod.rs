@@ -10,12 +10,11 @@ pub mod controller;
 pub mod nets;
 pub mod replay;
 
-use crate::config::Config;
 use anyhow::Result;
 
 /// Load a model (name under models/ or a folder) as a deterministic SAC-PID controller; the
 /// lower PID uses the model's own saved control config.
-pub fn load_controller(name_or_dir: &str, _cfg: &Config) -> Result<(controller::SacPid, String)> {
+pub fn load_controller(name_or_dir: &str) -> Result<(controller::SacPid, String)> {
     let (agent, model_cfg, dir) = checkpoint::load_model(name_or_dir)?;
     let name = dir
         .file_name()

@@ -128,6 +128,17 @@ mod tests {
     }
 
     #[test]
+    fn mecanum_limit_uses_its_own_wheel_geometry() {
+        let cfg = RobotConfig {
+            model: RobotModel::Mecanum,
+            ..Default::default()
+        };
+        let (v, w) = Drive::new(&cfg).saturate(0.5, 1.0);
+        assert!((v.abs() + w.abs() * cfg.mecanum_lxly - cfg.max_wheel_speed).abs() < 1e-9);
+        assert!((v / w - 0.5).abs() < 1e-9);
+    }
+
+    #[test]
     fn skid_steer_wheel_limit_scales_turning_commands() {
         let d = Drive::new(&RobotConfig::default());
         let (v, w) = d.saturate(0.6, 2.0);
