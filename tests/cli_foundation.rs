@@ -184,3 +184,18 @@ fn vision_eval_json_meets_the_accuracy_bounds_on_every_path() {
         }
     }
 }
+
+#[test]
+fn the_readme_path_file_example_is_a_valid_track() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let start = readme
+        .find("```toml\nname = \"mine\"")
+        .expect("example in README")
+        + 8;
+    let end = start + readme[start..].find("```").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("mine.toml"), &readme[start..end]).unwrap();
+    let o = sacpid(dir.path(), &["show", "--path", "mine.toml", "-o", "m.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
