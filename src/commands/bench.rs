@@ -187,7 +187,12 @@ pub fn train_table(cfg: &Config) -> Result<()> {
             .collect();
         let mut pipe = Pipeline::new(r.calib, &cfg.vision);
         let agent = crate::sac::agent::Agent::new(&crate::config::SacConfig::default(), cfg.seed);
-        let mut ctrl = crate::sac::controller::SacPid::new("bench".into(), agent, &cfg.control);
+        let mut ctrl = crate::sac::controller::SacPid::new(
+            "bench".into(),
+            &agent.policy,
+            &agent.cfg.gain_ranges,
+            &cfg.control,
+        );
         let step = median_us(2000, |i| {
             let p = pipe.process(&frames[i % 32], 0.3, 0.1);
             black_box(ctrl.step(p.state.as_ref()));

@@ -47,19 +47,16 @@ loss_value,loss_critic,loss_actor,alpha,log_prob,kmp,kmi,kmd,kcp,kci,kcd,eval_su
 
 /// Deterministic evaluation of the current policy (separate env, no learning).
 /// Episodes start with the seeded start jitter on, as in `sacpid eval`.
-fn evaluate(
-    cfg: &Config,
-    track: &Arc<Track>,
-    agent_policy: &Agent,
-    episodes: usize,
-    seed: u64,
-) -> f64 {
+fn evaluate(cfg: &Config, track: &Arc<Track>, agent: &Agent, episodes: usize, seed: u64) -> f64 {
     let mut cfg = cfg.clone();
     cfg.sim.start_jitter.enabled = true;
     let cfg = &cfg;
-    let mut a = Agent::new(&cfg.sac, cfg.seed);
-    a.policy = agent_policy.policy.clone();
-    let mut ctrl = SacPid::new("eval".into(), a, &cfg.control);
+    let mut ctrl = SacPid::new(
+        "eval".into(),
+        &agent.policy,
+        &cfg.sac.gain_ranges,
+        &cfg.control,
+    );
     let mut env = Env::new(cfg, track.clone());
     let ok = (0..episodes)
         .filter(|&i| {

@@ -115,6 +115,35 @@ pub fn squashed_sample(out: Tensor<2>, eps: Tensor<2>) -> (Tensor<2>, Tensor<2>)
     (u.tanh(), logp)
 }
 
+/// Action of a policy net without autodiff (`policy.valid()`) for one state: the mean
+/// (deterministic) or a sample, squashed to (-1, 1)^6.
+pub fn policy_action(
+    policy: &Mlp,
+    obs: &[f32; OBS],
+    deterministic: bool,
+    rng: &mut StdRng,
+) -> [f32; ACT] {
+    let x = tensor2(obs, 1, OBS, &backend::device().inner());
+    let out = policy
+        .forward(x)
+        .into_data()
+        .try_to_vec::<f32>()
+        .expect("f32 output");
+    let mut a = [0f32; ACT];
+    for i in 0..ACT {
+        let mean = out[i] as f64;
+        let u = if deterministic {
+            mean
+        } else {
+            let ls = (out[ACT + i] as f64).clamp(LOG_STD_MIN, LOG_STD_MAX);
+            let e: f64 = StandardNormal.sample(rng);
+            mean + ls.exp() * e
+        };
+        a[i] = u.tanh() as f32;
+    }
+    a
+}
+
 impl Agent {
     pub fn new(cfg: &SacConfig, seed: u64) -> Self {
         let device = backend::device();
@@ -172,30 +201,9 @@ impl Agent {
         self.alpha_adam = s;
     }
 
-    /// Action for one state: the mean (deterministic) or a sample, squashed to (-1, 1)^6.
+    /// Action for one state from the current policy (see [`policy_action`]).
     pub fn act(&self, obs: &[f32; OBS], deterministic: bool, rng: &mut StdRng) -> [f32; ACT] {
-        let dev = self.device.clone().inner();
-        let x = tensor2(obs, 1, OBS, &dev);
-        let out = self
-            .policy
-            .valid()
-            .forward(x)
-            .into_data()
-            .try_to_vec::<f32>()
-            .expect("f32 output");
-        let mut a = [0f32; ACT];
-        for i in 0..ACT {
-            let mean = out[i] as f64;
-            let u = if deterministic {
-                mean
-            } else {
-                let ls = (out[ACT + i] as f64).clamp(LOG_STD_MIN, LOG_STD_MAX);
-                let e: f64 = StandardNormal.sample(rng);
-                mean + ls.exp() * e
-            };
-            a[i] = u.tanh() as f32;
-        }
-        a
+        policy_action(&self.policy.valid(), obs, deterministic, rng)
     }
 
     fn q_in(obs: Tensor<2>, act: Tensor<2>) -> Tensor<2> {

@@ -21,7 +21,12 @@ pub fn load_controller(name_or_dir: &str) -> Result<(controller::SacPid, String)
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| name_or_dir.to_string());
     Ok((
-        controller::SacPid::new(name.clone(), agent, &model_cfg.control),
+        controller::SacPid::new(
+            name.clone(),
+            &agent.policy,
+            &model_cfg.sac.gain_ranges,
+            &model_cfg.control,
+        ),
         name,
     ))
 }
