@@ -28,6 +28,20 @@ struct ConfigArgs {
     set: Vec<String>,
 }
 
+/// A pose relative to the main loop.
+#[derive(Args, Debug, Clone)]
+struct PoseArgs {
+    /// Arc length along the main loop, m.
+    #[arg(long, default_value_t = 0.0)]
+    at: f64,
+    /// Lateral offset from the line (> 0 left), m.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    offset: f64,
+    /// Heading error from the line tangent (> 0 left), degrees.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    heading: f64,
+}
+
 #[derive(Subcommand, Debug)]
 enum Cmd {
     /// List the shipped paths with length, minimum turn radius and branch count.
@@ -45,15 +59,8 @@ enum Cmd {
     Render {
         #[arg(long)]
         path: String,
-        /// Arc length along the main loop, m.
-        #[arg(long)]
-        at: f64,
-        /// Lateral offset from the line (> 0 left), m.
-        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-        offset: f64,
-        /// Heading error from the line tangent (> 0 left), degrees.
-        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-        heading: f64,
+        #[command(flatten)]
+        pose: PoseArgs,
         /// Apply the appearance randomisation of camera.randomize (seeded).
         #[arg(long)]
         randomize: bool,
@@ -70,15 +77,8 @@ enum Cmd {
         /// Render the frame at a pose on this path (name or TOML file)...
         #[arg(long, conflicts_with = "image", required_unless_present = "image")]
         path: Option<String>,
-        /// ...at this arc length along the main loop, m.
-        #[arg(long, default_value_t = 0.0)]
-        at: f64,
-        /// Lateral offset (> 0 left), m.
-        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-        offset: f64,
-        /// Heading error (> 0 left), degrees.
-        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-        heading: f64,
+        #[command(flatten)]
+        pose: PoseArgs,
         /// Or: process this PNG/JPEG frame (e.g. from a real robot's camera).
         #[arg(long)]
         image: Option<PathBuf>,
@@ -264,9 +264,12 @@ fn from_cli(cli: Cli) -> Result<Command> {
         Cmd::Show { path, output } => Command::Show { path, output },
         Cmd::Render {
             path,
-            at,
-            offset,
-            heading,
+            pose:
+                PoseArgs {
+                    at,
+                    offset,
+                    heading,
+                },
             randomize,
             seed,
             output,
@@ -286,9 +289,12 @@ fn from_cli(cli: Cli) -> Result<Command> {
         }
         Cmd::Vision {
             path,
-            at,
-            offset,
-            heading,
+            pose:
+                PoseArgs {
+                    at,
+                    offset,
+                    heading,
+                },
             image,
             camera,
             v,

@@ -1,25 +1,22 @@
 //! End-to-end tests of `sacpid eval` with the baselines, in a temp dir.
 
-use std::process::Command;
+mod common;
 
-fn fixture(name: &str) -> String {
-    format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"))
-}
+use common::{fixture, sacpid, stderr};
 
 #[test]
 fn eval_json_has_the_table_shape_and_an_easy_loop_is_always_completed() {
     let dir = tempfile::tempdir().unwrap();
     for controller in ["pid", "fuzzy"] {
-        let o = Command::new(env!("CARGO_BIN_EXE_sacpid"))
-            .current_dir(dir.path())
-            .args([
+        let straight = fixture("straight.toml");
+        let o = sacpid(
+            dir.path(),
+            &[
                 "eval",
                 "--controller",
                 controller,
                 "--path",
-                &fixture("straight.toml"),
-            ])
-            .args([
+                &straight,
                 "--episodes",
                 "6",
                 "--seed",
@@ -27,10 +24,9 @@ fn eval_json_has_the_table_shape_and_an_easy_loop_is_always_completed() {
                 "--json",
                 "--out",
                 controller,
-            ])
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         let rows = v["rows"].as_array().unwrap();
         assert_eq!(rows.len(), 1);
@@ -73,9 +69,9 @@ fn eval_json_has_the_table_shape_and_an_easy_loop_is_always_completed() {
 #[test]
 fn test_is_an_alias_of_eval() {
     let dir = tempfile::tempdir().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_sacpid"))
-        .current_dir(dir.path())
-        .args([
+    let o = sacpid(
+        dir.path(),
+        &[
             "test",
             "--controller",
             "pid",
@@ -85,9 +81,8 @@ fn test_is_an_alias_of_eval() {
             "1",
             "--out",
             "r",
-        ])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("path1"));
 }

@@ -1,19 +1,9 @@
 //! End-to-end CLI tests of the foundation commands: run the binary in a temp dir.
 
+mod common;
+
+use common::{sacpid, stderr};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn sacpid(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sacpid"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run sacpid")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 const GOOD: &str = r#"line_width = 0.03
 [start]

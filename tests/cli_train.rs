@@ -1,19 +1,14 @@
 //! End-to-end tests of `sacpid train` / `eval --model`: a tiny run, exact resume, Ctrl-C,
 //! and clear errors for missing or corrupt models.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn sacpid(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sacpid"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run sacpid")
-}
+use common::{fixture, sacpid, stderr};
+use std::path::Path;
+use std::process::Command;
 
 fn tiny() -> String {
-    format!("{}/tests/data/tiny.toml", env!("CARGO_MANIFEST_DIR"))
+    fixture("tiny.toml")
 }
 
 /// metrics.csv without the wall-time column.
@@ -43,7 +38,7 @@ fn train_writes_a_run_folder_and_a_model_that_eval_loads() {
             "run",
         ],
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     for f in [
         "config.toml",
         "metrics.csv",
@@ -85,7 +80,7 @@ fn train_writes_a_run_folder_and_a_model_that_eval_loads() {
             "ev",
         ],
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["rows"][0]["model"], "m1");
     assert_eq!(v["rows"][0]["controller"], "sac-pid");
@@ -154,7 +149,7 @@ fn resumed_run_equals_the_uninterrupted_run() {
 fn ctrl_c_saves_a_checkpoint_and_exits_nonzero() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sacpid"))
+    let child = Command::new(env!("CARGO_BIN_EXE_sacpid"))
         .current_dir(d)
         .args([
             "train",
@@ -203,7 +198,7 @@ fn missing_or_corrupt_model_gives_a_clear_error_naming_the_file() {
     let d = dir.path();
     let o = sacpid(d, &["eval", "--model", "nope", "--path", "path1"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("models/nope"));
+    assert!(stderr(&o).contains("models/nope"));
     let o = sacpid(
         d,
         &[
@@ -220,13 +215,13 @@ fn missing_or_corrupt_model_gives_a_clear_error_naming_the_file() {
             "r",
         ],
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     std::fs::write(d.join("models/m/policy.bpk"), b"garbage").unwrap();
     let o = sacpid(
         d,
         &["eval", "--model", "m", "--path", "path1", "--episodes", "1"],
     );
     assert_eq!(o.status.code(), Some(2));
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = stderr(&o);
     assert!(e.contains("policy.bpk") && e.contains("corrupt"), "{e}");
 }

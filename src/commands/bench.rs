@@ -120,22 +120,10 @@ pub fn closed_loop_table(cfg: &Config) -> Result<()> {
 /// Gradient updates per second of the agent for `cfg`'s network and batch.
 fn update_rate(cfg: &crate::config::SacConfig, seed: u64) -> (f64, f64) {
     use crate::sac::agent::{Agent, rng_for};
-    use crate::sac::replay::{ACT, Batch, OBS, Replay};
-    use rand::Rng;
+    use crate::sac::replay::{Batch, OBS, Replay};
     let mut agent = Agent::new(cfg, seed);
-    let mut replay = Replay::new(20_000);
     let mut rng = rng_for(seed, 7, 0);
-    for _ in 0..20_000 {
-        let o: [f32; OBS] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        let a: [f32; ACT] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        replay.push(
-            &o,
-            &a,
-            rng.random_range(0.0..0.5),
-            &o,
-            rng.random_bool(0.01),
-        );
-    }
+    let replay = Replay::random(20_000, &mut rng);
     let mut batch = Batch::default();
     for _ in 0..3 {
         replay.sample(cfg.batch_size, &mut rng, &mut batch);

@@ -2,6 +2,7 @@
 
 use crate::track::Track;
 use anyhow::{Result, anyhow};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
@@ -38,6 +39,26 @@ pub fn draw_png(
 
 fn e<E: std::fmt::Display>(err: E) -> anyhow::Error {
     anyhow!("plotting: {err}")
+}
+
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The legend box every chart uses, at `pos`.
+fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, pos: SeriesLabelPosition) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .position(pos)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(e)
+}
+
+/// Legend swatch: a short line in the series' style.
+fn swatch(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
 }
 
 /// A named trajectory (x, y in m) to draw over a track.
@@ -92,7 +113,7 @@ pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<(
             .draw_series(LineSeries::new(main, BLACK.stroke_width(3)))
             .map_err(e)?
             .label("main loop")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
+            .legend(swatch(BLACK.stroke_width(3)));
         for (i, b) in track.branches.iter().enumerate() {
             let pts: Vec<(f64, f64)> = b.line.pts.iter().map(|p| (p[0], p[1])).collect();
             let s = chart
@@ -102,12 +123,8 @@ pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<(
                 ))
                 .map_err(e)?;
             if i == 0 {
-                s.label("branches / crossings").legend(|(x, y)| {
-                    PathElement::new(
-                        vec![(x, y), (x + 20, y)],
-                        RGBColor(110, 110, 110).stroke_width(3),
-                    )
-                });
+                s.label("branches / crossings")
+                    .legend(swatch(RGBColor(110, 110, 110).stroke_width(3)));
             }
         }
         for (i, t) in traces.iter().enumerate() {
@@ -117,9 +134,7 @@ pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<(
                 .draw_series(LineSeries::new(pts, c.stroke_width(2)))
                 .map_err(e)?
                 .label(t.label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                .legend(swatch(c.stroke_width(2)));
         }
         // Start arrow.
         let st = track.start;
@@ -141,19 +156,9 @@ pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<(
             )))
             .map_err(e)?
             .label("start = goal")
-            .legend(|(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 20, y)],
-                    RGBColor(0, 150, 60).stroke_width(4),
-                )
-            });
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()
-            .map_err(e)?;
+            .legend(swatch(RGBColor(0, 150, 60).stroke_width(4)));
+        // Inside a closed loop is free floor: the legend hides no tape there.
+        draw_legend(&mut chart, SeriesLabelPosition::MiddleMiddle)?;
         root.present().map_err(e)?;
         Ok(())
     })
@@ -219,18 +224,10 @@ pub fn series_png(
                 .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(2)))
                 .map_err(e)?
                 .label(s.label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                .legend(swatch(c.stroke_width(2)));
         }
-        if series.len() > 1 || !series.is_empty() && !series[0].label.is_empty() {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()
-                .map_err(e)?;
+        if series.iter().any(|s| !s.label.is_empty()) {
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
         root.present().map_err(e)?;
         Ok(())

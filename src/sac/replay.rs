@@ -96,6 +96,24 @@ impl Replay {
         out.len = n;
     }
 
+    /// A full buffer of synthetic transitions (uniform states and actions in [-1, 1], rewards
+    /// in [0, 1), 5 % terminal) for benches and tests of the update, seeded.
+    pub fn random(capacity: usize, rng: &mut impl Rng) -> Self {
+        let mut r = Self::new(capacity);
+        for _ in 0..capacity {
+            let o: [f32; OBS] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            let a: [f32; ACT] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            r.push(
+                &o,
+                &a,
+                rng.random_range(0.0..1.0),
+                &o,
+                rng.random_bool(0.05),
+            );
+        }
+        r
+    }
+
     /// Serialise (header: capacity, len, head as u64 LE; then the used f32 rows).
     pub fn write_to(&self, w: &mut impl Write) -> std::io::Result<()> {
         for v in [self.capacity as u64, self.len as u64, self.head as u64] {

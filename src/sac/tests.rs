@@ -59,23 +59,6 @@ fn soft_update_moves_target_weights_by_exactly_chi() {
     }
 }
 
-fn filled_replay(seed: u64) -> Replay {
-    let mut r = Replay::new(2000);
-    let mut rng = rng_for(seed, 9, 0);
-    for _ in 0..2000 {
-        let o: [f32; OBS] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        let a: [f32; ACT] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        r.push(
-            &o,
-            &a,
-            rng.random_range(0.0..1.0),
-            &o,
-            rng.random_bool(0.05),
-        );
-    }
-    r
-}
-
 #[test]
 fn checkpoint_round_trip_is_bit_exact_and_resumes_identically() {
     for algo in [SacAlgo::SacV1, SacAlgo::SacV2] {
@@ -83,7 +66,7 @@ fn checkpoint_round_trip_is_bit_exact_and_resumes_identically() {
             sac: small(algo),
             ..Config::default()
         };
-        let replay = filled_replay(1);
+        let replay = Replay::random(2000, &mut rng_for(1, 9, 0));
         let mut a = Agent::new(&cfg.sac, cfg.seed);
         let mut batch = Batch::default();
         for k in 0..5 {
