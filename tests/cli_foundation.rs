@@ -169,6 +169,7 @@ fn vision_eval_json_meets_the_accuracy_bounds_on_every_path() {
             assert!(f("x4_err_mean") <= 0.03 * k, "{r}");
             assert!(f("x4_err_p95") <= 0.08 * k, "{r}");
             assert!(f("fork_x4_err_p95") <= 0.10 * k, "{r}");
+            // +1 point: 400 samples give ~160 fork samples, so one capture moves the rate 0.6 %.
             assert!(f("fork_capture_rate") <= 0.02 * k + 0.01, "{r}");
             assert!(f("ec_sign_agreement") >= 1.0 - 0.05 * k, "{r}");
         }

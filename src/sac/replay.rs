@@ -184,6 +184,12 @@ mod tests {
     }
 
     #[test]
+    fn a_transition_is_136_bytes_so_the_papers_buffer_is_272_mb() {
+        assert_eq!(BYTES_PER_TRANSITION, 136);
+        assert_eq!(2_000_000 * BYTES_PER_TRANSITION, 272_000_000);
+    }
+
+    #[test]
     fn serialisation_round_trips_exactly() {
         let mut r = Replay::new(10);
         for k in 0..7 {

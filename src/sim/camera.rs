@@ -50,23 +50,6 @@ impl Calibration {
         }
     }
 
-    /// The same camera at another resolution (intrinsics scaled).
-    pub fn scaled_to(&self, width: u32, height: u32) -> Self {
-        let (sx, sy) = (
-            width as f64 / self.width as f64,
-            height as f64 / self.height as f64,
-        );
-        Self {
-            width,
-            height,
-            fx: self.fx * sx,
-            fy: self.fy * sy,
-            cx: self.cx * sx,
-            cy: self.cy * sy,
-            ..*self
-        }
-    }
-
     /// Project a floor point in the robot frame (m) to image coordinates (px);
     /// `None` behind the camera.
     pub fn project(&self, p: [f64; 2]) -> Option<[f64; 2]> {

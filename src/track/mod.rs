@@ -91,20 +91,6 @@ impl Track {
         Self::from_toml(&text, name_or_file, &stem)
     }
 
-    /// Distance from `p` to the nearest tape centreline (main loop or any branch), m.
-    pub fn tape_distance(&self, p: P2) -> f64 {
-        let mut d = self.main.project(p).dist;
-        for b in &self.branches {
-            d = d.min(b.line.project(p).dist);
-        }
-        d
-    }
-
-    /// Whether floor point `p` lies on tape.
-    pub fn on_tape(&self, p: P2) -> bool {
-        self.tape_distance(p) <= self.line_width / 2.0
-    }
-
     /// Pose on the main loop at arc length `s`, displaced `offset` m to the left and rotated
     /// `heading_err` rad from the loop tangent.
     pub fn pose_at(&self, s: f64, offset: f64, heading_err: f64) -> Pose {

@@ -255,11 +255,6 @@ impl Polyline {
         self.heading[self.index_at(s)]
     }
 
-    /// Curvature at arc length `s`, 1/m.
-    pub fn curvature_at(&self, s: f64) -> f64 {
-        self.curvature[self.index_at(s)]
-    }
-
     /// Mean curvature over the arc-length window [s0, s1], 1/m.
     pub fn mean_curvature(&self, s0: f64, s1: f64) -> f64 {
         let (h0, h1) = (self.heading_at(s0), self.heading_at(s1));

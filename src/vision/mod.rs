@@ -32,7 +32,6 @@ use topview::TopView;
 pub struct State(pub [f32; 13]);
 
 impl State {
-    pub const DIM: usize = 13;
     pub fn x4(&self) -> f64 {
         self.0[6] as f64
     }
