@@ -413,9 +413,13 @@ pub struct SacConfig {
     /// Environment steps with uniformly random gains before learning starts.
     pub warmup_steps: usize,
     /// Gain ranges [kmp, kmi, kmd, kcp, kci, kcd] onto which the squashed action in [-1, 1]
-    /// maps linearly. Each starts at 0 (the policy can switch a term off) and ends at about twice
-    /// the tuned fixed-gain baseline, where the closed loop is still stable in this simulator
-    /// (k_mp above ~5 oscillates off the line); the range midpoint is close to the baseline.
+    /// maps linearly. The main-PID box is where fixed gains still drive path4 (measured with
+    /// `sacpid eval --controller pid --path path4 --episodes 10 --set control.fixed_main.*`):
+    /// its centre (2.25, 0.225, 0.775) completes 10 of 10, its corners 6 to 10 of 10. k_mi is
+    /// the sharp one (in the incremental form it is the proportional action on w): 0.45 fails
+    /// at every k_mp. Wider ranges (0 to twice the baseline) let the policy drift into gains
+    /// that fail path4 (55 % after 300 episodes). The auxiliary gains run from 0 to twice their
+    /// baseline; they barely change stability.
     pub gain_ranges: [GainRange; 6],
 }
 
@@ -435,12 +439,12 @@ impl Default for SacConfig {
             gradient_steps: 1,
             warmup_steps: 2000,
             gain_ranges: [
-                [0.0, 5.0],
-                [0.0, 0.6],
-                [0.0, 1.4],
-                [0.0, 0.2],
+                [1.5, 3.0],
+                [0.15, 0.3],
+                [0.5, 1.05],
                 [0.0, 0.1],
-                [0.0, 0.1],
+                [0.0, 0.04],
+                [0.0, 0.02],
             ],
         }
     }
