@@ -8,6 +8,7 @@ use crate::sim::{Renderer, World};
 use crate::track::Track;
 use crate::vision::Pipeline;
 use anyhow::Result;
+use burn::tensor::Tensor;
 use std::hint::black_box;
 use std::sync::Arc;
 use std::time::Instant;
@@ -154,17 +155,26 @@ pub fn train_table(cfg: &Config) -> Result<()> {
         });
     // Where the time goes: one raw 512 x 512 x 512 GEMM on the same backend.
     let dev = crate::sac::backend::device().inner();
-    let a = burn::tensor::Tensor::<2>::ones([512, 512], &dev);
-    let b = burn::tensor::Tensor::<2>::ones([512, 512], &dev);
-    let gemm = median_us(50, |_| {
-        black_box(a.clone().matmul(b.clone()).into_data());
-    });
-    println!(
-        "raw GEMM 512x512x512 ({}): {:.2} ms = {:.0} GFLOP/s",
-        crate::sac::backend::NAME,
-        gemm / 1e3,
-        2.0 * 512f64.powi(3) / (gemm * 1e3)
-    );
+    let a = Tensor::<2>::ones([512, 512], &dev);
+    let b = Tensor::<2>::ones([512, 512], &dev);
+    // Forward passes multiply A B; backward passes A^T B (weight gradients) and A B^T (input
+    // gradients), which the GEMM reads through strided views.
+    let layouts: [(&str, fn(&Tensor<2>, &Tensor<2>) -> Tensor<2>); 3] = [
+        ("A B", |a, b| a.clone().matmul(b.clone())),
+        ("A^T B", |a, b| a.clone().transpose().matmul(b.clone())),
+        ("A B^T", |a, b| a.clone().matmul(b.clone().transpose())),
+    ];
+    for (label, f) in layouts {
+        let gemm = median_us(50, |_| {
+            black_box(f(&a, &b).into_data());
+        });
+        println!(
+            "raw GEMM 512x512x512 {label:<6} ({}): {:.2} ms = {:.0} GFLOP/s",
+            crate::sac::backend::NAME,
+            gemm / 1e3,
+            2.0 * 512f64.powi(3) / (gemm * 1e3)
+        );
+    }
     // One control step of SAC-PID with the paper's policy: vision + 2x512 policy + dual PID.
     {
         use crate::control::Controller;
