@@ -119,7 +119,12 @@ pub fn closed_loop_table(cfg: &Config) -> Result<()> {
 }
 
 /// Gradient updates per second of the agent for `cfg`'s network and batch.
-fn update_rate(cfg: &crate::config::SacConfig, seed: u64) -> (f64, f64) {
+fn update_rate(
+    cfg: &crate::config::SacConfig,
+    seed: u64,
+    run_cfg: &Config,
+    track: &Arc<Track>,
+) -> (f64, f64, f64, f64) {
     use crate::sac::agent::{Agent, rng_for};
     use crate::sac::replay::{Batch, OBS, Replay};
     let mut agent = Agent::new(cfg, seed);
@@ -141,7 +146,52 @@ fn update_rate(cfg: &crate::config::SacConfig, seed: u64) -> (f64, f64) {
     let infer = median_us(500, |_| {
         black_box(agent.act(&obs, true, &mut rng));
     });
-    (ms, infer)
+    let (acting, training) = env_rates(run_cfg, track, &mut agent, &replay);
+    (ms, infer, acting, training)
+}
+
+/// Environment steps per second with `agent`'s stochastic policy choosing the gains, without
+/// and with one gradient update per step (a training step), on path4.
+fn env_rates(
+    cfg: &Config,
+    track: &Arc<Track>,
+    agent: &mut crate::sac::agent::Agent,
+    replay: &crate::sac::replay::Replay,
+) -> (f64, f64) {
+    use crate::sac::agent::rng_for;
+    use crate::sac::controller::gains_from_action;
+    use crate::sac::replay::Batch;
+    let mut env = Env::new(cfg, track.clone());
+    let mut pid = DualPid::new(&cfg.control);
+    let mut rng = rng_for(cfg.seed, 8, 0);
+    let mut batch = Batch::default();
+    let mut state = env.reset(cfg.seed);
+    let mut run = |steps: usize, learn: bool, agent: &mut crate::sac::agent::Agent| {
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            let out = match state {
+                Some(s) => {
+                    let a = agent.act(&s.0, false, &mut rng);
+                    pid.step(s.x4(), s.ec(), &gains_from_action(&a, &agent.cfg.gain_ranges))
+                }
+                None => pid.hold(&gains_from_action(&[0.0; 6], &agent.cfg.gain_ranges)),
+            };
+            let st = env.step(out.v, out.w);
+            state = st.state;
+            if st.done || st.truncated {
+                pid.reset();
+                state = env.reset(cfg.seed);
+            }
+            if learn {
+                replay.sample(agent.cfg.batch_size, &mut rng, &mut batch);
+                black_box(agent.update(&batch));
+            }
+        }
+        steps as f64 / t0.elapsed().as_secs_f64()
+    };
+    let acting = run(500, false, agent);
+    let training = run(if agent.cfg.hidden_units > 128 { 20 } else { 300 }, true, agent);
+    (acting, training)
 }
 
 pub fn train_table(cfg: &Config) -> Result<()> {
@@ -198,13 +248,20 @@ pub fn train_table(cfg: &Config) -> Result<()> {
         println!("control step, vision + 2x512 policy + dual PID: {step:.1} us (median)");
     }
     println!(
-        "sacpid bench train (burn {} CPU backend, one process)",
+        "sacpid bench train (burn {} CPU backend, one process; env steps on path4 with the \
+         stochastic policy choosing gains, train steps = env step + one update)",
         crate::sac::backend::NAME
     );
     println!(
-        "{:<34} {:>12} {:>10} {:>14}",
-        "network / batch", "update ms", "updates/s", "policy act us"
+        "{:<30} {:>10} {:>10} {:>14} {:>14} {:>14}",
+        "network / batch",
+        "update ms",
+        "updates/s",
+        "policy act us",
+        "env steps/s",
+        "train steps/s"
     );
+    let track = Arc::new(Track::load("path4")?);
     for (label, sc) in [
         (
             format!(
@@ -227,13 +284,15 @@ pub fn train_table(cfg: &Config) -> Result<()> {
     ] {
         for algo in [crate::config::SacAlgo::SacV1, crate::config::SacAlgo::SacV2] {
             let sc = crate::config::SacConfig { algo, ..sc.clone() };
-            let (ms, infer) = update_rate(&sc, cfg.seed);
+            let (ms, infer, acting, training) = update_rate(&sc, cfg.seed, cfg, &track);
             println!(
-                "{:<34} {:>12.2} {:>10.1} {:>14.1}",
+                "{:<30} {:>10.2} {:>10.1} {:>14.1} {:>14.0} {:>14.0}",
                 format!("{label} {algo:?}"),
                 ms,
                 1e3 / ms,
-                infer
+                infer,
+                acting,
+                training
             );
         }
     }
