@@ -225,3 +225,14 @@ fn missing_or_corrupt_model_gives_a_clear_error_naming_the_file() {
     let e = stderr(&o);
     assert!(e.contains("policy.bpk") && e.contains("corrupt"), "{e}");
 }
+
+#[test]
+fn train_on_an_unknown_path_exits_2_and_leaves_no_run_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = sacpid(d, &["train", "--path", "path9", "--out", "r"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("path9"), "{}", stderr(&o));
+    assert!(!d.join("r").exists(), "a run folder was left behind");
+    assert!(!d.join("runs").exists(), "a run folder was left behind");
+}

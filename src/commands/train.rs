@@ -142,6 +142,8 @@ fn plots(dir: &Path, rows: &[String], name: &str) -> Result<()> {
 }
 
 pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
+    // Bad input first: an unknown or broken path file leaves no run folder behind.
+    let track = Arc::new(Track::load(&args.path)?);
     // Config: the run's own when resuming, else the CLI's.
     let (mut cfg, dir) = match &args.resume {
         Some(run) => {
@@ -172,7 +174,6 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
         cfg.train.episodes = n;
     }
     crate::atomic::write(&dir.join("config.toml"), cfg.to_toml().as_bytes())?;
-    let track = Arc::new(Track::load(&args.path)?);
     let name = args
         .name
         .clone()

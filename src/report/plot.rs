@@ -201,7 +201,10 @@ pub fn series_png(
         x1 = x0 + 1.0;
     }
     let pad = ((y1 - y0) * 0.05).max(1e-3);
-    let (y0, y1) = (y0 - pad, y1 + pad);
+    // Headroom above the data for the legend box, so it hides no line.
+    let legend = series.iter().any(|s| !s.label.is_empty());
+    let top = if legend { 0.08 * series.len() as f64 + 0.05 } else { 0.05 };
+    let (y0, y1) = (y0 - pad, y1 + ((y1 - y0) * top).max(1e-3));
     draw_png(output, (900, 450), |root| {
         root.fill(&WHITE).map_err(e)?;
         let mut chart = ChartBuilder::on(&root)
@@ -226,7 +229,7 @@ pub fn series_png(
                 .label(s.label)
                 .legend(swatch(c.stroke_width(2)));
         }
-        if series.iter().any(|s| !s.label.is_empty()) {
+        if legend {
             draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
         root.present().map_err(e)?;
