@@ -118,15 +118,14 @@ pub fn closed_loop_table(cfg: &Config) -> Result<()> {
     Ok(())
 }
 
-/// Gradient updates per second of the agent for `cfg`'s network and batch.
-fn update_rate(
+/// Mean milliseconds of one gradient update for `cfg`'s network and batch (20 updates after
+/// 3 warm-up ones), with the agent and the random replay it used.
+fn update_ms(
     cfg: &crate::config::SacConfig,
     seed: u64,
-    run_cfg: &Config,
-    track: &Arc<Track>,
-) -> (f64, f64, f64, f64) {
+) -> (f64, (crate::sac::agent::Agent, crate::sac::replay::Replay)) {
     use crate::sac::agent::{Agent, rng_for};
-    use crate::sac::replay::{Batch, OBS, Replay};
+    use crate::sac::replay::{Batch, Replay};
     let mut agent = Agent::new(cfg, seed);
     let mut rng = rng_for(seed, 7, 0);
     let replay = Replay::random(20_000, &mut rng);
@@ -141,7 +140,23 @@ fn update_rate(
         replay.sample(cfg.batch_size, &mut rng, &mut batch);
         black_box(agent.update(&batch));
     }
-    let ms = t0.elapsed().as_secs_f64() * 1e3 / n as f64;
+    (
+        t0.elapsed().as_secs_f64() * 1e3 / n as f64,
+        (agent, replay),
+    )
+}
+
+/// Gradient updates per second of the agent for `cfg`'s network and batch.
+fn update_rate(
+    cfg: &crate::config::SacConfig,
+    seed: u64,
+    run_cfg: &Config,
+    track: &Arc<Track>,
+) -> (f64, f64, f64, f64) {
+    use crate::sac::agent::rng_for;
+    use crate::sac::replay::OBS;
+    let (ms, (mut agent, replay)) = update_ms(cfg, seed);
+    let mut rng = rng_for(seed, 7, 1);
     let obs = [0.1f32; OBS];
     let infer = median_us(500, |_| {
         black_box(agent.act(&obs, true, &mut rng));
@@ -246,6 +261,19 @@ pub fn train_table(cfg: &Config) -> Result<()> {
             black_box(ctrl.step(p.state.as_ref()));
         });
         println!("control step, vision + 2x512 policy + dual PID: {step:.1} us (median)");
+    }
+    // The part of an update that does not scale with the batch: the same 2x512 nets at
+    // batch 8 (GEMMs ~1/64 of the work) leave Adam on ~0.8 M parameters, per-op dispatch and
+    // autodiff bookkeeping.
+    {
+        let small = crate::config::SacConfig {
+            batch_size: 8,
+            ..paper.clone()
+        };
+        let (ms, _) = update_ms(&small, cfg.seed);
+        println!(
+            "paper 2x512 SacV1 update at batch 8 (Adam, per-op and autodiff overhead): {ms:.2} ms"
+        );
     }
     println!(
         "sacpid bench train (burn {} CPU backend, one process; env steps on path4 with the \
