@@ -58,6 +58,8 @@ fn eval_json_has_the_table_shape_and_an_easy_loop_is_always_completed() {
             "results.json",
             "trajectory_straight.png",
             "x4_straight.png",
+            "gains_main_straight.png",
+            "gains_aux_straight.png",
         ] {
             assert!(run.join(f).is_file(), "missing {f}");
         }

@@ -175,7 +175,36 @@ pub fn plot_path(dir: &Path, track: &Track, label: &str, traces: &[Vec<TraceRow>
         "x4 [-1, 1]",
         &series,
         &dir.join(format!("x4_{}.png", track.name)),
-    )
+    )?;
+    // The gains the controller chose over the first episode (flat for fixed gains), main and
+    // auxiliary PID apart: their scales differ by two orders of magnitude.
+    let Some(first) = traces.first() else {
+        return Ok(());
+    };
+    for (file, title, names, offset) in [
+        ("gains_main", "main PID gains", ["k_mp", "k_mi", "k_md"], 0),
+        ("gains_aux", "auxiliary PID gains", ["k_cp", "k_ci", "k_cd"], 3),
+    ] {
+        let pts: Vec<Vec<(f64, f64)>> = (0..3)
+            .map(|k| first.iter().map(|r| (r.t, r.gains[offset + k])).collect())
+            .collect();
+        let series: Vec<Series<'_>> = pts
+            .iter()
+            .zip(names)
+            .map(|(p, l)| Series {
+                label: l,
+                points: p,
+            })
+            .collect();
+        plot::series_png(
+            &format!("{} - {label}: {title}, episode 1", track.name),
+            "time [s]",
+            "gain",
+            &series,
+            &dir.join(format!("{file}_{}.png", track.name)),
+        )?;
+    }
+    Ok(())
 }
 
 pub fn episodes_csv(rows: &[(String, String, EpisodeMetrics)]) -> String {
