@@ -140,10 +140,7 @@ fn update_ms(
         replay.sample(cfg.batch_size, &mut rng, &mut batch);
         black_box(agent.update(&batch));
     }
-    (
-        t0.elapsed().as_secs_f64() * 1e3 / n as f64,
-        (agent, replay),
-    )
+    (t0.elapsed().as_secs_f64() * 1e3 / n as f64, (agent, replay))
 }
 
 /// Gradient updates per second of the agent for `cfg`'s network and batch.
@@ -187,7 +184,11 @@ fn env_rates(
             let out = match state {
                 Some(s) => {
                     let a = agent.act(&s.0, false, &mut rng);
-                    pid.step(s.x4(), s.ec(), &gains_from_action(&a, &agent.cfg.gain_ranges))
+                    pid.step(
+                        s.x4(),
+                        s.ec(),
+                        &gains_from_action(&a, &agent.cfg.gain_ranges),
+                    )
                 }
                 None => pid.hold(&gains_from_action(&[0.0; 6], &agent.cfg.gain_ranges)),
             };
@@ -205,7 +206,15 @@ fn env_rates(
         steps as f64 / t0.elapsed().as_secs_f64()
     };
     let acting = run(500, false, agent);
-    let training = run(if agent.cfg.hidden_units > 128 { 20 } else { 300 }, true, agent);
+    let training = run(
+        if agent.cfg.hidden_units > 128 {
+            20
+        } else {
+            300
+        },
+        true,
+        agent,
+    );
     (acting, training)
 }
 

@@ -183,7 +183,12 @@ pub fn plot_path(dir: &Path, track: &Track, label: &str, traces: &[Vec<TraceRow>
     };
     for (file, title, names, offset) in [
         ("gains_main", "main PID gains", ["k_mp", "k_mi", "k_md"], 0),
-        ("gains_aux", "auxiliary PID gains", ["k_cp", "k_ci", "k_cd"], 3),
+        (
+            "gains_aux",
+            "auxiliary PID gains",
+            ["k_cp", "k_ci", "k_cd"],
+            3,
+        ),
     ] {
         let pts: Vec<Vec<(f64, f64)>> = (0..3)
             .map(|k| first.iter().map(|r| (r.t, r.gains[offset + k])).collect())

@@ -11,7 +11,7 @@ use crate::config::Config;
 use crate::control::DualPid;
 use crate::env::Env;
 use crate::episode;
-use crate::report::plot::{self, Series};
+use crate::report::training::plots;
 use crate::sac::agent::{Agent, Losses, rng_for};
 use crate::sac::checkpoint::{self, TrainState};
 use crate::sac::controller::{SacPid, gains_from_action};
@@ -21,7 +21,7 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::Rng;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -70,75 +70,6 @@ fn evaluate(cfg: &Config, track: &Arc<Track>, agent: &Agent, episodes: usize, se
         })
         .count();
     ok as f64 / episodes.max(1) as f64
-}
-
-fn smooth(v: &[(f64, f64)], k: usize) -> Vec<(f64, f64)> {
-    (0..v.len())
-        .map(|i| {
-            let lo = i.saturating_sub(k - 1);
-            let w = &v[lo..=i];
-            (v[i].0, w.iter().map(|p| p.1).sum::<f64>() / w.len() as f64)
-        })
-        .collect()
-}
-
-/// The paper's Figs 6-9 style curves from metrics.csv rows.
-fn plots(dir: &Path, rows: &[String], name: &str) -> Result<()> {
-    let col = |r: &str, i: usize| r.split(',').nth(i).and_then(|x| x.parse::<f64>().ok());
-    let series = |i: usize| -> Vec<(f64, f64)> {
-        rows.iter()
-            .filter_map(|r| Some((col(r, 0)?, col(r, i)?)))
-            .collect()
-    };
-    let success = series(3);
-    let eval: Vec<(f64, f64)> = series(21);
-    let s_success = smooth(&success, 20);
-    let mut sets = vec![Series {
-        label: "smoothed success rate (20 episodes)",
-        points: &s_success,
-    }];
-    if !eval.is_empty() {
-        sets.push(Series {
-            label: "deterministic evaluation",
-            points: &eval,
-        });
-    }
-    plot::series_png(
-        &format!("{name}: success rate"),
-        "episode",
-        "success rate",
-        &sets,
-        &dir.join("success.png"),
-    )?;
-    let ret = series(6);
-    let s_ret = smooth(&ret, 20);
-    plot::series_png(
-        &format!("{name}: episode return"),
-        "episode",
-        "return",
-        &[
-            Series {
-                label: "return",
-                points: &ret,
-            },
-            Series {
-                label: "smoothed (20)",
-                points: &s_ret,
-            },
-        ],
-        &dir.join("return.png"),
-    )?;
-    let err = smooth(&series(9), 20);
-    plot::series_png(
-        &format!("{name}: error |x4|"),
-        "episode",
-        "mean |x4| (smoothed, 20)",
-        &[Series {
-            label: "smoothed error",
-            points: &err,
-        }],
-        &dir.join("error.png"),
-    )
 }
 
 pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {

@@ -2,4 +2,5 @@
 //! and tables. Plots are written atomically through [`crate::atomic`].
 
 pub mod plot;
+pub mod training;
 pub mod vision_debug;

@@ -203,7 +203,11 @@ pub fn series_png(
     let pad = ((y1 - y0) * 0.05).max(1e-3);
     // Headroom above the data for the legend box, so it hides no line.
     let legend = series.iter().any(|s| !s.label.is_empty());
-    let top = if legend { 0.08 * series.len() as f64 + 0.05 } else { 0.05 };
+    let top = if legend {
+        0.08 * series.len() as f64 + 0.05
+    } else {
+        0.05
+    };
     let (y0, y1) = (y0 - pad, y1 + ((y1 - y0) * top).max(1e-3));
     draw_png(output, (900, 450), |root| {
         root.fill(&WHITE).map_err(e)?;
