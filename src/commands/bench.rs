@@ -233,7 +233,8 @@ pub fn train_table(cfg: &Config) -> Result<()> {
     let b = Tensor::<2>::ones([512, 512], &dev);
     // Forward passes multiply A B; backward passes A^T B (weight gradients) and A B^T (input
     // gradients), which the GEMM reads through strided views.
-    let layouts: [(&str, fn(&Tensor<2>, &Tensor<2>) -> Tensor<2>); 3] = [
+    type Gemm = fn(&Tensor<2>, &Tensor<2>) -> Tensor<2>;
+    let layouts: [(&str, Gemm); 3] = [
         ("A B", |a, b| a.clone().matmul(b.clone())),
         ("A^T B", |a, b| a.clone().transpose().matmul(b.clone())),
         ("A B^T", |a, b| a.clone().matmul(b.clone().transpose())),

@@ -410,10 +410,8 @@ mod tests {
             let rel = [p[0] - pose.x, p[1] - pose.y];
             let local = [c * rel[0] + s * rel[1], -s * rel[0] + c * rel[1]];
             if let Some([u, v]) = r.calib.project(local)
-                && u >= 1.0
-                && u < 127.0
-                && v >= 1.0
-                && v < 71.0
+                && (1.0..127.0).contains(&u)
+                && (1.0..71.0).contains(&v)
             {
                 assert!(
                     grey(&img, u, v) < 100,

@@ -202,7 +202,7 @@ mod tests {
     fn dark_pixels_become_tape_under_brightness_change() {
         for scale in [0.6, 1.0, 1.2] {
             let mut grey: Vec<u8> = (0..64)
-                .map(|i| (if i % 8 == 3 { 25.0 } else { 210.0 } * scale as f64).min(255.0) as u8)
+                .map(|i| (if i % 8 == 3 { 25.0_f64 } else { 210.0 } * scale).min(255.0) as u8)
                 .collect();
             let mut m = Mask::default();
             binarize(&mut grey, 8, 8, &VisionConfig::default(), &mut m);
