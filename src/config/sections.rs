@@ -417,9 +417,10 @@ pub struct SacConfig {
     /// `sacpid eval --controller pid --path path4 --episodes 10 --set control.fixed_main.*`):
     /// its centre (2.25, 0.225, 0.775) completes 10 of 10, its corners 6 to 10 of 10. k_mi is
     /// the sharp one (in the incremental form it is the proportional action on w): 0.45 fails
-    /// every episode at k_mp 2.5 and above, and at k_mp 3 0.35-0.4 completes 0-6 of 10. Wider ranges (0 to twice the baseline) let the policy drift into gains
-    /// that fail path4 (55 % after 300 episodes). The auxiliary gains run from 0 to twice their
-    /// baseline; they barely change stability.
+    /// every episode at k_mp 2.5 and above, and at k_mp 3 k_mi 0.35-0.4 completes 0-6 of 10.
+    /// Wider ranges (0 to twice the baseline) let the policy drift into gains that fail path4
+    /// (55 % after 300 episodes). The auxiliary gains run from 0 to twice their baseline; they
+    /// barely change stability.
     pub gain_ranges: [GainRange; 6],
 }
 
