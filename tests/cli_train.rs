@@ -85,6 +85,30 @@ fn train_writes_a_run_folder_and_a_model_that_eval_loads() {
     assert_eq!(v["rows"][0]["model"], "m1");
     assert_eq!(v["rows"][0]["controller"], "sac-pid");
     assert_eq!(v["rows"][0]["episodes"], 2);
+    // A run's checkpoint folder is a model too (to evaluate a run in progress), and at the
+    // end of training it holds the same policy as the saved model: the same deterministic
+    // episodes give the same table.
+    let eval = |model: &str, out: &str| {
+        let o = sacpid(
+            d,
+            &[
+                "eval",
+                "--model",
+                model,
+                "--path",
+                "path1",
+                "--episodes",
+                "2",
+                "--json",
+                "--out",
+                out,
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["rows"][0]["x4_abs_mean"].as_f64().unwrap()
+    };
+    assert_eq!(eval("run/checkpoint", "ev2"), eval("m1", "ev3"));
 }
 
 #[test]

@@ -305,7 +305,9 @@ pub fn train_table(cfg: &Config) -> Result<()> {
                 tensor2(&batch.done, n, 1, &dev),
             ));
         });
-        println!("replay sample + upload, batch 512 (the project's share of an update): {us:.0} us");
+        println!(
+            "replay sample + upload, batch 512 (the project's share of an update): {us:.0} us"
+        );
     }
     println!(
         "sacpid bench train (burn {} CPU backend, one process; env steps on path4 with the \
