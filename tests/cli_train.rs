@@ -260,3 +260,30 @@ fn train_on_an_unknown_path_exits_2_and_leaves_no_run_folder() {
     assert!(!d.join("r").exists(), "a run folder was left behind");
     assert!(!d.join("runs").exists(), "a run folder was left behind");
 }
+
+#[test]
+fn a_diverging_run_stops_with_a_clear_error_and_saves_no_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = sacpid(
+        d,
+        &[
+            "train",
+            "--path",
+            "path1",
+            "--config",
+            &tiny(),
+            "--set",
+            "sac.lr=1e30",
+            "--name",
+            "m",
+            "--out",
+            "r",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("training diverged: non-finite loss"), "{e}");
+    assert!(e.contains("no checkpoint was written"), "{e}");
+    assert!(!d.join("models/m").exists(), "a diverged run saved a model");
+}

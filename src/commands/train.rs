@@ -222,14 +222,18 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
                     let l = agent.update(&batch);
                     st.updates += 1;
                     if !(l.value.is_finite() && l.critic.is_finite() && l.actor.is_finite()) {
+                        let last = if ckpt_dir.join("state.json").is_file() {
+                            format!("the last good checkpoint is in {}", ckpt_dir.display())
+                        } else {
+                            "no checkpoint was written before it".to_string()
+                        };
                         bail!(
                             "training diverged: non-finite loss at episode {ep}, update {} (value {}, critic {}, actor {}); \
-                             the last good checkpoint is in {}",
+                             {last}; try a smaller sac.lr",
                             st.updates,
                             l.value,
                             l.critic,
                             l.actor,
-                            ckpt_dir.display()
                         );
                     }
                     loss_sum.value += l.value;
