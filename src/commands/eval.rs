@@ -5,7 +5,7 @@ use crate::config::Config;
 use crate::control::{Controller, FixedPid, FuzzyPid};
 use crate::env::Env;
 use crate::episode::{self, EpisodeMetrics, TraceRow};
-use crate::report::plot::{self, Series, Trace};
+use crate::report::plot::{self, Trace};
 use crate::track::Track;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -161,19 +161,11 @@ pub fn plot_path(dir: &Path, track: &Track, label: &str, traces: &[Vec<TraceRow>
         .iter()
         .map(|t| t.iter().filter_map(|r| r.x4.map(|x| (r.t, x))).collect())
         .collect();
-    let series: Vec<Series<'_>> = x4
-        .iter()
-        .zip(&labels)
-        .map(|(p, l)| Series {
-            label: l,
-            points: p,
-        })
-        .collect();
     plot::series_png(
         &format!("{} - {label}: error x4 over time", track.name),
         "time [s]",
         "x4 [-1, 1]",
-        &series,
+        &plot::labelled(&x4, &labels),
         &dir.join(format!("x4_{}.png", track.name)),
     )?;
     // The gains the controller chose over the first episode (flat for fixed gains), main and
@@ -193,19 +185,11 @@ pub fn plot_path(dir: &Path, track: &Track, label: &str, traces: &[Vec<TraceRow>
         let pts: Vec<Vec<(f64, f64)>> = (0..3)
             .map(|k| first.iter().map(|r| (r.t, r.gains[offset + k])).collect())
             .collect();
-        let series: Vec<Series<'_>> = pts
-            .iter()
-            .zip(names)
-            .map(|(p, l)| Series {
-                label: l,
-                points: p,
-            })
-            .collect();
         plot::series_png(
             &format!("{} - {label}: {title}, episode 1", track.name),
             "time [s]",
             "gain",
-            &series,
+            &plot::labelled(&pts, &names),
             &dir.join(format!("{file}_{}.png", track.name)),
         )?;
     }

@@ -170,6 +170,21 @@ pub struct Series<'a> {
     pub points: &'a [(f64, f64)],
 }
 
+/// Pair each point list with its label.
+pub fn labelled<'a, S: AsRef<str>>(
+    points: &'a [Vec<(f64, f64)>],
+    labels: &'a [S],
+) -> Vec<Series<'a>> {
+    points
+        .iter()
+        .zip(labels)
+        .map(|(p, l)| Series {
+            label: l.as_ref(),
+            points: p,
+        })
+        .collect()
+}
+
 /// Line chart of several series (e.g. x4 over time, smoothed success over episodes).
 pub fn series_png(
     title: &str,
