@@ -143,7 +143,8 @@ fn update_ms(
     (t0.elapsed().as_secs_f64() * 1e3 / n as f64, (agent, replay))
 }
 
-/// Gradient updates per second of the agent for `cfg`'s network and batch.
+/// One row of the table for `cfg`'s network and batch: update ms, single-state policy
+/// inference us, env steps/s with the policy acting, training steps/s (env step + update).
 fn update_rate(
     cfg: &crate::config::SacConfig,
     seed: u64,
