@@ -413,14 +413,15 @@ pub struct SacConfig {
     /// Environment steps with uniformly random gains before learning starts.
     pub warmup_steps: usize,
     /// Gain ranges [kmp, kmi, kmd, kcp, kci, kcd] onto which the squashed action in [-1, 1]
-    /// maps linearly. The main-PID box is where fixed gains still drive path4 (measured with
-    /// `sacpid eval --controller pid --path path4 --episodes 10 --set control.fixed_main.*`):
-    /// its centre (2.25, 0.225, 0.775) completes 10 of 10, its corners 6 to 10 of 10. k_mi is
-    /// the sharp one (in the incremental form it is the proportional action on w): 0.45 fails
-    /// every episode at k_mp 2.5 and above, and at k_mp 3 k_mi 0.35-0.4 completes 0-6 of 10.
-    /// Wider ranges (0 to twice the baseline) let the policy drift into gains that fail path4
-    /// (55 % after 300 episodes). The auxiliary gains run from 0 to twice their baseline; they
-    /// barely change stability.
+    /// maps linearly. The main-PID box has its centre (2.5, 0.275, 0.7) next to the tuned fixed
+    /// gains (2.5, 0.3, 0.7) and its bounds where fixed gains still drive path4 (`sacpid eval
+    /// --controller pid --path path4 --episodes 10 --set control.fixed_main.*`): the centre
+    /// completes 10 of 10, six corners 9-10 of 10, the two (k_mp 3, k_mi 0.35) corners 2 of 10,
+    /// so the policy still has to learn where the good gains are. k_mi is the sharp gain (in
+    /// the incremental form it is the proportional action on w): 0.45 fails every episode at
+    /// k_mp 2.5 and above. Ranges from 0 to twice the baseline let the policy drift into
+    /// failing gains (path4 55 % after 300 episodes). The auxiliary gains run from 0 to twice
+    /// their baseline; they barely change stability.
     pub gain_ranges: [GainRange; 6],
 }
 
@@ -440,9 +441,9 @@ impl Default for SacConfig {
             gradient_steps: 1,
             warmup_steps: 2000,
             gain_ranges: [
-                [1.5, 3.0],
-                [0.15, 0.3],
-                [0.5, 1.05],
+                [2.0, 3.0],
+                [0.2, 0.35],
+                [0.5, 0.9],
                 [0.0, 0.1],
                 [0.0, 0.04],
                 [0.0, 0.02],
