@@ -11,6 +11,14 @@ fn tiny() -> String {
     fixture("tiny.toml")
 }
 
+/// `sacpid train --path path1 --config tests/data/tiny.toml extra...` in `d`.
+fn train_tiny(d: &Path, extra: &[&str]) -> std::process::Output {
+    let tiny = tiny();
+    let mut args = vec!["train", "--path", "path1", "--config", &tiny];
+    args.extend_from_slice(extra);
+    sacpid(d, &args)
+}
+
 /// metrics.csv without the wall-time column.
 fn metrics(run: &Path) -> Vec<String> {
     std::fs::read_to_string(run.join("metrics.csv"))
@@ -24,20 +32,7 @@ fn metrics(run: &Path) -> Vec<String> {
 fn train_writes_a_run_folder_and_a_model_that_eval_loads() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let o = sacpid(
-        d,
-        &[
-            "train",
-            "--path",
-            "path1",
-            "--config",
-            &tiny(),
-            "--name",
-            "m1",
-            "--out",
-            "run",
-        ],
-    );
+    let o = train_tiny(d, &["--name", "m1", "--out", "run"]);
     assert!(o.status.success(), "{}", stderr(&o));
     for f in [
         "config.toml",
@@ -115,40 +110,15 @@ fn train_writes_a_run_folder_and_a_model_that_eval_loads() {
 fn resumed_run_equals_the_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let full = sacpid(
-        d,
-        &[
-            "train",
-            "--path",
-            "path1",
-            "--config",
-            &tiny(),
-            "--out",
-            "full",
-            "--models-dir",
-            "m",
-        ],
-    );
+    let full = train_tiny(d, &["--out", "full", "--models-dir", "m"]);
     assert!(
         full.status.success(),
         "{}",
         String::from_utf8_lossy(&full.stderr)
     );
-    let a = sacpid(
+    let a = train_tiny(
         d,
-        &[
-            "train",
-            "--path",
-            "path1",
-            "--config",
-            &tiny(),
-            "--episodes",
-            "2",
-            "--out",
-            "part",
-            "--models-dir",
-            "m",
-        ],
+        &["--episodes", "2", "--out", "part", "--models-dir", "m"],
     );
     assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
     let b = sacpid(
@@ -223,22 +193,7 @@ fn missing_or_corrupt_model_gives_a_clear_error_naming_the_file() {
     let o = sacpid(d, &["eval", "--model", "nope", "--path", "path1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("models/nope"));
-    let o = sacpid(
-        d,
-        &[
-            "train",
-            "--path",
-            "path1",
-            "--config",
-            &tiny(),
-            "--episodes",
-            "1",
-            "--name",
-            "m",
-            "--out",
-            "r",
-        ],
-    );
+    let o = train_tiny(d, &["--episodes", "1", "--name", "m", "--out", "r"]);
     assert!(o.status.success(), "{}", stderr(&o));
     std::fs::write(d.join("models/m/policy.bpk"), b"garbage").unwrap();
     let o = sacpid(
@@ -265,22 +220,7 @@ fn train_on_an_unknown_path_exits_2_and_leaves_no_run_folder() {
 fn a_diverging_run_stops_with_a_clear_error_and_saves_no_model() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let o = sacpid(
-        d,
-        &[
-            "train",
-            "--path",
-            "path1",
-            "--config",
-            &tiny(),
-            "--set",
-            "sac.lr=1e30",
-            "--name",
-            "m",
-            "--out",
-            "r",
-        ],
-    );
+    let o = train_tiny(d, &["--set", "sac.lr=1e30", "--name", "m", "--out", "r"]);
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
     assert!(e.contains("training diverged: non-finite loss"), "{e}");
