@@ -60,29 +60,7 @@ fn train_writes_a_run_folder_and_a_model_that_eval_loads() {
         eval_col(&rows[1]).is_empty() && !eval_col(&rows[2]).is_empty(),
         "{rows:?}"
     );
-    let o = sacpid(
-        d,
-        &[
-            "eval",
-            "--model",
-            "m1",
-            "--path",
-            "path1",
-            "--episodes",
-            "2",
-            "--json",
-            "--out",
-            "ev",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["rows"][0]["model"], "m1");
-    assert_eq!(v["rows"][0]["controller"], "sac-pid");
-    assert_eq!(v["rows"][0]["episodes"], 2);
-    // A run's checkpoint folder is a model too (to evaluate a run in progress), and at the
-    // end of training it holds the same policy as the saved model: the same deterministic
-    // episodes give the same table.
+    // Two deterministic episodes of a model; its JSON row.
     let eval = |model: &str, out: &str| {
         let o = sacpid(
             d,
@@ -101,9 +79,19 @@ fn train_writes_a_run_folder_and_a_model_that_eval_loads() {
         );
         assert!(o.status.success(), "{}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        v["rows"][0]["x4_abs_mean"].as_f64().unwrap()
+        v["rows"][0].clone()
     };
-    assert_eq!(eval("run/checkpoint", "ev2"), eval("m1", "ev3"));
+    let row = eval("m1", "ev");
+    assert_eq!(row["model"], "m1");
+    assert_eq!(row["controller"], "sac-pid");
+    assert_eq!(row["episodes"], 2);
+    // A run's checkpoint folder is a model too (to evaluate a run in progress), and at the
+    // end of training it holds the same policy as the saved model: the same deterministic
+    // episodes give the same tracking error.
+    assert_eq!(
+        eval("run/checkpoint", "ev2")["x4_abs_mean"],
+        row["x4_abs_mean"]
+    );
 }
 
 #[test]
