@@ -11,7 +11,7 @@ use crate::config::Config;
 use crate::control::DualPid;
 use crate::env::Env;
 use crate::episode;
-use crate::report::training::plots;
+use crate::report::training::{METRICS_HEADER, plots};
 use crate::sac::agent::{Agent, Losses, rng_for};
 use crate::sac::checkpoint::{self, TrainState};
 use crate::sac::controller::{SacPid, gains_from_action};
@@ -41,9 +41,6 @@ pub struct TrainArgs {
 }
 
 static STOP: AtomicBool = AtomicBool::new(false);
-
-const CSV_HEADER: &str = "episode,env_steps,updates,success,status,steps,return,distance_m,velocity_mps,x4_abs_mean,\
-loss_value,loss_critic,loss_actor,alpha,log_prob,kmp,kmi,kmd,kcp,kci,kcd,eval_success,wall_s";
 
 /// Deterministic evaluation of the current policy (separate env, no learning).
 /// Episodes start with the seeded start jitter on, as in `sacpid eval`.
@@ -303,7 +300,7 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
             st.wall_s
         );
         rows.push(row);
-        let mut csv = String::from(CSV_HEADER);
+        let mut csv = String::from(METRICS_HEADER);
         csv.push('\n');
         for r in &rows {
             csv.push_str(r);

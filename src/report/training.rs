@@ -6,6 +6,19 @@ use super::plot::{self, Series};
 use anyhow::Result;
 use std::path::Path;
 
+/// Header of `metrics.csv` (one row per training episode), which `sacpid train` writes and
+/// the plots below read by column name.
+pub const METRICS_HEADER: &str = "episode,env_steps,updates,success,status,steps,return,distance_m,velocity_mps,x4_abs_mean,\
+loss_value,loss_critic,loss_actor,alpha,log_prob,kmp,kmi,kmd,kcp,kci,kcd,eval_success,wall_s";
+
+/// Index of a `metrics.csv` column.
+fn column(name: &str) -> usize {
+    METRICS_HEADER
+        .split(',')
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("metrics.csv has no column {name}"))
+}
+
 /// Trailing mean over the last `k` points.
 fn smooth(v: &[(f64, f64)], k: usize) -> Vec<(f64, f64)> {
     (0..v.len())
@@ -25,8 +38,8 @@ pub fn plots(dir: &Path, rows: &[String], name: &str) -> Result<()> {
             .filter_map(|r| Some((col(r, 0)?, col(r, i)?)))
             .collect()
     };
-    let success = series(3);
-    let eval: Vec<(f64, f64)> = series(21);
+    let success = series(column("success"));
+    let eval: Vec<(f64, f64)> = series(column("eval_success"));
     let s_success = smooth(&success, 20);
     let mut sets = vec![Series {
         label: "smoothed success rate (20 episodes)",
@@ -45,7 +58,7 @@ pub fn plots(dir: &Path, rows: &[String], name: &str) -> Result<()> {
         &sets,
         &dir.join("success.png"),
     )?;
-    let ret = series(6);
+    let ret = series(column("return"));
     let s_ret = smooth(&ret, 20);
     plot::series_png(
         &format!("{name}: episode return"),
@@ -63,7 +76,7 @@ pub fn plots(dir: &Path, rows: &[String], name: &str) -> Result<()> {
         ],
         &dir.join("return.png"),
     )?;
-    let err = smooth(&series(9), 20);
+    let err = smooth(&series(column("x4_abs_mean")), 20);
     plot::series_png(
         &format!("{name}: error |x4|"),
         "episode",
@@ -87,5 +100,13 @@ mod tests {
         let ys: Vec<f64> = s.iter().map(|p| p.1).collect();
         assert_eq!(ys, vec![0.0, 0.5, 1.0, 2.0, 3.0]);
         assert_eq!(s[4].0, 4.0);
+    }
+
+    #[test]
+    fn metrics_columns_are_found_by_name() {
+        assert_eq!(column("episode"), 0);
+        assert_eq!(column("success"), 3);
+        assert_eq!(column("eval_success"), 21);
+        assert_eq!(column("wall_s"), METRICS_HEADER.split(',').count() - 1);
     }
 }
