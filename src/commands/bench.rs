@@ -289,22 +289,15 @@ pub fn train_table(cfg: &Config) -> Result<()> {
     // The project's own share of an update: sampling a minibatch of 512 from the replay
     // buffer and uploading its five arrays as tensors.
     {
-        use crate::sac::agent::{rng_for, tensor2};
-        use crate::sac::replay::{ACT, Batch, OBS, Replay};
+        use crate::sac::agent::{BatchTensors, rng_for};
+        use crate::sac::replay::{Batch, Replay};
         let mut rng = rng_for(cfg.seed, 9, 0);
         let replay = Replay::random(200_000, &mut rng);
         let mut batch = Batch::default();
         let dev = crate::sac::backend::device();
         let us = median_us(200, |_| {
             replay.sample(paper.batch_size, &mut rng, &mut batch);
-            let n = batch.len;
-            black_box((
-                tensor2(&batch.obs, n, OBS, &dev),
-                tensor2(&batch.act, n, ACT, &dev),
-                tensor2(&batch.rew, n, 1, &dev),
-                tensor2(&batch.next, n, OBS, &dev),
-                tensor2(&batch.done, n, 1, &dev),
-            ));
+            black_box(BatchTensors::upload(&batch, &dev));
         });
         println!(
             "replay sample + upload, batch 512 (the project's share of an update): {us:.0} us"

@@ -70,6 +70,37 @@ pub fn tensor2(data: &[f32], rows: usize, cols: usize, device: &Device) -> Tenso
     Tensor::from_data(TensorData::new(data.to_vec(), [rows, cols]), device)
 }
 
+/// A host minibatch as tensors: s and a on the autodiff device (the losses differentiate
+/// through them), r, s' and 1 - done on the plain device (they only feed targets).
+pub struct BatchTensors {
+    pub obs: Tensor<2>,
+    pub act: Tensor<2>,
+    pub rew: Tensor<2>,
+    pub next: Tensor<2>,
+    pub not_done: Tensor<2>,
+}
+
+impl BatchTensors {
+    /// # Shapes
+    /// - obs, next: `[len, OBS]`; act: `[len, ACT]`; rew, not_done: `[len, 1]`
+    pub fn upload(b: &Batch, dev: &Device) -> Self {
+        let n = b.len;
+        let plain = dev.clone().inner();
+        Self {
+            obs: tensor2(&b.obs, n, OBS, dev),
+            act: tensor2(&b.act, n, ACT, dev),
+            rew: tensor2(&b.rew, n, 1, &plain),
+            next: tensor2(&b.next, n, OBS, &plain),
+            not_done: tensor2(
+                &b.done.iter().map(|d| 1.0 - d).collect::<Vec<_>>(),
+                n,
+                1,
+                &plain,
+            ),
+        }
+    }
+}
+
 /// Deterministic RNG for one use: a hash of (seed, stream, counter).
 pub fn rng_for(seed: u64, stream: u64, counter: u64) -> StdRng {
     let mut x = seed
@@ -294,16 +325,13 @@ impl Agent {
         let n = b.len;
         let dev = self.device.clone();
         let plain = dev.clone().inner();
-        let obs = tensor2(&b.obs, n, OBS, &dev);
-        let act = tensor2(&b.act, n, ACT, &dev);
-        let rew = tensor2(&b.rew, n, 1, &plain);
-        let next = tensor2(&b.next, n, OBS, &plain);
-        let not_done = tensor2(
-            &b.done.iter().map(|d| 1.0 - d).collect::<Vec<_>>(),
-            n,
-            1,
-            &plain,
-        );
+        let BatchTensors {
+            obs,
+            act,
+            rew,
+            next,
+            not_done,
+        } = BatchTensors::upload(b, &dev);
         let mut rng = rng_for(self.seed, 1, self.updates);
         let eps = tensor2(&normal(n * ACT, &mut rng), n, ACT, &dev);
         let alpha = self.alpha();
