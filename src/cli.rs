@@ -1,7 +1,7 @@
 //! Command-line interface (clap). The only module that knows clap: [`parse`] turns the
 //! arguments into a typed [`Command`] with its resolved [`Config`].
 
-use crate::config::Config;
+use crate::config::{Config, Layer, Overrides};
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
@@ -102,10 +102,11 @@ enum Cmd {
     },
     /// Judge the vision pipeline against ground truth on sampled poses, per path.
     VisionEval {
-        /// One path (name or TOML file); all shipped paths when omitted.
+        /// Paths: a name, a TOML file, a folder, a group (paper, suite, suite/train,
+        /// suite/heldout) or a comma-separated list of these; the paper's paths when omitted.
         #[arg(long, conflicts_with = "all")]
         path: Option<String>,
-        /// All shipped paths (the default).
+        /// The paper's shipped paths (the default).
         #[arg(long)]
         all: bool,
         #[arg(long, default_value_t = 2000)]
@@ -155,10 +156,11 @@ enum Cmd {
         /// A trained SAC-PID model: a name under models/ or a model folder.
         #[arg(long)]
         model: Option<String>,
-        /// One path (name or TOML file); all shipped paths when omitted.
+        /// Paths: a name, a TOML file, a folder, a group (paper, suite, suite/train,
+        /// suite/heldout) or a comma-separated list of these; the paper's paths when omitted.
         #[arg(long, conflicts_with = "all")]
         path: Option<String>,
-        /// All shipped paths (the default).
+        /// The paper's shipped paths (the default).
         #[arg(long)]
         all: bool,
         #[arg(long, default_value_t = 20)]
@@ -177,6 +179,10 @@ enum Cmd {
         /// Run folder (default runs/eval-<controller>-<time>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// With --model: allow overrides that change what the policy's inputs or outputs
+        /// mean (sac.*, vision.ec_scale, camera.width/height).
+        #[arg(long)]
+        force: bool,
         #[command(flatten)]
         cfg: ConfigArgs,
     },
@@ -238,17 +244,21 @@ pub enum Command {
     },
 }
 
-/// `--path P` or, without it, every shipped path.
-fn path_list(path: Option<String>) -> Vec<String> {
-    match path {
-        Some(p) => vec![p],
-        None => crate::track::shipped_names()
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
+/// `--path P` or, without it, the paper's shipped paths.
+fn path_list(path: Option<String>) -> String {
+    path.unwrap_or_else(|| "paper".into())
+}
+
+impl ConfigArgs {
+    fn overrides(&self) -> Overrides {
+        Overrides {
+            file: self.config.clone(),
+            set: self.set.clone(),
+        }
     }
 }
 
+/// The built-in defaults with `--config` and `--set` applied.
 fn load_config(a: &ConfigArgs) -> Result<Config> {
     Config::load(a.config.as_deref(), &a.set).context("loading the configuration")
 }
@@ -304,6 +314,17 @@ fn from_cli(cli: Cli) -> Result<Command> {
             cfg,
         } => {
             use crate::commands::vision::{Source, VisionArgs};
+            // defaults, then --config, then the camera calibration, then --set.
+            let mut layers = Vec::new();
+            if let Some(f) = &cfg.config {
+                layers.push(Layer::config_file(f)?);
+            }
+            if let Some(c) = &camera {
+                layers.push(Layer::camera_file(c)?);
+            }
+            let config =
+                Config::resolve(&Config::default(), "built-in defaults", &layers, &cfg.set)
+                    .context("loading the configuration")?;
             let source = match (path, image) {
                 (Some(path), _) => Source::Track {
                     path,
@@ -311,11 +332,11 @@ fn from_cli(cli: Cli) -> Result<Command> {
                     offset,
                     heading_deg: heading,
                 },
-                (None, Some(file)) => Source::Image { file, camera },
+                (None, Some(file)) => Source::Image { file },
                 (None, None) => unreachable!("clap requires --path or --image"),
             };
             Command::Vision {
-                config: load_config(&cfg)?,
+                config,
                 args: VisionArgs {
                     source,
                     v,
@@ -360,6 +381,15 @@ fn from_cli(cli: Cli) -> Result<Command> {
             if let Some(s) = seed {
                 config.seed = s;
             }
+            if resume.is_some() && (!cfg.overrides().is_empty() || seed.is_some()) {
+                return Err(crate::error::InputError(
+                    "--resume continues with the run's own saved config.toml (so that it repeats \
+                     the uninterrupted run exactly): drop --config, --set and --seed \
+                     (--episodes N extends the run)"
+                        .into(),
+                )
+                .into());
+            }
             Command::Train {
                 config,
                 args: crate::commands::train::TrainArgs {
@@ -383,10 +413,17 @@ fn from_cli(cli: Cli) -> Result<Command> {
             randomize,
             json,
             out,
+            force,
             cfg,
         } => {
             use crate::commands::eval::{ControllerChoice, EvalArgs};
             let config = load_config(&cfg)?;
+            if episodes == 0 {
+                return Err(crate::error::InputError(
+                    "--episodes must be at least 1 (got 0)".into(),
+                )
+                .into());
+            }
             let controller = match (model, controller.as_str()) {
                 (Some(m), _) => ControllerChoice::Model(m),
                 (None, "pid") => ControllerChoice::Pid,
@@ -396,8 +433,10 @@ fn from_cli(cli: Cli) -> Result<Command> {
                 args: EvalArgs {
                     controller,
                     paths: path_list(path),
-                    episodes: episodes.max(1),
+                    episodes,
                     seed: seed.unwrap_or(config.seed),
+                    overrides: cfg.overrides(),
+                    force,
                     json,
                     out,
                     jitter: !no_jitter,

@@ -22,9 +22,21 @@ fn paths_lists_every_shipped_path() {
     let o = sacpid(dir.path(), &["paths"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
-    for name in ["path1", "path2", "path3", "path4", "test"] {
+    for name in [
+        "path1",
+        "path2",
+        "path3",
+        "path4",
+        "test",
+        "hairpin_oval",
+        "hairpin_s",
+    ] {
         assert!(out.contains(name), "{out}");
     }
+    assert!(
+        out.contains("suite/heldout") && out.contains("suite/train"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -86,6 +98,21 @@ fn bad_path_files_exit_2_naming_file_line_and_problem() {
     assert_input_error(d, &GOOD.replace("360.0", "300.0"), &["does not close"]);
     // A negative width.
     assert_input_error(d, &GOOD.replace("0.03", "-0.03"), &["line_width", "line 1"]);
+}
+
+#[test]
+fn degenerate_path_files_exit_2_at_once_instead_of_hanging() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // A NaN start used to spin forever; a 1e7 m loop allocated until killed; a 1e-9 m loop
+    // was accepted.
+    assert_input_error(
+        d,
+        &GOOD.replace("x = 0.0", "x = nan"),
+        &["start.x", "finite"],
+    );
+    assert_input_error(d, &GOOD.replace("2.0", "1e7"), &["main[0]", "1000 m"]);
+    assert_input_error(d, &GOOD.replace("2.0", "1e-9"), &["at least 1 m"]);
 }
 
 #[test]

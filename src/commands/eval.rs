@@ -1,10 +1,11 @@
 //! `sacpid eval` (alias `test`): seeded episodes of one controller on one or all paths, the
 //! paper's Table 1 layout, JSON on stdout, a run folder with per-episode CSV and plots.
 
-use crate::config::Config;
+use crate::config::{Change, Config, Overrides, changes_policy_meaning, diff};
 use crate::control::{Controller, FixedPid, FuzzyPid};
 use crate::env::Env;
 use crate::episode::{self, EpisodeMetrics, TraceRow};
+use crate::error::InputError;
 use crate::report::plot::{self, Trace};
 use crate::track::Track;
 use anyhow::Result;
@@ -27,7 +28,8 @@ pub enum ControllerChoice {
 #[derive(Debug, Clone)]
 pub struct EvalArgs {
     pub controller: ControllerChoice,
-    pub paths: Vec<String>,
+    /// `--path` (see [`crate::track::load_many`]).
+    pub paths: String,
     pub episodes: usize,
     pub seed: u64,
     pub json: bool,
@@ -36,6 +38,11 @@ pub struct EvalArgs {
     pub jitter: bool,
     /// Camera appearance randomisation.
     pub randomize: bool,
+    /// The user's `--config`/`--set`: applied onto a model's own config (the command line's
+    /// config, defaults + these, is what baselines use).
+    pub overrides: Overrides,
+    /// Allow overrides that change what a model's policy inputs or outputs mean.
+    pub force: bool,
 }
 
 /// One row of Table 1.
@@ -53,19 +60,74 @@ pub struct Row {
     pub iteration_us: f64,
 }
 
-/// Build the controller for a choice.
-pub fn make_controller(
-    cfg: &Config,
+/// A controller ready to run, with the one config that its environment and it share.
+pub struct Prepared {
+    pub ctrl: Box<dyn Controller>,
+    /// The model's name, for a SAC-PID model.
+    pub model: Option<String>,
+    /// For a model: its training config, then the user's `--config`, then `--set`. For a
+    /// baseline: the command line's config (defaults, `--config`, `--set`).
+    pub cfg: Config,
+    /// Keys where `cfg` differs from the model's training config (empty for baselines).
+    pub changes: Vec<Change>,
+}
+
+/// Build the controller for a choice and resolve its config. A model's overrides that
+/// change what its policy's inputs or outputs mean are refused unless `force`.
+pub fn prepare(
+    cli_cfg: &Config,
+    overrides: &Overrides,
     choice: &ControllerChoice,
-) -> Result<(Box<dyn Controller>, Option<String>)> {
+    force: bool,
+) -> Result<Prepared> {
+    let baseline = |ctrl: Box<dyn Controller>| Prepared {
+        ctrl,
+        model: None,
+        cfg: cli_cfg.clone(),
+        changes: Vec::new(),
+    };
     Ok(match choice {
-        ControllerChoice::Pid => (Box::new(FixedPid::new(&cfg.control)), None),
-        ControllerChoice::Fuzzy => (Box::new(FuzzyPid::new(&cfg.control)), None),
+        ControllerChoice::Pid => baseline(Box::new(FixedPid::new(&cli_cfg.control))),
+        ControllerChoice::Fuzzy => baseline(Box::new(FuzzyPid::new(&cli_cfg.control))),
         ControllerChoice::Model(m) => {
-            let (ctrl, name) = crate::sac::load_controller(m)?;
-            (Box::new(ctrl), Some(name))
+            let model = crate::sac::Model::open(m)?;
+            let origin = format!("model config {}", model.dir.join("config.toml").display());
+            let cfg = overrides.apply(&model.config, &origin)?;
+            let changes = diff(&model.config, &cfg);
+            let refused: Vec<String> = changes
+                .iter()
+                .filter(|c| changes_policy_meaning(&c.key))
+                .map(|c| c.to_string())
+                .collect();
+            if !refused.is_empty() && !force {
+                return Err(InputError(format!(
+                    "refusing to override {} of model {}: it changes what the trained policy's \
+                     inputs or outputs mean; pass --force to evaluate it anyway",
+                    refused.join(", "),
+                    model.dir.display()
+                ))
+                .into());
+            }
+            Prepared {
+                ctrl: Box::new(model.controller(&cfg)?),
+                model: Some(model.name),
+                cfg,
+                changes,
+            }
         }
     })
+}
+
+/// Print the keys where a model's evaluation config differs from its training config.
+pub fn print_changes(model: &str, changes: &[Change]) {
+    if changes.is_empty() {
+        eprintln!("{model}: evaluated with its training config");
+    } else {
+        eprintln!("{model}: evaluated with its training config, except:");
+        for c in changes {
+            eprintln!("  {c}");
+        }
+    }
 }
 
 fn mean_std(v: &[f64]) -> (f64, f64) {
@@ -257,17 +319,23 @@ pub fn print_table(rows: &[Row], to_stderr: bool) {
     }
 }
 
-pub fn run(cfg: &Config, args: &EvalArgs) -> Result<()> {
-    let mut cfg = cfg.clone();
+pub fn run(cli_cfg: &Config, args: &EvalArgs) -> Result<()> {
+    let tracks: Vec<Arc<Track>> = crate::track::load_many(&args.paths)?
+        .into_iter()
+        .map(Arc::new)
+        .collect();
+    let Prepared {
+        mut ctrl,
+        model,
+        mut cfg,
+        changes,
+    } = prepare(cli_cfg, &args.overrides, &args.controller, args.force)?;
+    if let Some(m) = &model {
+        print_changes(m, &changes);
+    }
     cfg.sim.start_jitter.enabled |= args.jitter;
     cfg.camera.randomize.enabled |= args.randomize;
     let cfg = &cfg;
-    let tracks: Vec<Arc<Track>> = args
-        .paths
-        .iter()
-        .map(|p| Track::load(p).map(Arc::new))
-        .collect::<Result<_, _>>()?;
-    let (mut ctrl, model) = make_controller(cfg, &args.controller)?;
     let label = model.clone().unwrap_or_else(|| ctrl.label());
     let dir = crate::rundir::create(args.out.as_deref(), &format!("eval-{label}"), cfg)?;
     let bar = ProgressBar::new((tracks.len() * args.episodes) as u64);
@@ -305,7 +373,7 @@ pub fn run(cfg: &Config, args: &EvalArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     crate::atomic::write(&dir.join("episodes.csv"), episodes_csv(&all).as_bytes())?;
-    let json = serde_json::json!({ "rows": rows, "run_dir": dir });
+    let json = serde_json::json!({ "rows": rows, "config_changes": changes, "run_dir": dir });
     crate::atomic::write(
         &dir.join("results.json"),
         serde_json::to_string_pretty(&json)?.as_bytes(),

@@ -1,26 +1,32 @@
-//! `sacpid paths` (list the shipped paths) and `sacpid show` (draw one to PNG).
+//! `sacpid paths` (list the shipped paths and the suite) and `sacpid show` (draw one to PNG).
 
-use crate::track::{Track, shipped_names};
+use crate::track::{SHIPPED, Track};
 use anyhow::{Context, Result};
 use std::path::Path;
 
 pub fn list() -> Result<()> {
     println!(
-        "{:<8} {:>9} {:>15} {:>9} {:>10}  description",
-        "name", "length_m", "min_radius_m", "branches", "junctions"
+        "{:<20} {:<13} {:>8} {:>12} {:>7} {:>8} {:>9}  description",
+        "name", "group", "length_m", "min_radius_m", "tape_mm", "branches", "junctions"
     );
-    for name in shipped_names() {
+    for (name, group, _) in SHIPPED {
         let t = Track::load(name)?;
         println!(
-            "{:<8} {:>9.2} {:>15.2} {:>9} {:>10}  {}",
+            "{:<20} {:<13} {:>8.2} {:>12.2} {:>7.0} {:>8} {:>9}  {}",
             t.name,
+            group,
             t.main.length,
             t.main.min_radius(),
+            1000.0 * t.line_width,
             t.branches.len(),
             t.junctions().len(),
             t.description
         );
     }
+    println!(
+        "\n--path takes a name, a group (paper, suite, suite/train, suite/heldout), a TOML file, \
+         a folder or a comma-separated list; suite/heldout is never trained or tuned on."
+    );
     Ok(())
 }
 

@@ -2,12 +2,12 @@
 //! from a real camera), print the state and write the debug picture.
 
 use super::InputError;
-use crate::config::{CameraConfig, Config};
+use crate::config::Config;
 use crate::sim::{Calibration, Renderer};
 use crate::track::Track;
 use crate::vision::Pipeline;
-use anyhow::{Context, Result};
-use std::path::{Path, PathBuf};
+use anyhow::Result;
+use std::path::PathBuf;
 
 /// Where the frame comes from.
 #[derive(Debug, Clone)]
@@ -19,11 +19,8 @@ pub enum Source {
         offset: f64,
         heading_deg: f64,
     },
-    /// An image file, with an optional camera calibration TOML (CameraConfig keys).
-    Image {
-        file: PathBuf,
-        camera: Option<PathBuf>,
-    },
+    /// An image file; its camera calibration (`--camera`) is already merged into the config.
+    Image { file: PathBuf },
 }
 
 /// Options of `sacpid vision`.
@@ -35,21 +32,6 @@ pub struct VisionArgs {
     pub w: f64,
     pub output: Option<PathBuf>,
     pub json: bool,
-}
-
-fn load_camera(file: &Path) -> Result<CameraConfig> {
-    let text = std::fs::read_to_string(file)
-        .with_context(|| format!("reading camera calibration {}", file.display()))?;
-    // Accept either a bare CameraConfig table or a full config with a [camera] section.
-    let table: toml::Table = toml::from_str(&text)
-        .map_err(|e| InputError(format!("invalid camera file {}: {e}", file.display())))?;
-    let value = match table.get("camera") {
-        Some(v) if table.len() == 1 => v.clone(),
-        _ => toml::Value::Table(table),
-    };
-    value.try_into().map_err(|e: toml::de::Error| {
-        InputError(format!("invalid camera file {}: {e}", file.display())).into()
-    })
 }
 
 pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
@@ -65,15 +47,11 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             let pose = track.pose_at(*at, *offset, heading_deg.to_radians());
             (r.render(&pose), cfg.camera.clone())
         }
-        Source::Image { file, camera } => {
+        Source::Image { file } => {
             let img = image::open(file)
                 .map_err(|e| InputError(format!("cannot read image {}: {e}", file.display())))?
                 .to_rgb8();
-            let cam = match camera {
-                Some(c) => load_camera(c)?,
-                None => cfg.camera.clone(),
-            };
-            (img, cam)
+            (img, cfg.camera.clone())
         }
     };
     let calib = Calibration::from_config(&cam);

@@ -21,7 +21,8 @@ use serde::Serialize;
 /// Options of `sacpid vision-eval`.
 #[derive(Debug, Clone)]
 pub struct VisionEvalArgs {
-    pub paths: Vec<String>,
+    /// `--path` (see [`crate::track::load_many`]).
+    pub paths: String,
     pub samples: usize,
     pub seed: u64,
     pub randomize: bool,
@@ -55,15 +56,14 @@ fn p95(v: &mut [f64]) -> f64 {
 /// Evaluate one path.
 pub fn eval_path(
     cfg: &Config,
-    name: &str,
+    track: &Track,
     samples: usize,
     seed: u64,
     randomize: bool,
 ) -> Result<PathRow> {
-    let track = Track::load(name)?;
     let mut cam = cfg.camera.clone();
     cam.randomize.enabled = randomize;
-    let renderer = Renderer::new(&track, &cam);
+    let renderer = Renderer::new(track, &cam);
     let mut pipe = Pipeline::new(renderer.calib, &cfg.vision);
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
     let junctions = track.junctions();
@@ -152,11 +152,12 @@ pub fn eval_path(
 }
 
 pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
+    let tracks = crate::track::load_many(&args.paths)?;
     let mut rows = Vec::new();
-    for (k, name) in args.paths.iter().enumerate() {
+    for (k, track) in tracks.iter().enumerate() {
         rows.push(eval_path(
             cfg,
-            name,
+            track,
             args.samples,
             args.seed.wrapping_add(k as u64),
             args.randomize,

@@ -92,28 +92,32 @@ impl Config {
     /// Values merge key by key onto the built-in defaults, so a file or `--set` that gives one
     /// key of a table (`control.fixed_main.kp`) keeps the table's other default values.
     pub fn load(file: Option<&Path>, overrides: &[String]) -> Result<Self, ConfigError> {
-        let mut table: toml::Table =
-            toml::from_str(&Config::default().to_toml()).expect("defaults serialise to TOML");
-        let mut origin = "built-in defaults".to_string();
-        if let Some(path) = file {
-            let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
-            origin = path.display().to_string();
-            // Deserialise the file on its own first: errors then name the file's line.
-            toml::from_str::<Config>(&text).map_err(|e| ConfigError::Parse {
-                origin: origin.clone(),
-                message: e.to_string(),
-            })?;
-            let user: toml::Table = toml::from_str(&text).expect("parsed above");
-            merge(&mut table, user);
+        Overrides {
+            file: file.map(Path::to_path_buf),
+            set: overrides.to_vec(),
         }
-        for item in overrides {
+        .apply(&Config::default(), "built-in defaults")
+    }
+
+    /// `base`, then the TOML `layers` in order, then the `--set` items, merged key by key.
+    /// `origin` names the base in errors.
+    pub fn resolve(
+        base: &Config,
+        origin: &str,
+        layers: &[Layer],
+        set: &[String],
+    ) -> Result<Self, ConfigError> {
+        let mut table: toml::Table = toml::from_str(&base.to_toml()).expect("configs serialise");
+        let mut origin = origin.to_string();
+        for layer in layers {
+            merge(&mut table, layer.table.clone());
+            origin = format!("{origin} with {}", layer.origin);
+        }
+        for item in set {
             apply_override(&mut table, item)?;
         }
-        if !overrides.is_empty() {
-            origin = format!("{origin} with --set {}", overrides.join(" "));
+        if !set.is_empty() {
+            origin = format!("{origin} with --set {}", set.join(" "));
         }
         Self::from_table(table, &origin)
     }
@@ -180,6 +184,137 @@ impl Config {
             Err(errs.join("; "))
         }
     }
+}
+
+/// One TOML document merged onto a config: a `--config` file or a camera calibration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layer {
+    /// Where it came from (a file path), for error messages.
+    pub origin: String,
+    pub table: toml::Table,
+}
+
+impl Layer {
+    /// Read a config file: it must parse as a config on its own (so errors name its line).
+    pub fn config_file(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let origin = path.display().to_string();
+        toml::from_str::<Config>(&text).map_err(|e| ConfigError::Parse {
+            origin: origin.clone(),
+            message: e.to_string(),
+        })?;
+        let table = toml::from_str(&text).expect("parsed above");
+        Ok(Self { origin, table })
+    }
+
+    /// Read a camera calibration: a bare `[camera]`-section table (CameraConfig keys), or a
+    /// file whose only table is `[camera]`. It becomes the config's `camera` section.
+    pub fn camera_file(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let origin = format!("camera calibration {}", path.display());
+        let parse_err = |message: String| ConfigError::Parse {
+            origin: origin.clone(),
+            message,
+        };
+        let mut table: toml::Table = toml::from_str(&text).map_err(|e| parse_err(e.to_string()))?;
+        let camera = match table.remove("camera") {
+            Some(toml::Value::Table(t)) if table.is_empty() => t,
+            Some(_) => return Err(parse_err("expected only a [camera] table".into())),
+            None => table,
+        };
+        toml::Value::Table(camera.clone())
+            .try_into::<CameraConfig>()
+            .map_err(|e| parse_err(e.to_string()))?;
+        let mut table = toml::Table::new();
+        table.insert("camera".into(), toml::Value::Table(camera));
+        Ok(Self { origin, table })
+    }
+}
+
+/// The user's changes to a base config, applied key by key: the `--config` file, then each
+/// `--set key=value` in order. `eval --model` applies them onto the model's own config,
+/// everything else onto the built-in defaults.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
+    pub file: Option<PathBuf>,
+    pub set: Vec<String>,
+}
+
+impl Overrides {
+    /// No `--config` and no `--set`.
+    pub fn is_empty(&self) -> bool {
+        self.file.is_none() && self.set.is_empty()
+    }
+
+    /// `base` with these overrides; `origin` names the base in errors.
+    pub fn apply(&self, base: &Config, origin: &str) -> Result<Config, ConfigError> {
+        let layers = match &self.file {
+            Some(f) => vec![Layer::config_file(f)?],
+            None => Vec::new(),
+        };
+        Config::resolve(base, origin, &layers, &self.set)
+    }
+}
+
+/// One key whose value differs between two configs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Change {
+    /// Dotted key, e.g. `robot.command_delay`.
+    pub key: String,
+    /// The value in the first config (TOML), or `-` where absent.
+    pub from: String,
+    /// The value in the second config (TOML).
+    pub to: String,
+}
+
+impl std::fmt::Display for Change {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {} -> {}", self.key, self.from, self.to)
+    }
+}
+
+/// The keys (leaves, dotted) where `b` differs from `a`, in key order.
+pub fn diff(a: &Config, b: &Config) -> Vec<Change> {
+    fn flat(prefix: &str, t: &toml::Table, out: &mut std::collections::BTreeMap<String, String>) {
+        for (k, v) in t {
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(t) => flat(&key, t, out),
+                v => {
+                    out.insert(key, v.to_string());
+                }
+            }
+        }
+    }
+    let table = |c: &Config| -> toml::Table { toml::from_str(&c.to_toml()).expect("serialises") };
+    let (mut fa, mut fb) = (Default::default(), Default::default());
+    flat("", &table(a), &mut fa);
+    flat("", &table(b), &mut fb);
+    fb.into_iter()
+        .filter(|(k, v)| fa.get(k) != Some(v))
+        .map(|(key, to)| Change {
+            from: fa.get(&key).cloned().unwrap_or_else(|| "-".into()),
+            key,
+            to,
+        })
+        .collect()
+}
+
+/// Keys that change what a trained policy's inputs or outputs mean: the SAC section (network
+/// shape, gain ranges), the e_c scaling and the camera image size. `eval --model` refuses to
+/// override them without `--force`.
+pub fn changes_policy_meaning(key: &str) -> bool {
+    key.starts_with("sac.") || matches!(key, "vision.ec_scale" | "camera.width" | "camera.height")
 }
 
 /// Deep-merge `src` into `dst` (tables merge, other values replace).
@@ -289,6 +424,67 @@ mod tests {
     fn tau1_above_tau2_is_invalid() {
         let err = Config::from_toml_str("[vision]\ntau1 = 90\ntau2 = 80\n", "t").unwrap_err();
         assert!(err.to_string().contains("tau1"));
+    }
+
+    #[test]
+    fn overrides_apply_onto_a_non_default_base_key_by_key() {
+        let mut base = Config::default();
+        base.sim.control_period = 0.05;
+        base.robot.command_delay = 3;
+        let o = Overrides {
+            file: None,
+            set: vec!["control.b_x=0.5".into()],
+        };
+        let cfg = o.apply(&base, "model").unwrap();
+        assert_eq!(cfg.sim.control_period, 0.05, "the base survives");
+        assert_eq!(cfg.control.b_x, 0.5, "the override lands");
+        let changes = diff(&base, &cfg);
+        assert_eq!(changes.len(), 1, "{changes:?}");
+        assert_eq!(changes[0].to_string(), "control.b_x: 0.35 -> 0.5");
+    }
+
+    #[test]
+    fn diff_of_equal_configs_is_empty() {
+        assert!(diff(&Config::default(), &Config::default()).is_empty());
+    }
+
+    #[test]
+    fn camera_layer_accepts_a_bare_table_or_a_camera_section() {
+        let dir = tempfile::tempdir().unwrap();
+        let bare = dir.path().join("bare.toml");
+        std::fs::write(&bare, "pitch_deg = 30.0\n").unwrap();
+        let sect = dir.path().join("sect.toml");
+        std::fs::write(&sect, "[camera]\nhfov_deg = 60.0\n").unwrap();
+        let layers = [
+            Layer::camera_file(&bare).unwrap(),
+            Layer::camera_file(&sect).unwrap(),
+        ];
+        let cfg = Config::resolve(
+            &Config::default(),
+            "defaults",
+            &layers,
+            &["camera.mount_height=0.2".into()],
+        )
+        .unwrap();
+        assert_eq!(cfg.camera.pitch_deg, 30.0);
+        assert_eq!(cfg.camera.hfov_deg, 60.0);
+        assert_eq!(
+            cfg.camera.mount_height, 0.2,
+            "--set comes after the calibration"
+        );
+        let bad = dir.path().join("bad.toml");
+        std::fs::write(&bad, "pitch = 30.0\n").unwrap();
+        let msg = Layer::camera_file(&bad).unwrap_err().to_string();
+        assert!(msg.contains("bad.toml") && msg.contains("pitch"), "{msg}");
+    }
+
+    #[test]
+    fn policy_meaning_keys_are_the_sac_section_ec_scale_and_image_size() {
+        assert!(changes_policy_meaning("sac.gain_ranges"));
+        assert!(changes_policy_meaning("vision.ec_scale"));
+        assert!(changes_policy_meaning("camera.width"));
+        assert!(!changes_policy_meaning("control.b_x"));
+        assert!(!changes_policy_meaning("robot.command_delay"));
     }
 
     #[test]

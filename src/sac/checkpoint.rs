@@ -107,8 +107,8 @@ pub fn resolve_model(name_or_dir: &str) -> Result<PathBuf> {
     Ok(dir)
 }
 
-/// Load a model folder: its config (from its own config.toml) and the agent with its policy.
-pub fn load_model(name_or_dir: &str) -> Result<(Agent, Config, PathBuf)> {
+/// Read a model folder's training config (its own config.toml); returns it with the folder.
+pub fn read_model_config(name_or_dir: &str) -> Result<(Config, PathBuf)> {
     let dir = resolve_model(name_or_dir)?;
     let cfg_path = dir.join("config.toml");
     if !cfg_path.is_file() {
@@ -116,9 +116,14 @@ pub fn load_model(name_or_dir: &str) -> Result<(Agent, Config, PathBuf)> {
     }
     let cfg =
         Config::load(Some(&cfg_path), &[]).with_context(|| format!("model {}", dir.display()))?;
+    Ok((cfg, dir))
+}
+
+/// An agent shaped by `cfg.sac` with the policy weights of model folder `dir`.
+pub fn load_policy(dir: &Path, cfg: &Config) -> Result<Agent> {
     let mut agent = Agent::new(&cfg.sac, cfg.seed);
     agent.policy = load_net(agent.policy, &dir.join("policy.bpk"))?;
-    Ok((agent, cfg, dir))
+    Ok(agent)
 }
 
 /// Save a full training checkpoint into `dir` (atomically).

@@ -12,23 +12,39 @@ pub mod replay;
 
 use anyhow::Result;
 
-/// Load a model (name under models/ or a folder) as a deterministic SAC-PID controller; the
-/// lower PID uses the model's own saved control config.
-pub fn load_controller(name_or_dir: &str) -> Result<(controller::SacPid, String)> {
-    let (agent, model_cfg, dir) = checkpoint::load_model(name_or_dir)?;
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| name_or_dir.to_string());
-    Ok((
-        controller::SacPid::new(
-            name.clone(),
+/// A trained model on disk: its folder, its name and the config it was trained with.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub dir: std::path::PathBuf,
+    /// The folder's name (`model4`), for tables.
+    pub name: String,
+    /// The model's training config (its `config.toml`).
+    pub config: crate::config::Config,
+}
+
+impl Model {
+    /// Open a model (a name under models/ or a folder): reads its config, not yet its weights.
+    pub fn open(name_or_dir: &str) -> Result<Self> {
+        let (config, dir) = checkpoint::read_model_config(name_or_dir)?;
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| name_or_dir.to_string());
+        Ok(Self { dir, name, config })
+    }
+
+    /// The deterministic SAC-PID controller of this model, built from `cfg` (the model's
+    /// config with the user's overrides): network shape and gain ranges from `cfg.sac`, the
+    /// lower PID from `cfg.control`.
+    pub fn controller(&self, cfg: &crate::config::Config) -> Result<controller::SacPid> {
+        let agent = checkpoint::load_policy(&self.dir, cfg)?;
+        Ok(controller::SacPid::new(
+            self.name.clone(),
             &agent.policy,
-            &model_cfg.sac.gain_ranges,
-            &model_cfg.control,
-        ),
-        name,
-    ))
+            &cfg.sac.gain_ranges,
+            &cfg.control,
+        ))
+    }
 }
 
 #[cfg(test)]

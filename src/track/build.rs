@@ -12,6 +12,30 @@ pub const SPACING: f64 = 0.01;
 const CLOSE_POS: f64 = 0.02;
 /// Closure tolerance of the main loop: heading, degrees.
 const CLOSE_DEG: f64 = 5.0;
+/// Shortest main loop accepted, m (below it the robot could not see the tape ahead).
+pub const MIN_LOOP: f64 = 1.0;
+/// Longest tape accepted, m: the main loop, and every branch (1 km; sampled every
+/// `SPACING / 4`, that is 400 000 vertices, so larger files cannot exhaust memory).
+pub const MAX_LENGTH: f64 = 1000.0;
+
+/// Length of a segment driven from `p`, m, before sampling it (to refuse absurd sizes).
+fn seg_length(seg: &SegmentSpec, p: P2) -> f64 {
+    match seg {
+        SegmentSpec::Line { length } => length.abs(),
+        SegmentSpec::Arc { radius, angle } => radius.abs() * angle.to_radians().abs(),
+        SegmentSpec::Spline { points, .. } => {
+            let mut prev = p;
+            points
+                .iter()
+                .map(|q| {
+                    let l = norm(sub(*q, prev));
+                    prev = *q;
+                    l
+                })
+                .sum()
+        }
+    }
+}
 
 struct Turtle {
     p: P2,
@@ -24,7 +48,15 @@ impl Turtle {
         Self { p, h, pts: vec![p] }
     }
 
-    fn run(&mut self, seg: &SegmentSpec, at: &str) -> Result<(), String> {
+    /// Drive one segment. `budget` is the tape length still allowed, m.
+    fn run(&mut self, seg: &SegmentSpec, at: &str, budget: &mut f64) -> Result<(), String> {
+        let len = seg_length(seg, self.p);
+        if len > *budget {
+            return Err(format!(
+                "{at}: the tape would be longer than {MAX_LENGTH} m ({at} alone is {len:.3e} m)"
+            ));
+        }
+        *budget -= len;
         match *seg {
             SegmentSpec::Line { length } => {
                 if !(length.is_finite() && length > 0.0) {
@@ -132,8 +164,10 @@ pub fn build(spec: &PathSpec, file: &str, fallback_name: &str) -> Result<Track, 
     let start = [spec.start.x, spec.start.y];
     let h0 = spec.start.heading.to_radians();
     let mut t = Turtle::new(start, h0);
+    let mut budget = MAX_LENGTH;
     for (i, seg) in spec.main.iter().enumerate() {
-        t.run(seg, &format!("main[{i}]")).map_err(geo)?;
+        t.run(seg, &format!("main[{i}]"), &mut budget)
+            .map_err(geo)?;
     }
     let gap = norm(sub(t.p, start));
     let dh = wrap_angle(t.h - h0).to_degrees();
@@ -152,6 +186,12 @@ pub fn build(spec: &PathSpec, file: &str, fallback_name: &str) -> Result<Track, 
         )));
     }
     let main = Polyline::from_points(&t.pts, true, SPACING);
+    if main.length < MIN_LOOP {
+        return Err(geo(format!(
+            "the main loop is {:.3e} m long: it must be at least {MIN_LOOP} m",
+            main.length
+        )));
+    }
     let mut branches = Vec::new();
     for (i, b) in spec.branch.iter().enumerate() {
         let at = format!("branch[{i}]");
@@ -192,16 +232,20 @@ fn build_branch(b: &BranchSpec, main: &Polyline, at: &str) -> Result<Polyline, S
                     "{at}: give either points or from_s + segments, not both"
                 ));
             }
+            let chain = SegmentSpec::Spline {
+                points: points[1..].to_vec(),
+                end_heading: None,
+            };
+            let len = seg_length(&chain, points[0]);
+            if len > MAX_LENGTH {
+                return Err(format!(
+                    "{at}: the branch is {len:.3e} m long: at most {MAX_LENGTH} m"
+                ));
+            }
             let raw: Vec<P2> = if b.smooth && points.len() > 2 {
                 let d = sub(points[1], points[0]);
                 let mut t = Turtle::new(points[0], d[1].atan2(d[0]));
-                t.run(
-                    &SegmentSpec::Spline {
-                        points: points[1..].to_vec(),
-                        end_heading: None,
-                    },
-                    at,
-                )?;
+                t.run(&chain, at, &mut MAX_LENGTH.clone())?;
                 t.pts
             } else {
                 points.clone()
@@ -219,12 +263,58 @@ fn build_branch(b: &BranchSpec, main: &Polyline, at: &str) -> Result<Polyline, S
                 return Err(format!("{at}: a fork needs segments"));
             }
             let mut t = Turtle::new(main.point_at(s), main.heading_at(s) + b.angle.to_radians());
+            let mut budget = MAX_LENGTH;
             for (j, seg) in b.segments.iter().enumerate() {
-                t.run(seg, &format!("{at}.segments[{j}]"))?;
+                t.run(seg, &format!("{at}.segments[{j}]"), &mut budget)?;
             }
             Ok(Polyline::from_points(&t.pts, false, SPACING))
         }
         (Some(_), Some(_)) => Err(format!("{at}: give either points or from_s, not both")),
         (None, None) => Err(format!("{at}: needs points (crossing) or from_s (fork)")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::track::Track;
+
+    fn circle(radius: f64) -> String {
+        format!(
+            "line_width = 0.03\n[start]\nx = 0.0\ny = 0.0\nheading = 0.0\n\
+             [[main]]\nkind = \"arc\"\nradius = {radius:e}\nangle = 360.0\n"
+        )
+    }
+
+    fn err(text: &str) -> String {
+        Track::from_toml(text, "bad.toml", "bad")
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn a_kilometre_scale_loop_is_refused_before_sampling() {
+        let msg = err(&circle(1e7));
+        assert!(msg.contains("bad.toml") && msg.contains("main[0]"), "{msg}");
+        assert!(msg.contains("1000 m"), "{msg}");
+    }
+
+    #[test]
+    fn a_loop_shorter_than_a_metre_is_refused() {
+        let msg = err(&circle(1e-9));
+        assert!(
+            msg.contains("bad.toml") && msg.contains("at least 1 m"),
+            "{msg}"
+        );
+        assert!(Track::from_toml(&circle(0.5), "ok.toml", "ok").is_ok());
+    }
+
+    #[test]
+    fn a_huge_crossing_is_refused() {
+        let text = format!(
+            "{}[[branch]]\npoints = [[0.0, 0.0], [1e9, 0.0]]\n",
+            circle(1.0)
+        );
+        let msg = err(&text);
+        assert!(msg.contains("branch[0]"), "{msg}");
     }
 }

@@ -45,18 +45,173 @@ pub struct Track {
     pub junction_s: Vec<f64>,
 }
 
-/// The paths shipped with sacpid, compiled into the binary.
-pub const SHIPPED: &[(&str, &str)] = &[
-    ("path1", include_str!("../../paths/path1.toml")),
-    ("path2", include_str!("../../paths/path2.toml")),
-    ("path3", include_str!("../../paths/path3.toml")),
-    ("path4", include_str!("../../paths/path4.toml")),
-    ("test", include_str!("../../paths/test.toml")),
+/// The paths shipped with sacpid, compiled into the binary: (name, group, TOML text).
+/// Groups: `paper` (the paper's four paths and the held-out `test`), `suite/train` and
+/// `suite/heldout` (the hard path suite; the held-out part is never trained or tuned on).
+pub const SHIPPED: &[(&str, &str, &str)] = &[
+    ("path1", "paper", include_str!("../../paths/path1.toml")),
+    ("path2", "paper", include_str!("../../paths/path2.toml")),
+    ("path3", "paper", include_str!("../../paths/path3.toml")),
+    ("path4", "paper", include_str!("../../paths/path4.toml")),
+    ("test", "paper", include_str!("../../paths/test.toml")),
+    (
+        "chicane_oval",
+        "suite/train",
+        include_str!("../../paths/suite/train/chicane_oval.toml"),
+    ),
+    (
+        "figure_eight",
+        "suite/train",
+        include_str!("../../paths/suite/train/figure_eight.toml"),
+    ),
+    (
+        "fork_curve_in",
+        "suite/train",
+        include_str!("../../paths/suite/train/fork_curve_in.toml"),
+    ),
+    (
+        "fork_curve_out",
+        "suite/train",
+        include_str!("../../paths/suite/train/fork_curve_out.toml"),
+    ),
+    (
+        "hairpin_oval",
+        "suite/train",
+        include_str!("../../paths/suite/train/hairpin_oval.toml"),
+    ),
+    (
+        "long_straight_tight",
+        "suite/train",
+        include_str!("../../paths/suite/train/long_straight_tight.toml"),
+    ),
+    (
+        "serpentine",
+        "suite/train",
+        include_str!("../../paths/suite/train/serpentine.toml"),
+    ),
+    (
+        "shallow_crossings",
+        "suite/train",
+        include_str!("../../paths/suite/train/shallow_crossings.toml"),
+    ),
+    (
+        "wide_tape_fork",
+        "suite/train",
+        include_str!("../../paths/suite/train/wide_tape_fork.toml"),
+    ),
+    (
+        "chicane_rect",
+        "suite/heldout",
+        include_str!("../../paths/suite/heldout/chicane_rect.toml"),
+    ),
+    (
+        "eight_shallow",
+        "suite/heldout",
+        include_str!("../../paths/suite/heldout/eight_shallow.toml"),
+    ),
+    (
+        "fork_curves_mixed",
+        "suite/heldout",
+        include_str!("../../paths/suite/heldout/fork_curves_mixed.toml"),
+    ),
+    (
+        "hairpin_s",
+        "suite/heldout",
+        include_str!("../../paths/suite/heldout/hairpin_s.toml"),
+    ),
+    (
+        "wide_hairpins",
+        "suite/heldout",
+        include_str!("../../paths/suite/heldout/wide_hairpins.toml"),
+    ),
 ];
 
-/// Names of the shipped paths.
+/// The shipped groups `--path` accepts; `suite` is both suite groups.
+pub const GROUPS: &[&str] = &["paper", "suite", "suite/train", "suite/heldout"];
+
+/// Names of the paper's shipped paths (the default of `eval` and `vision-eval`).
 pub fn shipped_names() -> Vec<&'static str> {
-    SHIPPED.iter().map(|(n, _)| *n).collect()
+    group_names("paper")
+}
+
+/// Names of the shipped paths in `group` (`suite` is `suite/train` then `suite/heldout`).
+pub fn group_names(group: &str) -> Vec<&'static str> {
+    SHIPPED
+        .iter()
+        .filter(|(_, g, _)| *g == group || (group == "suite" && g.starts_with("suite/")))
+        .map(|(n, _, _)| *n)
+        .collect()
+}
+
+/// The shipped group of a path name (`None` for a user's own file).
+pub fn group_of(name: &str) -> Option<&'static str> {
+    SHIPPED
+        .iter()
+        .find(|(n, _, _)| *n == name)
+        .map(|(_, g, _)| *g)
+}
+
+/// Whether `name` is a held-out suite path (never trained or tuned on).
+pub fn is_heldout(name: &str) -> bool {
+    group_of(name) == Some("suite/heldout")
+}
+
+/// `--path` semantics for commands that take several paths: a comma-separated list of items,
+/// each a shipped name, a shipped group (`paper`, `suite`, `suite/train`, `suite/heldout`), a
+/// TOML file, or a folder (its `*.toml` files, sorted by name). Returns the tracks in order.
+pub fn load_many(arg: &str) -> Result<Vec<Track>, PathError> {
+    let mut out = Vec::new();
+    for item in arg.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let item = item.trim_end_matches('/');
+        if GROUPS.contains(&item) {
+            for n in group_names(item) {
+                out.push(Track::load(n)?);
+            }
+            continue;
+        }
+        let p = Path::new(item);
+        if p.is_dir() {
+            let mut files: Vec<_> = std::fs::read_dir(p)
+                .map_err(|source| PathError::Io {
+                    file: item.to_string(),
+                    source,
+                })?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.extension().is_some_and(|x| x == "toml"))
+                .collect();
+            files.sort();
+            if files.is_empty() {
+                return Err(PathError::Syntax {
+                    file: item.to_string(),
+                    message: "the folder holds no .toml path files".into(),
+                });
+            }
+            for f in files {
+                out.push(Track::load(&f.to_string_lossy())?);
+            }
+            continue;
+        }
+        out.push(Track::load(item)?);
+    }
+    if out.is_empty() {
+        return Err(PathError::UnknownName {
+            name: arg.to_string(),
+            known: known_list(),
+        });
+    }
+    Ok(out)
+}
+
+fn known_list() -> String {
+    format!(
+        "{} (groups: {})",
+        SHIPPED
+            .iter()
+            .map(|(n, _, _)| *n)
+            .collect::<Vec<_>>()
+            .join(", "),
+        GROUPS.join(", ")
+    )
 }
 
 impl Track {
@@ -68,15 +223,19 @@ impl Track {
 
     /// `--path` semantics: a shipped name (`path4`) or a path to a TOML file.
     pub fn load(name_or_file: &str) -> Result<Self, PathError> {
-        if let Some((name, text)) = SHIPPED.iter().find(|(n, _)| *n == name_or_file) {
-            return Self::from_toml(text, &format!("paths/{name}.toml"), name);
+        if let Some((name, group, text)) = SHIPPED.iter().find(|(n, _, _)| *n == name_or_file) {
+            let file = match *group {
+                "paper" => format!("paths/{name}.toml"),
+                g => format!("paths/{g}/{name}.toml"),
+            };
+            return Self::from_toml(text, &file, name);
         }
         let p = Path::new(name_or_file);
         let looks_like_file = name_or_file.ends_with(".toml") || name_or_file.contains('/');
         if !looks_like_file && !p.is_file() {
             return Err(PathError::UnknownName {
                 name: name_or_file.to_string(),
-                known: shipped_names().join(", "),
+                known: known_list(),
             });
         }
         let text = std::fs::read_to_string(p).map_err(|source| PathError::Io {
@@ -170,6 +329,57 @@ mod tests {
                 "{name}: start at s={s0}"
             );
         }
+    }
+
+    #[test]
+    fn the_suite_has_8_train_and_5_heldout_paths_that_build() {
+        assert!(group_names("suite/train").len() >= 8);
+        assert!(group_names("suite/heldout").len() >= 5);
+        for name in group_names("suite") {
+            let t = Track::load(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(t.name, name, "file name and name field agree");
+            assert!(
+                (10.0..=40.0).contains(&t.main.length),
+                "{name}: {}",
+                t.main.length
+            );
+            assert!((0.019..=0.05).contains(&t.line_width), "{name}");
+        }
+        // What the suite covers: hairpins, wide and narrow tape, a self-crossing loop.
+        let all: Vec<Track> = load_many("suite").unwrap();
+        assert!(all.iter().any(|t| t.main.min_radius() <= 0.46));
+        assert!(all.iter().any(|t| t.line_width >= 0.05));
+        assert!(all.iter().any(|t| t.line_width <= 0.019));
+        assert!(is_heldout("hairpin_s") && !is_heldout("hairpin_oval") && !is_heldout("path4"));
+    }
+
+    #[test]
+    fn path_lists_take_names_groups_files_and_folders() {
+        let names = |arg: &str| -> Vec<String> {
+            load_many(arg)
+                .unwrap()
+                .into_iter()
+                .map(|t| t.name)
+                .collect()
+        };
+        assert_eq!(names("path1, path3"), ["path1", "path3"]);
+        assert_eq!(names("paper").len(), 5);
+        assert_eq!(names("suite/heldout/"), group_names("suite/heldout"));
+        let dir = tempfile::tempdir().unwrap();
+        for n in ["b", "a"] {
+            std::fs::write(
+                dir.path().join(format!("{n}.toml")),
+                include_str!("../../paths/path1.toml").replace("\"path1\"", &format!("\"{n}\"")),
+            )
+            .unwrap();
+        }
+        let folder = dir.path().to_string_lossy().into_owned();
+        assert_eq!(names(&format!("{folder},test")), ["a", "b", "test"]);
+        let msg = load_many("path1,nope").unwrap_err().to_string();
+        assert!(
+            msg.contains("nope") && msg.contains("suite/heldout"),
+            "{msg}"
+        );
     }
 
     #[test]

@@ -136,7 +136,66 @@ impl PathSpec {
                 message: format!("line_width must be in (0, 0.5) m, got {w}"),
             });
         }
+        spec.check_finite().map_err(|message| PathError::Syntax {
+            file: file.to_string(),
+            message,
+        })?;
         Ok(spec)
+    }
+
+    /// Every number in the file must be finite (a NaN start or an infinite radius would
+    /// otherwise reach the geometry code); the error names the field.
+    fn check_finite(&self) -> Result<(), String> {
+        fn num(field: &str, v: f64) -> Result<(), String> {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("{field} must be a finite number, got {v}"))
+            }
+        }
+        fn pts(field: &str, p: &[[f64; 2]]) -> Result<(), String> {
+            for (i, q) in p.iter().enumerate() {
+                num(&format!("{field}[{i}]"), q[0])?;
+                num(&format!("{field}[{i}]"), q[1])?;
+            }
+            Ok(())
+        }
+        fn seg(field: &str, s: &SegmentSpec) -> Result<(), String> {
+            match s {
+                SegmentSpec::Line { length } => num(&format!("{field}.length"), *length),
+                SegmentSpec::Arc { radius, angle } => {
+                    num(&format!("{field}.radius"), *radius)?;
+                    num(&format!("{field}.angle"), *angle)
+                }
+                SegmentSpec::Spline {
+                    points,
+                    end_heading,
+                } => {
+                    pts(&format!("{field}.points"), points)?;
+                    end_heading.map_or(Ok(()), |h| num(&format!("{field}.end_heading"), h))
+                }
+            }
+        }
+        num("start.x", self.start.x)?;
+        num("start.y", self.start.y)?;
+        num("start.heading", self.start.heading)?;
+        for (i, s) in self.main.iter().enumerate() {
+            seg(&format!("main[{i}]"), s)?;
+        }
+        for (i, b) in self.branch.iter().enumerate() {
+            let at = format!("branch[{i}]");
+            if let Some(p) = &b.points {
+                pts(&format!("{at}.points"), p)?;
+            }
+            if let Some(s) = b.from_s {
+                num(&format!("{at}.from_s"), s)?;
+            }
+            num(&format!("{at}.angle"), b.angle)?;
+            for (j, s) in b.segments.iter().enumerate() {
+                seg(&format!("{at}.segments[{j}]"), s)?;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -168,6 +227,19 @@ length = 1.0
         assert!(msg.contains("bad.toml"), "{msg}");
         assert!(msg.contains("lenght"), "{msg}");
         assert!(msg.contains("line 7"), "{msg}"); // the [[main]] table holding the typo
+    }
+
+    #[test]
+    fn non_finite_numbers_are_rejected_naming_the_field() {
+        for (from, to, field) in [
+            ("x = 0.0", "x = nan", "start.x"),
+            ("heading = 0.0", "heading = inf", "start.heading"),
+            ("length = 1.0", "length = -inf", "main[0].length"),
+        ] {
+            let text = OK.replace(from, to);
+            let msg = PathSpec::parse(&text, "nan.toml").unwrap_err().to_string();
+            assert!(msg.contains("nan.toml") && msg.contains(field), "{msg}");
+        }
     }
 
     #[test]
