@@ -121,11 +121,15 @@ enum Cmd {
         #[command(flatten)]
         cfg: ConfigArgs,
     },
-    /// Train a SAC-PID model on one path.
+    /// Train a SAC-PID model on one or several paths.
     Train {
-        /// Shipped path name or TOML file.
+        /// Paths: a name, a TOML file, a folder, a group (e.g. suite/train) or a
+        /// comma-separated list; with several, each episode draws one.
         #[arg(long)]
         path: String,
+        /// Allow training on held-out suite paths (suite/heldout is never trained on otherwise).
+        #[arg(long)]
+        allow_heldout: bool,
         /// Model name: saved as models/<name>/ (default model-<path>).
         #[arg(long)]
         name: Option<String>,
@@ -186,6 +190,35 @@ enum Cmd {
         #[command(flatten)]
         cfg: ConfigArgs,
     },
+    /// Find the best fixed gains for paths (the strongest non-learning baseline) and write a
+    /// config that `eval --controller pid --config F` uses.
+    Tune {
+        /// Paths to tune on: a name, file, folder, group or comma-separated list.
+        #[arg(long)]
+        path: String,
+        /// Candidates to evaluate (half explore the box sac.gain_ranges, half refine).
+        #[arg(long, default_value_t = 96)]
+        budget: usize,
+        /// Jittered episodes per path per candidate.
+        #[arg(long, default_value_t = 10)]
+        episodes: usize,
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Print one JSON object to stdout (the table goes to stderr).
+        #[arg(long)]
+        json: bool,
+        /// Run folder (default runs/tune-<time>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Also write the tuned config to this file.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Allow tuning on held-out suite paths (suite/heldout is never tuned on otherwise).
+        #[arg(long)]
+        allow_heldout: bool,
+        #[command(flatten)]
+        cfg: ConfigArgs,
+    },
     /// Print timing tables: `loop` (per-stage and closed-loop throughput), `train` (SAC
     /// gradient updates and policy inference), or `all`.
     Bench {
@@ -237,6 +270,10 @@ pub enum Command {
     Bench {
         config: Config,
         what: String,
+    },
+    Tune {
+        config: Config,
+        args: crate::commands::tune::TuneArgs,
     },
     VisionEval {
         config: Config,
@@ -369,6 +406,7 @@ fn from_cli(cli: Cli) -> Result<Command> {
         }
         Cmd::Train {
             path,
+            allow_heldout,
             name,
             episodes,
             seed,
@@ -399,6 +437,7 @@ fn from_cli(cli: Cli) -> Result<Command> {
                     resume,
                     episodes,
                     models_dir,
+                    allow_heldout,
                 },
             }
         }
@@ -441,6 +480,32 @@ fn from_cli(cli: Cli) -> Result<Command> {
                     out,
                     jitter: !no_jitter,
                     randomize,
+                },
+                config,
+            }
+        }
+        Cmd::Tune {
+            path,
+            budget,
+            episodes,
+            seed,
+            json,
+            out,
+            output,
+            allow_heldout,
+            cfg,
+        } => {
+            let config = load_config(&cfg)?;
+            Command::Tune {
+                args: crate::commands::tune::TuneArgs {
+                    paths: path,
+                    budget,
+                    episodes,
+                    seed: seed.unwrap_or(config.seed),
+                    json,
+                    out,
+                    output,
+                    allow_heldout,
                 },
                 config,
             }

@@ -84,11 +84,23 @@ impl Env {
         &self.pipe
     }
 
-    /// Start an episode; returns the first state (None if the line is not in view).
+    /// Start an episode at the track's start; returns the first state (None if the line is
+    /// not in view).
     pub fn reset(&mut self, seed: u64) -> Option<State> {
+        self.reset_from(seed, self.track.start_s())
+    }
+
+    /// Replace the robot's dynamics (per-episode randomisation while training); takes effect
+    /// at once, so call it before [`Env::reset`].
+    pub fn set_robot(&mut self, robot: &crate::config::RobotConfig) {
+        self.cfg.robot = robot.clone();
+        self.world = World::new(&self.track, &self.cfg.sim, robot);
+    }
+
+    /// Start an episode at arc length `s0` of the main loop (the goal is one lap from there).
+    pub fn reset_from(&mut self, seed: u64, s0: f64) -> Option<State> {
         self.rng = StdRng::seed_from_u64(seed);
         let j = &self.cfg.sim.start_jitter;
-        let s0 = self.track.start_s();
         let (off, hd) = if j.enabled {
             (
                 self.rng.random_range(-j.lateral..=j.lateral),

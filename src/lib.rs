@@ -18,4 +18,5 @@ pub mod rundir;
 pub mod sac;
 pub mod sim;
 pub mod track;
+pub mod tune;
 pub mod vision;

@@ -185,13 +185,9 @@ fn env_rates(
             let out = match state {
                 Some(s) => {
                     let a = agent.act(&s.0, false, &mut rng);
-                    pid.step(
-                        s.x4(),
-                        s.ec(),
-                        &gains_from_action(&a, &agent.cfg.gain_ranges),
-                    )
+                    pid.step(s.x4(), s.ec(), &gains_from_action(&a, &agent.cfg))
                 }
-                None => pid.hold(&gains_from_action(&[0.0; 6], &agent.cfg.gain_ranges)),
+                None => pid.hold(&gains_from_action(&[0.0; 6], &agent.cfg)),
             };
             let st = env.step(out.v, out.w);
             state = st.state;
@@ -264,7 +260,7 @@ pub fn train_table(cfg: &Config) -> Result<()> {
         let mut ctrl = crate::sac::controller::SacPid::new(
             "bench".into(),
             &agent.policy,
-            &agent.cfg.gain_ranges,
+            &agent.cfg,
             &cfg.control,
         );
         let step = median_us(2000, |i| {

@@ -6,6 +6,7 @@ pub mod eval;
 mod paths;
 mod render;
 pub mod train;
+pub mod tune;
 pub mod vision;
 pub mod vision_eval;
 
@@ -40,6 +41,7 @@ pub fn run(cmd: Command) -> Result<()> {
         Command::VisionEval { config, args } => vision_eval::run(&config, &args),
         Command::Eval { config, args } => eval::run(&config, &args),
         Command::Train { config, args } => train::run(&config, &args),
+        Command::Tune { config, args } => tune::run(&config, &args),
         Command::Bench { config, what } => {
             if what != "train" {
                 bench::closed_loop_table(&config)?;

@@ -176,7 +176,28 @@ impl Config {
                 errs.push(format!(
                     "sac.gain_ranges[{i}] must be [min, max] with min < max"
                 ));
+            } else if self.sac.action_map == ActionMap::Anchored
+                && !(r[0] < self.sac.gain_anchor[i] && self.sac.gain_anchor[i] < r[1])
+            {
+                errs.push(format!(
+                    "sac.gain_anchor[{i}] = {} must lie strictly inside sac.gain_ranges[{i}] = {r:?}",
+                    self.sac.gain_anchor[i]
+                ));
             }
+        }
+        if !(0.0..1.0).contains(&self.sac.noise_correlation) {
+            errs.push("sac.noise_correlation must be in [0, 1)".into());
+        }
+        let rz = &self.train.randomize;
+        if !(rz.lag_scale[0] > 0.0 && rz.lag_scale[0] <= rz.lag_scale[1])
+            || !(rz.icr_factor[0] >= 1.0 && rz.icr_factor[0] <= rz.icr_factor[1])
+            || !(0.0..=1.0).contains(&rz.mecanum_prob)
+        {
+            errs.push(
+                "train.randomize: lag_scale needs 0 < min <= max, icr_factor 1 <= min <= max, \
+                 mecanum_prob in [0, 1]"
+                    .into(),
+            );
         }
         if errs.is_empty() {
             Ok(())

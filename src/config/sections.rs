@@ -412,17 +412,49 @@ pub struct SacConfig {
     pub gradient_steps: usize,
     /// Environment steps with uniformly random gains before learning starts.
     pub warmup_steps: usize,
-    /// Gain ranges [kmp, kmi, kmd, kcp, kci, kcd] onto which the squashed action in [-1, 1]
-    /// maps linearly. The main-PID box has its centre (2.5, 0.275, 0.7) next to the tuned fixed
-    /// gains (2.5, 0.3, 0.7) and its bounds where fixed gains still drive path4 (`sacpid eval
-    /// --controller pid --path path4 --episodes 10 --set control.fixed_main.*`): the centre
-    /// completes 10 of 10, six corners 9-10 of 10, the two (k_mp 3, k_mi 0.35) corners 2 of 10,
-    /// so the policy still has to learn where the good gains are. k_mi is the sharp gain (in
-    /// the incremental form it is the proportional action on w): 0.45 fails every episode at
-    /// k_mp 2.5 and above. Ranges from 0 to twice the baseline let the policy drift into
-    /// failing gains (path4 55 % after 300 episodes). The auxiliary gains run from 0 to twice
-    /// their baseline; they barely change stability.
+    /// Gain box [kmp, kmi, kmd, kcp, kci, kcd]: the gains SAC-PID chooses from (and the box
+    /// `sacpid tune` searches). Each runs from 0 to at least twice the best fixed gain that
+    /// `sacpid tune --path suite/train` finds (3.42, 0.15, 0.72, 1.26, 0.03, 0.39 in a first
+    /// search), so a large part of the box is unstable: k_mi above ~0.45 or k_mp above ~5
+    /// oscillates off path4 with the other gains at their defaults.
     pub gain_ranges: [GainRange; 6],
+    /// How the squashed action a in [-1, 1] maps into the box: `anchored` (a = 0 is
+    /// `gain_anchor`, a = -1 the box's lower and a = +1 its upper bound, linear on each side,
+    /// so an untrained policy starts at a sane controller and can still reach the whole box)
+    /// or `linear` (a = 0 is the box centre).
+    pub action_map: ActionMap,
+    /// The gains at a = 0 for `action_map = "anchored"`: a generic default inside the box,
+    /// not a per-path tune (the defaults are `sacpid tune --path suite/train` rounded; the
+    /// held-out paths take no part).
+    pub gain_anchor: [f64; 6],
+    /// Exploration noise while training: `smooth` (the policy's Gaussian noise, correlated
+    /// over time as an AR(1) process with `noise_correlation` per control period, so the
+    /// gains wander instead of jumping every 0.1 s; SAC is off-policy, so the critic learns
+    /// from whatever was tried) or `white` (an independent sample every step, as in the paper).
+    pub exploration: Exploration,
+    /// AR(1) correlation of `smooth` exploration noise per control period (0.9 at 10 Hz: about
+    /// 1 s correlation time).
+    pub noise_correlation: f64,
+    /// Initial log standard deviation of the policy (pre-squash), set by the bias of its
+    /// output layer, whose weights start at 1 % of their usual scale so that an untrained
+    /// policy outputs about a = 0 (the anchor) with this spread.
+    pub log_std_init: f64,
+}
+
+/// Squashed action -> gains (see [`SacConfig::action_map`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ActionMap {
+    Linear,
+    Anchored,
+}
+
+/// Exploration noise while training (see [`SacConfig::exploration`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Exploration {
+    White,
+    Smooth,
 }
 
 impl Default for SacConfig {
@@ -441,13 +473,18 @@ impl Default for SacConfig {
             gradient_steps: 1,
             warmup_steps: 2000,
             gain_ranges: [
-                [2.0, 3.0],
-                [0.2, 0.35],
-                [0.5, 0.9],
-                [0.0, 0.1],
-                [0.0, 0.04],
-                [0.0, 0.02],
+                [0.0, 8.0],
+                [0.0, 0.8],
+                [0.0, 2.0],
+                [0.0, 3.0],
+                [0.0, 0.5],
+                [0.0, 1.0],
             ],
+            action_map: ActionMap::Anchored,
+            gain_anchor: [3.4, 0.15, 0.7, 1.25, 0.03, 0.4],
+            exploration: Exploration::Smooth,
+            noise_correlation: 0.9,
+            log_std_init: -1.5,
         }
     }
 }
@@ -466,6 +503,62 @@ pub struct TrainConfig {
     pub checkpoint_every: usize,
     /// Save the replay buffer with checkpoints.
     pub save_buffer: bool,
+    /// Start each episode at a random point of the main loop (`auto`: on when training on
+    /// more than one path; the goal is then one lap from there).
+    pub random_start: Switch,
+    /// Drive each episode in a random direction of the loop (`auto`: on with several paths).
+    pub both_directions: Switch,
+    /// Per-episode dynamics randomisation (off by default).
+    pub randomize: DynamicsRandomize,
+}
+
+/// `auto`, `on` or `off`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Switch {
+    Auto,
+    On,
+    Off,
+}
+
+impl Switch {
+    /// On, off, or `auto_value` for `auto`.
+    pub fn resolve(self, auto_value: bool) -> bool {
+        match self {
+            Switch::Auto => auto_value,
+            Switch::On => true,
+            Switch::Off => false,
+        }
+    }
+}
+
+/// Per-episode randomisation of the robot's dynamics while training (domain randomisation):
+/// each episode draws its own command delay, lag time constants, skid-steer ICR factor and,
+/// with `mecanum_prob`, the mecanum model instead of the configured one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DynamicsRandomize {
+    pub enabled: bool,
+    /// Command delay, control periods: uniform integer in [0, max].
+    pub command_delay_max: u32,
+    /// Multiplier of robot.lag_linear and robot.lag_angular: uniform in [min, max].
+    pub lag_scale: [f64; 2],
+    /// Skid-steer ICR factor: uniform in [min, max].
+    pub icr_factor: [f64; 2],
+    /// Probability of the mecanum model in an episode.
+    pub mecanum_prob: f64,
+}
+
+impl Default for DynamicsRandomize {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            command_delay_max: 2,
+            lag_scale: [0.5, 2.0],
+            icr_factor: [1.2, 1.8],
+            mecanum_prob: 0.0,
+        }
+    }
 }
 
 impl Default for TrainConfig {
@@ -476,6 +569,9 @@ impl Default for TrainConfig {
             eval_episodes: 5,
             checkpoint_every: 25,
             save_buffer: true,
+            random_start: Switch::Auto,
+            both_directions: Switch::Auto,
+            randomize: DynamicsRandomize::default(),
         }
     }
 }

@@ -9,7 +9,7 @@ use std::path::Path;
 /// Header of `metrics.csv` (one row per training episode), which `sacpid train` writes and
 /// the plots below read by column name.
 pub const METRICS_HEADER: &str = "episode,env_steps,updates,success,status,steps,return,distance_m,velocity_mps,x4_abs_mean,\
-loss_value,loss_critic,loss_actor,alpha,log_prob,kmp,kmi,kmd,kcp,kci,kcd,eval_success,wall_s";
+loss_value,loss_critic,loss_actor,alpha,log_prob,kmp,kmi,kmd,kcp,kci,kcd,eval_success,path,wall_s";
 
 /// Index of a `metrics.csv` column.
 fn column(name: &str) -> usize {

@@ -35,7 +35,9 @@ pub struct Losses {
     pub log_prob: f64,
 }
 
-/// Every network and optimiser of the agent.
+/// Every network and optimiser of the agent. Cloning is cheap (tensors are shared until
+/// written), which the trainer uses to roll back a partial episode on Ctrl-C.
+#[derive(Clone)]
 pub struct Agent {
     pub cfg: SacConfig,
     pub device: Device,
@@ -146,6 +148,26 @@ pub fn squashed_sample(out: Tensor<2>, eps: Tensor<2>) -> (Tensor<2>, Tensor<2>)
     (u.tanh(), logp)
 }
 
+/// Mean and clamped log std (pre-squash) of a policy net without autodiff (`policy.valid()`)
+/// for one state.
+pub fn policy_out(policy: &Mlp, obs: &[f32; OBS]) -> ([f64; ACT], [f64; ACT]) {
+    let x = tensor2(obs, 1, OBS, &backend::device().inner());
+    let out = policy
+        .forward(x)
+        .into_data()
+        .try_to_vec::<f32>()
+        .expect("f32 output");
+    (
+        std::array::from_fn(|i| out[i] as f64),
+        std::array::from_fn(|i| (out[ACT + i] as f64).clamp(LOG_STD_MIN, LOG_STD_MAX)),
+    )
+}
+
+/// tanh(mean + exp(log_std) * eps): a squashed action for given standard-normal noise.
+pub fn squash(mean: &[f64; ACT], log_std: &[f64; ACT], eps: &[f64; ACT]) -> [f32; ACT] {
+    std::array::from_fn(|i| (mean[i] + log_std[i].exp() * eps[i]).tanh() as f32)
+}
+
 /// Action of a policy net without autodiff (`policy.valid()`) for one state: the mean
 /// (deterministic) or a sample, squashed to (-1, 1)^6.
 pub fn policy_action(
@@ -154,25 +176,13 @@ pub fn policy_action(
     deterministic: bool,
     rng: &mut StdRng,
 ) -> [f32; ACT] {
-    let x = tensor2(obs, 1, OBS, &backend::device().inner());
-    let out = policy
-        .forward(x)
-        .into_data()
-        .try_to_vec::<f32>()
-        .expect("f32 output");
-    let mut a = [0f32; ACT];
-    for i in 0..ACT {
-        let mean = out[i] as f64;
-        let u = if deterministic {
-            mean
-        } else {
-            let ls = (out[ACT + i] as f64).clamp(LOG_STD_MIN, LOG_STD_MAX);
-            let e: f64 = StandardNormal.sample(rng);
-            mean + ls.exp() * e
-        };
-        a[i] = u.tanh() as f32;
-    }
-    a
+    let (mean, log_std) = policy_out(policy, obs);
+    let eps: [f64; ACT] = if deterministic {
+        [0.0; ACT]
+    } else {
+        std::array::from_fn(|_| StandardNormal.sample(rng))
+    };
+    squash(&mean, &log_std, &eps)
 }
 
 impl Agent {
@@ -185,7 +195,20 @@ impl Agent {
             layers: cfg.hidden_layers,
             output,
         };
-        let policy = net(OBS, 2 * ACT).init(&device);
+        // Output layer at 1 % scale: an untrained policy outputs about a = 0 (the gain anchor)
+        // with log std = log_std_init, instead of random gains anywhere in a wide box.
+        let bias: Vec<f32> = (0..2 * ACT)
+            .map(|i| {
+                if i < ACT {
+                    0.0
+                } else {
+                    cfg.log_std_init as f32
+                }
+            })
+            .collect();
+        let policy = net(OBS, 2 * ACT)
+            .init(&device)
+            .with_output_init(0.01, &bias);
         let q1 = net(OBS + ACT, 1).init(&device);
         let q2 = net(OBS + ACT, 1).init(&device);
         let (v, v_target, q1_target, q2_target, opt_v) = match cfg.algo {

@@ -1,22 +1,34 @@
 //! SAC-PID as a [`Controller`]: the policy maps the 13-dim state to squashed actions, the
-//! actions map linearly to the 6 gains through `sac.gain_ranges`, the dual PID does the rest.
+//! actions map into the gain box `sac.gain_ranges` (anchored or linear, `sac.action_map`),
+//! the dual PID does the rest.
 
 use super::agent::policy_action;
 use super::nets::Mlp;
 use super::replay::ACT;
-use crate::config::{ControlConfig, GainRange};
+use crate::config::{ActionMap, ControlConfig, SacConfig};
 use crate::control::{Controller, DualPid, Gains, Output};
 use crate::vision::State;
 use burn::module::Module;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 
-/// Map squashed actions in [-1, 1] onto the gain ranges.
-pub fn gains_from_action(a: &[f32; ACT], ranges: &[GainRange; 6]) -> Gains {
+/// Map squashed actions in [-1, 1] into the gain box of `sac` (see `SacConfig::action_map`).
+pub fn gains_from_action(a: &[f32; ACT], sac: &SacConfig) -> Gains {
     let mut g = [0.0; 6];
     for i in 0..ACT {
-        let (lo, hi) = (ranges[i][0], ranges[i][1]);
-        g[i] = lo + (a[i] as f64 + 1.0) * 0.5 * (hi - lo);
+        let (lo, hi) = (sac.gain_ranges[i][0], sac.gain_ranges[i][1]);
+        let a = (a[i] as f64).clamp(-1.0, 1.0);
+        g[i] = match sac.action_map {
+            ActionMap::Linear => lo + (a + 1.0) * 0.5 * (hi - lo),
+            ActionMap::Anchored => {
+                let c = sac.gain_anchor[i];
+                if a >= 0.0 {
+                    c + a * (hi - c)
+                } else {
+                    c + a * (c - lo)
+                }
+            }
+        };
     }
     g
 }
@@ -26,23 +38,18 @@ pub fn gains_from_action(a: &[f32; ACT], ranges: &[GainRange; 6]) -> Gains {
 pub struct SacPid {
     pub name: String,
     policy: Mlp,
-    ranges: [GainRange; 6],
+    sac: SacConfig,
     pid: DualPid,
     last: Gains,
     rng: StdRng,
 }
 
 impl SacPid {
-    pub fn new(
-        name: String,
-        policy: &Mlp,
-        ranges: &[GainRange; 6],
-        control: &ControlConfig,
-    ) -> Self {
+    pub fn new(name: String, policy: &Mlp, sac: &SacConfig, control: &ControlConfig) -> Self {
         Self {
             name,
             policy: policy.valid(),
-            ranges: *ranges,
+            sac: sac.clone(),
             pid: DualPid::new(control),
             last: [0.0; 6],
             // Unused by the deterministic action; policy_action takes an RNG for sampling.
@@ -63,7 +70,40 @@ impl Controller for SacPid {
             return self.pid.hold(&self.last);
         };
         let a = policy_action(&self.policy, &s.0, true, &mut self.rng);
-        self.last = gains_from_action(&a, &self.ranges);
+        self.last = gains_from_action(&a, &self.sac);
         self.pid.step(s.x4(), s.ec(), &self.last)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn anchored_map_puts_zero_at_the_anchor_and_reaches_both_bounds() {
+        let sac = SacConfig::default();
+        assert_eq!(gains_from_action(&[0.0; ACT], &sac), sac.gain_anchor);
+        let lo = gains_from_action(&[-1.0; ACT], &sac);
+        let hi = gains_from_action(&[1.0; ACT], &sac);
+        for i in 0..ACT {
+            assert_eq!(lo[i], sac.gain_ranges[i][0]);
+            assert_eq!(hi[i], sac.gain_ranges[i][1]);
+        }
+        // Monotone on both sides of the anchor.
+        let half = gains_from_action(&[0.5; ACT], &sac);
+        assert!((0..ACT).all(|i| sac.gain_anchor[i] < half[i] && half[i] < hi[i]));
+    }
+
+    #[test]
+    fn linear_map_puts_zero_at_the_box_centre() {
+        let sac = SacConfig {
+            action_map: ActionMap::Linear,
+            ..SacConfig::default()
+        };
+        let g = gains_from_action(&[0.0; ACT], &sac);
+        for i in 0..ACT {
+            let r = sac.gain_ranges[i];
+            assert!((g[i] - 0.5 * (r[0] + r[1])).abs() < 1e-12);
+        }
     }
 }

@@ -1,7 +1,7 @@
 //! SAC-PID: the upper controller of the paper. A soft actor-critic agent on burn ([`agent`],
 //! [`nets`]) picks the six PID gains from the 13-dim state; [`replay`] stores transitions;
 //! [`checkpoint`] saves models and resumable checkpoints; [`controller`] wraps a trained
-//! policy as a [`crate::control::Controller`]. Training itself is `commands/train.rs`.
+//! policy as a [`crate::control::Controller`]. [`trainer`] is the training loop.
 
 pub mod agent;
 pub mod backend;
@@ -9,6 +9,7 @@ pub mod checkpoint;
 pub mod controller;
 pub mod nets;
 pub mod replay;
+pub mod trainer;
 
 use anyhow::Result;
 
@@ -41,7 +42,7 @@ impl Model {
         Ok(controller::SacPid::new(
             self.name.clone(),
             &agent.policy,
-            &cfg.sac.gain_ranges,
+            &cfg.sac,
             &cfg.control,
         ))
     }

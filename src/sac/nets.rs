@@ -4,7 +4,7 @@
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
 use burn::tensor::activation::relu;
-use burn::tensor::{Device, Tensor};
+use burn::tensor::{Device, Tensor, TensorData};
 
 /// Shape of an MLP.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,6 +47,32 @@ impl Mlp {
             x = relu(l.forward(x));
         }
         self.out.forward(x)
+    }
+
+    /// The same net with its output layer's weights scaled by `w_scale` and its bias set to
+    /// `bias` (the policy's initialisation: near-zero mean action, a chosen log std).
+    pub fn with_output_init(self, w_scale: f32, bias: &[f32]) -> Mlp {
+        let leaf = |v: Vec<f32>, dims: Vec<usize>, dev: &Device| -> Tensor<2> {
+            Tensor::from_data(TensorData::new(v, dims), dev).require_grad()
+        };
+        let Mlp { hidden, out } = self;
+        let weight = out.weight.map(|w| {
+            let (dev, dims) = (w.device(), w.dims().to_vec());
+            let v = w.into_data().try_to_vec::<f32>().expect("f32 weights");
+            leaf(v.into_iter().map(|x| x * w_scale).collect(), dims, &dev)
+        });
+        let bias = out.bias.map(|b| {
+            b.map(|t| {
+                let dev = t.device();
+                assert_eq!(t.dims()[0], bias.len(), "bias length");
+                Tensor::<1>::from_data(TensorData::new(bias.to_vec(), [bias.len()]), &dev)
+                    .require_grad()
+            })
+        });
+        Mlp {
+            hidden,
+            out: Linear { weight, bias },
+        }
     }
 
     /// A copy whose weights are graph constants: gradients flow through it to its input but

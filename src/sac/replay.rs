@@ -34,6 +34,8 @@ pub struct Replay {
     capacity: usize,
     len: usize,
     head: usize,
+    /// Undo log since [`Replay::begin_undo`]: (len, head) then, and the rows overwritten since.
+    undo: Option<(usize, usize, Vec<(usize, [f32; STRIDE])>)>,
 }
 
 impl Replay {
@@ -43,6 +45,24 @@ impl Replay {
             capacity,
             len: 0,
             head: 0,
+            undo: None,
+        }
+    }
+
+    /// Start recording what pushes change, so that [`Replay::undo`] can restore this state
+    /// (used to drop a partial episode on Ctrl-C).
+    pub fn begin_undo(&mut self) {
+        self.undo = Some((self.len, self.head, Vec::new()));
+    }
+
+    /// Restore the state of the last [`Replay::begin_undo`] (no-op without one).
+    pub fn undo(&mut self) {
+        if let Some((len, head, rows)) = self.undo.take() {
+            for (i, row) in rows.into_iter().rev() {
+                self.data[i * STRIDE..(i + 1) * STRIDE].copy_from_slice(&row);
+            }
+            self.len = len;
+            self.head = head;
         }
     }
 
@@ -66,6 +86,11 @@ impl Replay {
         done: bool,
     ) {
         let row = &mut self.data[self.head * STRIDE..(self.head + 1) * STRIDE];
+        if let Some((_, _, log)) = &mut self.undo
+            && self.len == self.capacity
+        {
+            log.push((self.head, row.try_into().expect("one row")));
+        }
         row[..OBS].copy_from_slice(obs);
         row[OBS..OBS + ACT].copy_from_slice(act);
         row[OBS + ACT] = rew;
@@ -180,6 +205,30 @@ mod tests {
                 .iter()
                 .zip(&b1.done)
                 .all(|(r, d)| (*d == 1.0) == (*r == 4.0))
+        );
+    }
+
+    #[test]
+    fn undo_restores_the_buffer_also_after_it_wrapped() {
+        let fill = |r: &mut Replay, from: usize, to: usize| {
+            for k in from..to {
+                r.push(&[k as f32; OBS], &[0.0; ACT], k as f32, &[0.0; OBS], false);
+            }
+        };
+        let mut r = Replay::new(4);
+        fill(&mut r, 0, 3);
+        let before = r.clone();
+        r.begin_undo();
+        fill(&mut r, 3, 9); // fills, then wraps and overwrites everything
+        r.undo();
+        assert_eq!((r.len, r.head), (before.len, before.head));
+        assert_eq!(r.data[..3 * STRIDE], before.data[..3 * STRIDE]);
+        let mut buf = (Vec::new(), Vec::new());
+        r.write_to(&mut buf.0).unwrap();
+        before.write_to(&mut buf.1).unwrap();
+        assert_eq!(
+            buf.0, buf.1,
+            "the saved buffer is the one before the dropped pushes"
         );
     }
 

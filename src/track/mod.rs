@@ -262,6 +262,24 @@ impl Track {
         }
     }
 
+    /// The same tape driven the other way round: the main loop reversed, the start pose
+    /// turned by 180 degrees (forks become merges; the renderer sees the same tape).
+    pub fn reversed(&self) -> Track {
+        let mut pts = self.main.pts.clone();
+        pts.reverse();
+        let mut t = Track {
+            main: Polyline::from_points(&pts, true, build::SPACING),
+            start: Pose {
+                theta: polyline::wrap_angle(self.start.theta + std::f64::consts::PI),
+                ..self.start
+            },
+            junction_s: Vec::new(),
+            ..self.clone()
+        };
+        t.junction_s = t.find_junctions();
+        t
+    }
+
     /// Arc length of the start pose on the main loop, m.
     pub fn start_s(&self) -> f64 {
         self.main.project([self.start.x, self.start.y]).s
@@ -407,6 +425,18 @@ mod tests {
             msg.contains("does not close") && msg.contains("open.toml"),
             "{msg}"
         );
+    }
+
+    #[test]
+    fn a_reversed_track_runs_the_same_loop_the_other_way() {
+        let t = Track::load("path4").unwrap();
+        let r = t.reversed();
+        assert!((r.main.length - t.main.length).abs() < 0.02);
+        assert_eq!(r.junctions().len(), t.junctions().len());
+        let (a, b) = (t.start_s(), r.start_s());
+        let dh = polyline::wrap_angle(r.main.heading_at(b) - t.main.heading_at(a));
+        assert!((dh.abs() - std::f64::consts::PI).abs() < 0.05, "{dh}");
+        assert!((polyline::wrap_angle(r.start.theta - r.main.heading_at(b))).abs() < 0.05);
     }
 
     #[test]

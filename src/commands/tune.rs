@@ -1,0 +1,186 @@
+//! `sacpid tune`: the best fixed gains for a set of paths (the strongest non-learning
+//! baseline). The search is [`crate::tune`]; this command checks the paths, creates the run
+//! folder, shows progress, prints what it tried and writes a config that
+//! `sacpid eval --controller pid --config F` uses.
+
+use crate::config::Config;
+use crate::error::InputError;
+use crate::track::{Track, is_heldout, load_many};
+use crate::tune::{self, Candidate, TuneSpec};
+use anyhow::Result;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Options of `sacpid tune`.
+#[derive(Debug, Clone)]
+pub struct TuneArgs {
+    /// `--path` (see [`crate::track::load_many`]).
+    pub paths: String,
+    pub budget: usize,
+    pub episodes: usize,
+    pub seed: u64,
+    pub json: bool,
+    /// Run folder (default runs/tune-<time>).
+    pub out: Option<PathBuf>,
+    /// Also write the tuned config here.
+    pub output: Option<PathBuf>,
+    /// Allow tuning on held-out suite paths.
+    pub allow_heldout: bool,
+}
+
+/// Refuse held-out suite paths for training and tuning unless the user insists.
+pub fn refuse_heldout(tracks: &[Track], allow: bool, verb: &str) -> Result<()> {
+    let held: Vec<&str> = tracks
+        .iter()
+        .map(|t| t.name.as_str())
+        .filter(|n| is_heldout(n))
+        .collect();
+    if held.is_empty() || allow {
+        return Ok(());
+    }
+    Err(InputError(format!(
+        "refusing to {verb} on held-out path(s) {}: suite/heldout is never trained or tuned on, \
+         so that it measures generalisation; pass --allow-heldout to do it anyway",
+        held.join(", ")
+    ))
+    .into())
+}
+
+fn table(all: &[Candidate], names: &[String]) -> String {
+    let mut sorted: Vec<&Candidate> = all.iter().collect();
+    sorted.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.index.cmp(&b.index)));
+    let mut t = format!(
+        "tuned on {} ({} candidates), best first:\n{:>4} {:>4} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>8} {:>8} {:>8} {:>7}\n",
+        names.join(", "),
+        all.len(),
+        "rank",
+        "#",
+        "k_mp",
+        "k_mi",
+        "k_md",
+        "k_cp",
+        "k_ci",
+        "k_cd",
+        "success",
+        "worst",
+        "|x4|",
+        "score"
+    );
+    for (rank, c) in sorted.iter().enumerate() {
+        let g = c.gains;
+        let _ = writeln!(
+            t,
+            "{:>4} {:>4} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.1}% {:>7.1}% {:>8.4} {:>7.4}",
+            rank + 1,
+            c.index,
+            g[0],
+            g[1],
+            g[2],
+            g[3],
+            g[4],
+            g[5],
+            100.0 * c.success_rate,
+            100.0 * c.worst_path_success,
+            c.x4_abs_mean,
+            c.score
+        );
+    }
+    t
+}
+
+pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
+    if args.budget == 0 || args.episodes == 0 {
+        return Err(InputError("--budget and --episodes must be at least 1".into()).into());
+    }
+    let tracks = load_many(&args.paths)?;
+    refuse_heldout(&tracks, args.allow_heldout, "tune")?;
+    let names: Vec<String> = tracks.iter().map(|t| t.name.clone()).collect();
+    let tracks: Vec<Arc<Track>> = tracks.into_iter().map(Arc::new).collect();
+    let dir = crate::rundir::create(args.out.as_deref(), "tune", cfg)?;
+    let spec = TuneSpec {
+        budget: args.budget,
+        episodes: args.episodes,
+        seed: args.seed,
+        generation: 8,
+    };
+    let bar = ProgressBar::new(args.budget as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} tune [{bar:30}] {pos}/{len} candidates ({elapsed}, eta {eta}) {msg}",
+        )
+        .expect("static template")
+        .progress_chars("=> "),
+    );
+    let all = tune::search(cfg, &tracks, &spec, |done, best| {
+        bar.set_position(done as u64);
+        bar.set_message(format!(
+            "best: success {:.1}%, |x4| {:.4}",
+            100.0 * best.success_rate,
+            best.x4_abs_mean
+        ));
+    });
+    bar.finish_and_clear();
+    let best = tune::best(&all).expect("budget >= 1").clone();
+    let tuned = tune::with_fixed_gains(cfg, &best.gains);
+    let g = best.gains;
+    let text = format!(
+        "# Fixed gains tuned by `sacpid tune --path {} --budget {} --episodes {} --seed {}`\n\
+         # on {}: success {:.1}% (worst path {:.1}%), mean |x4| {:.4}.\n\
+         # main (k_mp, k_mi, k_md) = ({:.4}, {:.4}, {:.4}); aux (k_cp, k_ci, k_cd) = ({:.4}, {:.4}, {:.4}).\n\
+         # Use: sacpid eval --controller pid --config <this file>\n{}",
+        args.paths,
+        args.budget,
+        args.episodes,
+        args.seed,
+        names.join(", "),
+        100.0 * best.success_rate,
+        100.0 * best.worst_path_success,
+        best.x4_abs_mean,
+        g[0],
+        g[1],
+        g[2],
+        g[3],
+        g[4],
+        g[5],
+        tuned.to_toml()
+    );
+    let file = dir.join("tuned.toml");
+    crate::atomic::write(&file, text.as_bytes())?;
+    if let Some(o) = &args.output {
+        crate::atomic::write(o, text.as_bytes())?;
+    }
+    let shown = args.output.clone().unwrap_or(file);
+    let rows = table(&all, &names);
+    crate::atomic::write(&dir.join("candidates.txt"), rows.as_bytes())?;
+    crate::atomic::write(
+        &dir.join("candidates.json"),
+        serde_json::to_string_pretty(&all)?.as_bytes(),
+    )?;
+    let json = serde_json::json!({
+        "gains": best.gains,
+        "success_rate": best.success_rate,
+        "worst_path_success": best.worst_path_success,
+        "x4_abs_mean": best.x4_abs_mean,
+        "config": shown,
+        "paths": names,
+        "run_dir": dir,
+    });
+    if args.json {
+        eprint!("{rows}");
+        println!("{json}");
+    } else {
+        print!("{rows}");
+        println!(
+            "best: gains {:?}, success {:.1}%, |x4| {:.4}\nconfig: {} (sacpid eval --controller pid --config {})",
+            best.gains.map(|v| (v * 1e4).round() / 1e4),
+            100.0 * best.success_rate,
+            best.x4_abs_mean,
+            shown.display(),
+            shown.display()
+        );
+    }
+    eprintln!("run folder: {}", dir.display());
+    Ok(())
+}

@@ -1,0 +1,389 @@
+//! The SAC-PID training loop (paper Algorithm 1) as named steps: [`Trainer::collect_episode`]
+//! (act, step the environment, store, [`Trainer::update`] after every step),
+//! [`Trainer::evaluate`] (deterministic episodes on every training path) and
+//! [`Trainer::checkpoint`]. [`Trainer::run`] strings them together and hands each finished
+//! episode to the caller (the command writes metrics and progress).
+//!
+//! Several paths: each episode draws its path, and (by default with several paths) a random
+//! start point on the loop and a random driving direction; optionally the robot's dynamics
+//! (`train.randomize`). Every random draw comes from `rng_for(seed, stream, counter)`, so a
+//! resumed run repeats the uninterrupted one exactly (given the replay buffer in the
+//! checkpoint, `train.save_buffer = true`).
+//!
+//! Ctrl-C is checked every control period. A partial episode is dropped: the agent, the replay
+//! buffer and the counters roll back to the episode's start (a cheap clone and an undo log),
+//! and the checkpoint holds that state, so `--resume` replays the dropped episode exactly.
+
+use super::agent::{Agent, Losses, policy_out, rng_for, squash};
+use super::checkpoint::{self, TrainState};
+use super::controller::{SacPid, gains_from_action};
+use super::replay::{ACT, Batch, OBS, Replay};
+use crate::config::{Config, Exploration, RobotModel};
+use crate::control::DualPid;
+use crate::env::Env;
+use crate::episode;
+use crate::sim::Status;
+use crate::track::Track;
+use anyhow::{Result, bail};
+use burn::module::Module;
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// What one finished training episode did.
+#[derive(Debug, Clone)]
+pub struct EpisodeStats {
+    pub path: String,
+    pub reversed: bool,
+    pub status: Status,
+    pub success: bool,
+    pub steps: usize,
+    pub ret: f64,
+    /// m
+    pub distance: f64,
+    /// m/s
+    pub velocity: f64,
+    pub x4_abs_mean: f64,
+    /// Mean losses over the episode's updates.
+    pub losses: Losses,
+    /// Mean gains chosen.
+    pub gains: [f64; 6],
+    /// Environment steps and updates in this episode.
+    pub env_steps: u64,
+    pub updates: u64,
+}
+
+/// How [`Trainer::run`] ended.
+pub enum RunEnd {
+    Done,
+    /// Ctrl-C: the checkpoint holds the state after the last finished episode.
+    Interrupted,
+}
+
+/// One training environment: a track in one direction.
+struct Lane {
+    env: Env,
+    name: String,
+    reversed: bool,
+}
+
+/// Agent, replay buffer, environments and counters of one run.
+pub struct Trainer {
+    pub cfg: Config,
+    pub agent: Agent,
+    pub replay: Replay,
+    pub st: TrainState,
+    lanes: Vec<Lane>,
+    tracks: Vec<Arc<Track>>,
+    random_start: bool,
+    ckpt_dir: PathBuf,
+    pid: DualPid,
+    batch: Batch,
+    /// Wall time of earlier sessions of this run (resumed), s, and this session's start.
+    wall0: f64,
+    started: std::time::Instant,
+}
+
+impl Trainer {
+    /// A fresh run on `tracks` (or, with `resume`, the state of the checkpoint in `ckpt_dir`).
+    pub fn new(cfg: &Config, tracks: &[Arc<Track>], ckpt_dir: &Path, resume: bool) -> Result<Self> {
+        let many = tracks.len() > 1;
+        let both = cfg.train.both_directions.resolve(many);
+        let mut lanes = Vec::new();
+        for t in tracks {
+            lanes.push(Lane {
+                env: Env::new(cfg, t.clone()),
+                name: t.name.clone(),
+                reversed: false,
+            });
+            if both {
+                lanes.push(Lane {
+                    env: Env::new(cfg, Arc::new(t.reversed())),
+                    name: t.name.clone(),
+                    reversed: true,
+                });
+            }
+        }
+        let (agent, replay, st) = if resume {
+            let (a, r, s) = checkpoint::load_checkpoint(ckpt_dir, cfg)?;
+            let r = r.ok_or_else(|| {
+                crate::error::InputError(format!(
+                    "checkpoint {} has no replay buffer (train.save_buffer = false): it cannot resume exactly",
+                    ckpt_dir.display()
+                ))
+            })?;
+            (a, r, s)
+        } else {
+            (
+                Agent::new(&cfg.sac, cfg.seed),
+                Replay::new(cfg.sac.buffer_size),
+                TrainState::default(),
+            )
+        };
+        let wall0 = st.wall_s;
+        Ok(Self {
+            agent,
+            replay,
+            st,
+            lanes,
+            tracks: tracks.to_vec(),
+            random_start: cfg.train.random_start.resolve(many),
+            ckpt_dir: ckpt_dir.to_path_buf(),
+            pid: DualPid::new(&cfg.control),
+            batch: Batch::default(),
+            cfg: cfg.clone(),
+            wall0,
+            started: std::time::Instant::now(),
+        })
+    }
+
+    /// Step 0: the episode's lane, start point and robot, drawn from (seed, episode).
+    fn setup_episode(&mut self, ep: u64) -> (usize, f64) {
+        let mut rng = rng_for(self.cfg.seed, 5, ep);
+        let lane = rng.random_range(0..self.lanes.len());
+        let len = self.lanes[lane].env.track().main.length;
+        let start_s = if self.random_start {
+            rng.random_range(0.0..len)
+        } else {
+            self.lanes[lane].env.track().start_s()
+        };
+        let rz = &self.cfg.train.randomize;
+        if rz.enabled {
+            let mut robot = self.cfg.robot.clone();
+            robot.command_delay = rng.random_range(0..=rz.command_delay_max);
+            let k = rng.random_range(rz.lag_scale[0]..=rz.lag_scale[1]);
+            robot.lag_linear *= k;
+            robot.lag_angular *= k;
+            robot.icr_factor = rng.random_range(rz.icr_factor[0]..=rz.icr_factor[1]);
+            if rng.random_bool(rz.mecanum_prob) {
+                robot.model = RobotModel::Mecanum;
+            }
+            self.lanes[lane].env.set_robot(&robot);
+        }
+        (lane, start_s)
+    }
+
+    /// Step 1: the action for `obs`: uniform during warm-up, else the policy's sample with
+    /// the exploration noise `eps` (advanced here for `smooth` exploration).
+    fn act(&self, obs: &[f32; OBS], eps: &mut [f64; ACT], rng: &mut impl Rng) -> [f32; ACT] {
+        if self.st.env_steps < self.cfg.sac.warmup_steps as u64 {
+            return std::array::from_fn(|_| rng.random_range(-1.0..=1.0));
+        }
+        let fresh: [f64; ACT] = std::array::from_fn(|_| StandardNormal.sample(rng));
+        match self.cfg.sac.exploration {
+            Exploration::White => *eps = fresh,
+            Exploration::Smooth => {
+                let rho = self.cfg.sac.noise_correlation;
+                let k = (1.0 - rho * rho).sqrt();
+                for i in 0..ACT {
+                    eps[i] = rho * eps[i] + k * fresh[i];
+                }
+            }
+        }
+        let (mean, log_std) = policy_out(&self.policy_inference(), obs);
+        squash(&mean, &log_std, eps)
+    }
+
+    fn policy_inference(&self) -> super::nets::Mlp {
+        self.agent.policy.valid()
+    }
+
+    /// Step 2: one gradient update on a seeded minibatch; a non-finite loss stops the run.
+    pub fn update(&mut self) -> Result<Losses> {
+        let mut r = rng_for(self.cfg.seed, 4, self.st.updates);
+        self.replay
+            .sample(self.cfg.sac.batch_size, &mut r, &mut self.batch);
+        let l = self.agent.update(&self.batch);
+        self.st.updates += 1;
+        if !(l.value.is_finite() && l.critic.is_finite() && l.actor.is_finite()) {
+            let last = if self.ckpt_dir.join("state.json").is_file() {
+                format!("the last good checkpoint is in {}", self.ckpt_dir.display())
+            } else {
+                "no checkpoint was written before it".to_string()
+            };
+            bail!(
+                "training diverged: non-finite loss at episode {}, update {} (value {}, critic {}, actor {}); \
+                 {last}; try a smaller sac.lr",
+                self.st.episode,
+                self.st.updates,
+                l.value,
+                l.critic,
+                l.actor,
+            );
+        }
+        Ok(l)
+    }
+
+    /// One training episode: act, step, store, update. Returns None when `stop` was raised
+    /// mid-episode; then everything is rolled back to the episode's start.
+    pub fn collect_episode(&mut self, stop: &AtomicBool) -> Result<Option<EpisodeStats>> {
+        let ep = self.st.episode;
+        let snapshot = (self.agent.clone(), self.st.clone());
+        self.replay.begin_undo();
+        let (lane, start_s) = self.setup_episode(ep);
+        let ep_seed = rng_for(self.cfg.seed, 2, ep).random::<u64>();
+        let mut act_rng = rng_for(self.cfg.seed, 3, ep);
+        let mut eps: [f64; ACT] = std::array::from_fn(|_| StandardNormal.sample(&mut act_rng));
+        let (steps0, upd0) = (self.st.env_steps, self.st.updates);
+        self.pid.reset();
+        let mut state = self.lanes[lane].env.reset_from(ep_seed, start_s);
+        let mut last_obs: Option<[f32; OBS]> = state.map(|s| s.0);
+        let (mut ret, mut steps, mut sum_x4) = (0.0, 0usize, 0.0);
+        let (mut loss_sum, mut n_loss, mut gain_sum) = (Losses::default(), 0usize, [0.0; 6]);
+        let info = loop {
+            if stop.load(Ordering::SeqCst) {
+                self.agent = snapshot.0;
+                self.st = snapshot.1;
+                self.replay.undo();
+                return Ok(None);
+            }
+            let (obs, action) = match state {
+                Some(s) => (Some(s.0), self.act(&s.0, &mut eps, &mut act_rng)),
+                None => (None, [0.0; ACT]),
+            };
+            let gains = gains_from_action(&action, &self.cfg.sac);
+            let out = match state {
+                Some(s) => self.pid.step(s.x4(), s.ec(), &gains),
+                None => self.pid.hold(&gains),
+            };
+            let step = self.lanes[lane].env.step(out.v, out.w);
+            self.st.env_steps += 1;
+            steps += 1;
+            ret += step.reward;
+            if let Some(s) = &step.state {
+                sum_x4 += s.x4().abs();
+            }
+            for (g, v) in gain_sum.iter_mut().zip(gains) {
+                *g += v;
+            }
+            // Store (s, a, r, s', done): s' falls back to the last seen state when the line is
+            // lost on a terminal step (its value is masked by done).
+            if let Some(o) = obs {
+                let next = step
+                    .state
+                    .map(|s| s.0)
+                    .or(if step.done { last_obs } else { None });
+                if let Some(n) = next {
+                    self.replay
+                        .push(&o, &action, step.reward as f32, &n, step.done);
+                }
+            }
+            if step.state.is_some() {
+                last_obs = step.state.map(|s| s.0);
+            }
+            if self.st.env_steps >= self.cfg.sac.warmup_steps as u64
+                && self.replay.len() >= self.cfg.sac.batch_size
+            {
+                for _ in 0..self.cfg.sac.gradient_steps {
+                    let l = self.update()?;
+                    loss_sum.value += l.value;
+                    loss_sum.critic += l.critic;
+                    loss_sum.actor += l.actor;
+                    loss_sum.log_prob += l.log_prob;
+                    n_loss += 1;
+                }
+            }
+            state = step.state;
+            if step.done || step.truncated {
+                break step.info;
+            }
+        };
+        self.st.episode += 1;
+        self.st.wall_s = self.wall0 + self.started.elapsed().as_secs_f64();
+        self.st.log_alpha = self.agent.log_alpha;
+        self.st.alpha_adam = self.agent.alpha_adam();
+        let nl = n_loss.max(1) as f64;
+        let t = &info.truth;
+        Ok(Some(EpisodeStats {
+            path: self.lanes[lane].name.clone(),
+            reversed: self.lanes[lane].reversed,
+            status: info.status,
+            success: info.status == Status::Goal,
+            steps,
+            ret,
+            distance: t.distance,
+            velocity: if t.time > 0.0 {
+                t.distance / t.time
+            } else {
+                0.0
+            },
+            x4_abs_mean: sum_x4 / steps as f64,
+            losses: Losses {
+                value: loss_sum.value / nl,
+                critic: loss_sum.critic / nl,
+                actor: loss_sum.actor / nl,
+                alpha: self.agent.alpha(),
+                log_prob: loss_sum.log_prob / nl,
+            },
+            gains: gain_sum.map(|g| g / steps as f64),
+            env_steps: self.st.env_steps - steps0,
+            updates: self.st.updates - upd0,
+        }))
+    }
+
+    /// Deterministic evaluation of the current policy: `episodes` jittered episodes from the
+    /// start of every training path, forward, default robot (no learning).
+    pub fn evaluate(&self, episodes: usize, seed: u64) -> f64 {
+        let mut cfg = self.cfg.clone();
+        cfg.sim.start_jitter.enabled = true;
+        let mut ctrl = SacPid::new("eval".into(), &self.agent.policy, &cfg.sac, &cfg.control);
+        let mut ok = 0usize;
+        for t in &self.tracks {
+            let mut env = Env::new(&cfg, t.clone());
+            ok += (0..episodes)
+                .filter(|&i| {
+                    episode::run(
+                        &mut env,
+                        &mut ctrl,
+                        seed.wrapping_add(1_000_003 * (i as u64 + 1)),
+                        None,
+                    )
+                    .success
+                })
+                .count();
+        }
+        ok as f64 / (episodes * self.tracks.len()).max(1) as f64
+    }
+
+    /// Step 3: write every network, optimiser, the replay buffer and the counters.
+    pub fn checkpoint(&self) -> Result<()> {
+        let r = self.cfg.train.save_buffer.then_some(&self.replay);
+        checkpoint::save_checkpoint(&self.ckpt_dir, &self.agent, r, &self.st, &self.cfg)
+    }
+
+    /// Train until `total` episodes: collect, evaluate when due, report, checkpoint when due.
+    /// `report` gets each finished episode and its periodic evaluation (if one ran).
+    pub fn run(
+        &mut self,
+        total: u64,
+        stop: &AtomicBool,
+        mut report: impl FnMut(&Trainer, &EpisodeStats, Option<f64>) -> Result<()>,
+    ) -> Result<RunEnd> {
+        while self.st.episode < total {
+            let Some(stats) = self.collect_episode(stop)? else {
+                self.checkpoint()?;
+                return Ok(RunEnd::Interrupted);
+            };
+            let every = self.cfg.train.eval_every as u64;
+            let eval = (every > 0 && self.st.episode % every == 0).then(|| {
+                self.evaluate(
+                    self.cfg.train.eval_episodes,
+                    self.cfg.seed ^ self.st.episode,
+                )
+            });
+            report(self, &stats, eval)?;
+            let interrupted = stop.load(Ordering::SeqCst);
+            let every = self.cfg.train.checkpoint_every as u64;
+            if interrupted || (every > 0 && self.st.episode % every == 0) {
+                self.checkpoint()?;
+            }
+            if interrupted {
+                return Ok(RunEnd::Interrupted);
+            }
+        }
+        self.checkpoint()?;
+        Ok(RunEnd::Done)
+    }
+}
