@@ -187,6 +187,48 @@ enum Cmd {
         /// mean (sac.*, vision.ec_scale, camera.width/height).
         #[arg(long)]
         force: bool,
+        /// The paper's Table 1 with the shipped models model1..model4, the tuned fixed PID and
+        /// the fuzzy PID.
+        #[arg(long, conflicts_with_all = ["model", "path", "all"])]
+        table1: bool,
+        #[command(flatten)]
+        cfg: ConfigArgs,
+    },
+    /// The paper's Table 2: SAC-PID against the fuzzy PID and the fixed PID tuned on the
+    /// model's training paths, on the same seeded episodes, with overlay plots.
+    Compare {
+        /// Include the fuzzy PID.
+        #[arg(long)]
+        fuzzy: bool,
+        /// Include the tuned fixed PID (the default).
+        #[arg(long, overrides_with = "no_pid")]
+        pid: bool,
+        /// Leave the tuned fixed PID out.
+        #[arg(long)]
+        no_pid: bool,
+        /// Config of the fixed-PID row (default: the shipped tuned config for the model's
+        /// training paths, configs/tuned/).
+        #[arg(long)]
+        pid_config: Option<PathBuf>,
+        /// The SAC-PID model.
+        #[arg(long, default_value = "model4")]
+        model: String,
+        /// Paths: a name, file, folder, group or comma-separated list.
+        #[arg(long, default_value = "path4")]
+        path: String,
+        #[arg(long, default_value_t = 20)]
+        episodes: usize,
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Print one JSON object to stdout (the table goes to stderr).
+        #[arg(long)]
+        json: bool,
+        /// Run folder (default runs/compare-<time>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Allow overrides that change what the model's policy inputs or outputs mean.
+        #[arg(long)]
+        force: bool,
         #[command(flatten)]
         cfg: ConfigArgs,
     },
@@ -196,8 +238,9 @@ enum Cmd {
         /// Paths to tune on: a name, file, folder, group or comma-separated list.
         #[arg(long)]
         path: String,
-        /// Candidates to evaluate (half explore the box sac.gain_ranges, half refine).
-        #[arg(long, default_value_t = 96)]
+        /// Candidates to evaluate (a third explore the box sac.gain_ranges, the rest refine
+        /// the best so far).
+        #[arg(long, default_value_t = 160)]
         budget: usize,
         /// Jittered episodes per path per candidate.
         #[arg(long, default_value_t = 10)]
@@ -216,6 +259,9 @@ enum Cmd {
         /// Allow tuning on held-out suite paths (suite/heldout is never tuned on otherwise).
         #[arg(long)]
         allow_heldout: bool,
+        /// Worker threads (default: one per core; the result does not depend on it).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
         #[command(flatten)]
         cfg: ConfigArgs,
     },
@@ -274,6 +320,14 @@ pub enum Command {
     Tune {
         config: Config,
         args: crate::commands::tune::TuneArgs,
+    },
+    Compare {
+        config: Config,
+        args: crate::commands::compare::CompareArgs,
+    },
+    Table1 {
+        config: Config,
+        args: crate::commands::table1::Table1Args,
     },
     VisionEval {
         config: Config,
@@ -453,6 +507,7 @@ fn from_cli(cli: Cli) -> Result<Command> {
             json,
             out,
             force,
+            table1,
             cfg,
         } => {
             use crate::commands::eval::{ControllerChoice, EvalArgs};
@@ -462,6 +517,19 @@ fn from_cli(cli: Cli) -> Result<Command> {
                     "--episodes must be at least 1 (got 0)".into(),
                 )
                 .into());
+            }
+            if table1 {
+                return Ok(Command::Table1 {
+                    args: crate::commands::table1::Table1Args {
+                        episodes,
+                        seed: seed.unwrap_or(config.seed),
+                        json,
+                        out,
+                        overrides: cfg.overrides(),
+                        force,
+                    },
+                    config,
+                });
             }
             let controller = match (model, controller.as_str()) {
                 (Some(m), _) => ControllerChoice::Model(m),
@@ -484,6 +552,44 @@ fn from_cli(cli: Cli) -> Result<Command> {
                 config,
             }
         }
+        Cmd::Compare {
+            fuzzy,
+            pid: _,
+            no_pid,
+            pid_config,
+            model,
+            path,
+            episodes,
+            seed,
+            json,
+            out,
+            force,
+            cfg,
+        } => {
+            let config = load_config(&cfg)?;
+            if episodes == 0 {
+                return Err(crate::error::InputError(
+                    "--episodes must be at least 1 (got 0)".into(),
+                )
+                .into());
+            }
+            Command::Compare {
+                args: crate::commands::compare::CompareArgs {
+                    model,
+                    fuzzy,
+                    pid: !no_pid,
+                    pid_config,
+                    paths: path,
+                    episodes,
+                    seed: seed.unwrap_or(config.seed),
+                    json,
+                    out,
+                    overrides: cfg.overrides(),
+                    force,
+                },
+                config,
+            }
+        }
         Cmd::Tune {
             path,
             budget,
@@ -493,6 +599,7 @@ fn from_cli(cli: Cli) -> Result<Command> {
             out,
             output,
             allow_heldout,
+            jobs,
             cfg,
         } => {
             let config = load_config(&cfg)?;
@@ -506,6 +613,7 @@ fn from_cli(cli: Cli) -> Result<Command> {
                     out,
                     output,
                     allow_heldout,
+                    jobs,
                 },
                 config,
             }

@@ -2,9 +2,11 @@
 //! the same box (`sac.gain_ranges`) that SAC-PID chooses its gains from, so that the strongest
 //! non-learning baseline and the learned controller have the same action space.
 //!
-//! The search is seeded and runs in generations: generation 0 is the config's own fixed gains
-//! plus uniform random candidates; later generations perturb the best candidate so far with
-//! Gaussian steps that shrink from 15 % to 3 % of each range. Every candidate drives the same
+//! The search is seeded and runs in generations: generation 0 (a third of the budget) is the
+//! config's own fixed gains, the SAC gain anchor (`sac.gain_anchor`, itself a generic default
+//! from an earlier search on the training suite) and uniform random candidates in the box;
+//! later generations perturb the best candidate so far with Gaussian steps that shrink from
+//! 15 % to 3 % of each range. Every candidate drives the same
 //! seeded, jittered episodes on every path (common random numbers), and is scored by
 //! `success_rate - x4_abs_mean`: success first, a 1 % success difference weighs as much as
 //! 0.01 of mean |x4|. Candidates of one generation run on all cores; the result does not
@@ -31,6 +33,8 @@ pub struct TuneSpec {
     pub seed: u64,
     /// Candidates per generation (evaluated in parallel).
     pub generation: usize,
+    /// Worker threads (0 = one per core). The result does not depend on it.
+    pub threads: usize,
 }
 
 /// One evaluated candidate.
@@ -125,6 +129,11 @@ pub fn propose(
             let mut own = fixed_gains(cfg);
             clip(&mut own, box_);
             out.push(own);
+            let mut anchor = cfg.sac.gain_anchor;
+            clip(&mut anchor, box_);
+            if n > 1 && anchor != own {
+                out.push(anchor);
+            }
             while out.len() < n {
                 out.push(std::array::from_fn(|k| {
                     rng.random_range(box_[k][0]..=box_[k][1])
@@ -211,8 +220,8 @@ pub fn search(
     mut progress: impl FnMut(usize, &Candidate),
 ) -> Vec<Candidate> {
     let mut all: Vec<Candidate> = Vec::with_capacity(spec.budget);
-    // Half the budget explores the box, the rest refines the best.
-    let explore = (spec.budget / 2).max(1);
+    // A third of the budget explores the box, the rest refines the best.
+    let explore = (spec.budget / 3).max(1);
     let mut generation_no = 0;
     while all.len() < spec.budget {
         let n = if all.is_empty() {

@@ -128,7 +128,7 @@ fn resumed_run_equals_the_uninterrupted_run() {
 }
 
 #[test]
-fn ctrl_c_saves_a_checkpoint_and_exits_nonzero() {
+fn ctrl_c_mid_episode_drops_it_and_the_resumed_run_equals_the_uninterrupted_one() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let child = Command::new(env!("CARGO_BIN_EXE_sacpid"))
@@ -161,10 +161,19 @@ fn ctrl_c_saves_a_checkpoint_and_exits_nonzero() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("interrupted") && err.contains("--resume"),
+        err.contains("interrupted") && err.contains("dropped") && err.contains("--resume"),
         "{err}"
     );
-    assert!(d.join("run/checkpoint/state.json").is_file());
+    let state: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(d.join("run/checkpoint/state.json")).unwrap(),
+    )
+    .unwrap();
+    let done = state["episode"].as_u64().unwrap() as usize;
+    assert_eq!(
+        metrics(&d.join("run")).len(),
+        done + 1,
+        "one row per kept episode"
+    );
     // No temporary folders are left behind.
     let leftovers: Vec<_> = std::fs::read_dir(d.join("run"))
         .unwrap()
@@ -172,6 +181,160 @@ fn ctrl_c_saves_a_checkpoint_and_exits_nonzero() {
         .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
+    // The dropped episode is replayed exactly: resumed to 4 episodes, the run equals an
+    // uninterrupted 4-episode run (only when the interrupt came before episode 4 ended).
+    if done < 4 {
+        let b = sacpid(
+            d,
+            &[
+                "train",
+                "--path",
+                "path1",
+                "--resume",
+                "run",
+                "--episodes",
+                "4",
+                "--models-dir",
+                "m",
+            ],
+        );
+        assert!(b.status.success(), "{}", stderr(&b));
+        let full = train_tiny(d, &["--out", "full", "--models-dir", "m"]);
+        assert!(full.status.success(), "{}", stderr(&full));
+        assert_eq!(metrics(&d.join("full")), metrics(&d.join("run")));
+    }
+}
+
+#[test]
+fn training_on_several_paths_saves_a_model_that_evaluates() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let straight = fixture("straight.toml");
+    let paths = format!("path1,{straight}");
+    let o = sacpid(
+        d,
+        &[
+            "train",
+            "--path",
+            &paths,
+            "--config",
+            &tiny(),
+            "--episodes",
+            "3",
+            "--name",
+            "mm",
+            "--out",
+            "run",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = metrics(&d.join("run"));
+    let header: Vec<&str> = rows[0].split(',').collect();
+    let col = header.iter().position(|c| *c == "path").unwrap();
+    for r in &rows[1..] {
+        let p = r.split(',').nth(col).unwrap();
+        let base = p.trim_end_matches("~rev");
+        assert!(base == "path1" || base == "straight", "{p}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("models/mm/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["paths"], serde_json::json!(["path1", "straight"]));
+    let o = sacpid(
+        d,
+        &[
+            "eval",
+            "--model",
+            "mm",
+            "--path",
+            &straight,
+            "--episodes",
+            "1",
+            "--json",
+            "--out",
+            "ev",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["rows"][0]["model"], "mm");
+}
+
+#[test]
+fn held_out_paths_are_refused_for_training_and_tuning() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for args in [
+        vec!["train", "--path", "suite/heldout"],
+        vec!["train", "--path", "path1,hairpin_s"],
+        vec!["tune", "--path", "wide_hairpins"],
+    ] {
+        let o = sacpid(d, &args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("held-out"), "{}", stderr(&o));
+    }
+    assert!(!d.join("runs").exists());
+}
+
+#[test]
+fn tune_finds_gains_that_complete_a_tiny_path_and_writes_a_config_eval_uses() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let straight = fixture("straight.toml");
+    let o = sacpid(
+        d,
+        &[
+            "tune",
+            "--path",
+            &straight,
+            "--budget",
+            "6",
+            "--episodes",
+            "2",
+            "--seed",
+            "3",
+            "--json",
+            "--out",
+            "t",
+            "-o",
+            "tuned.toml",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["success_rate"], 1.0, "{v}");
+    assert_eq!(v["gains"].as_array().unwrap().len(), 6);
+    assert!(d.join("t/tuned.toml").is_file() && d.join("t/candidates.txt").is_file());
+    // The table lists every candidate it tried.
+    assert!(stderr(&o).contains("6 candidates"), "{}", stderr(&o));
+    let o = sacpid(
+        d,
+        &[
+            "eval",
+            "--controller",
+            "pid",
+            "--config",
+            "tuned.toml",
+            "--path",
+            &straight,
+            "--episodes",
+            "2",
+            "--seed",
+            "3",
+            "--json",
+            "--out",
+            "ev",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["rows"][0]["successes"], 2);
+    let cfg: toml::Table =
+        toml::from_str(&std::fs::read_to_string(d.join("ev/config.toml")).unwrap()).unwrap();
+    assert_eq!(
+        cfg["control"]["fixed_main"]["kp"].as_float().unwrap(),
+        v["gains"][0].as_f64().unwrap()
+    );
 }
 
 #[test]

@@ -258,34 +258,89 @@ pub fn plot_path(dir: &Path, track: &Track, label: &str, traces: &[Vec<TraceRow>
     Ok(())
 }
 
-pub fn episodes_csv(rows: &[(String, String, EpisodeMetrics)]) -> String {
-    let mut s = String::from(
-        "path,controller,seed,status,success,steps,time_s,distance_m,velocity_mps,x4_abs_mean,x4_abs_max,return,iteration_us\n",
-    );
+/// One `episodes.csv` row.
+#[derive(Serialize)]
+struct EpisodeRow<'a> {
+    path: &'a str,
+    controller: &'a str,
+    seed: u64,
+    status: crate::sim::Status,
+    success: u8,
+    steps: usize,
+    time_s: f64,
+    distance_m: f64,
+    velocity_mps: f64,
+    x4_abs_mean: f64,
+    x4_abs_max: f64,
+    #[serde(rename = "return")]
+    ret: f64,
+    iteration_us: f64,
+}
+
+/// Per-episode CSV (the csv crate quotes names with commas or quotes).
+pub fn episodes_csv(rows: &[(String, String, EpisodeMetrics)]) -> Result<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
     for (p, c, m) in rows {
-        let _ = writeln!(
-            s,
-            "{p},{c},{},{:?},{},{},{:.2},{:.3},{:.4},{:.4},{:.4},{:.3},{:.1}",
-            m.seed,
-            m.status,
-            m.success as u8,
-            m.steps,
-            m.time,
-            m.distance,
-            m.velocity,
-            m.x4_abs_mean,
-            m.x4_abs_max,
-            m.ret,
-            m.iteration_us
-        );
+        w.serialize(EpisodeRow {
+            path: p,
+            controller: c,
+            seed: m.seed,
+            status: m.status,
+            success: m.success as u8,
+            steps: m.steps,
+            time_s: m.time,
+            distance_m: m.distance,
+            velocity_mps: m.velocity,
+            x4_abs_mean: m.x4_abs_mean,
+            x4_abs_max: m.x4_abs_max,
+            ret: m.ret,
+            iteration_us: m.iteration_us,
+        })?;
     }
-    s
+    Ok(String::from_utf8(w.into_inner()?)?)
+}
+
+/// A table (Table 1 or 2) as CSV, one row per line.
+pub fn rows_csv(rows: &[Row]) -> Result<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r)?;
+    }
+    Ok(String::from_utf8(w.into_inner()?)?)
+}
+
+/// Write `episodes.csv` and `results.json` (the rows, the config changes, the run folder)
+/// into the run folder; returns the JSON object.
+pub fn write_results(
+    dir: &Path,
+    rows: &[Row],
+    episodes: &[(String, String, EpisodeMetrics)],
+    changes: serde_json::Value,
+) -> Result<serde_json::Value> {
+    crate::atomic::write(
+        &dir.join("episodes.csv"),
+        episodes_csv(episodes)?.as_bytes(),
+    )?;
+    crate::atomic::write(&dir.join("table.csv"), rows_csv(rows)?.as_bytes())?;
+    let json = serde_json::json!({ "rows": rows, "config_changes": changes, "run_dir": dir });
+    crate::atomic::write(
+        &dir.join("results.json"),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
+    Ok(json)
 }
 
 /// Print Table 1 (stdout, or stderr when JSON goes to stdout).
 pub fn print_table(rows: &[Row], to_stderr: bool) {
+    let pw = rows.iter().map(|r| r.path.len()).max().unwrap_or(0).max(7);
+    let mw = rows
+        .iter()
+        .map(|r| r.model.as_deref().map_or(1, str::len))
+        .max()
+        .unwrap_or(0)
+        .max(10);
     let mut t = format!(
-        "{:<7} {:<10} {:<10} {:>5} {:>9} {:>9} {:>17} {:>8} {:>9}\n",
+        "{:<pw$} {:<10} {:<mw$} {:>5} {:>9} {:>9} {:>17} {:>8} {:>9}\n",
         "path",
         "controller",
         "model",
@@ -299,7 +354,7 @@ pub fn print_table(rows: &[Row], to_stderr: bool) {
     for r in rows {
         let _ = writeln!(
             t,
-            "{:<7} {:<10} {:<10} {:>5} {:>9} {:>8.0}% {:>9.3} +- {:.3} {:>8.4} {:>9.1}",
+            "{:<pw$} {:<10} {:<mw$} {:>5} {:>9} {:>8.0}% {:>9.3} +- {:.3} {:>8.4} {:>9.1}",
             r.path,
             r.controller,
             r.model.as_deref().unwrap_or("-"),
@@ -372,12 +427,7 @@ pub fn run(cli_cfg: &Config, args: &EvalArgs) -> Result<()> {
         );
     }
     bar.finish_and_clear();
-    crate::atomic::write(&dir.join("episodes.csv"), episodes_csv(&all).as_bytes())?;
-    let json = serde_json::json!({ "rows": rows, "config_changes": changes, "run_dir": dir });
-    crate::atomic::write(
-        &dir.join("results.json"),
-        serde_json::to_string_pretty(&json)?.as_bytes(),
-    )?;
+    let json = write_results(&dir, &rows, &all, serde_json::to_value(&changes)?)?;
     print_table(&rows, args.json);
     if args.json {
         println!("{json}");

@@ -2,9 +2,11 @@
 //! file and the problem; [`exit_code`] maps bad input to exit code 2.
 
 mod bench;
+pub mod compare;
 pub mod eval;
 mod paths;
 mod render;
+pub mod table1;
 pub mod train;
 pub mod tune;
 pub mod vision;
@@ -42,6 +44,8 @@ pub fn run(cmd: Command) -> Result<()> {
         Command::Eval { config, args } => eval::run(&config, &args),
         Command::Train { config, args } => train::run(&config, &args),
         Command::Tune { config, args } => tune::run(&config, &args),
+        Command::Compare { config, args } => compare::run(&config, &args),
+        Command::Table1 { config, args } => table1::run(&config, &args),
         Command::Bench { config, what } => {
             if what != "train" {
                 bench::closed_loop_table(&config)?;

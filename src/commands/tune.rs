@@ -28,6 +28,8 @@ pub struct TuneArgs {
     pub output: Option<PathBuf>,
     /// Allow tuning on held-out suite paths.
     pub allow_heldout: bool,
+    /// Worker threads (0 = one per core).
+    pub jobs: usize,
 }
 
 /// Refuse held-out suite paths for training and tuning unless the user insists.
@@ -104,6 +106,7 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
         episodes: args.episodes,
         seed: args.seed,
         generation: 8,
+        threads: args.jobs,
     };
     let bar = ProgressBar::new(args.budget as u64);
     bar.set_style(

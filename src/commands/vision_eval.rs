@@ -167,8 +167,9 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
         println!("{}", serde_json::json!({ "paths": rows }));
         return Ok(());
     }
+    let pw = rows.iter().map(|r| r.path.len()).max().unwrap_or(0).max(7);
     println!(
-        "{:<7} {:>7} {:>8} {:>8} {:>6} {:>9} {:>8} {:>6} {:>8} {:>5}",
+        "{:<pw$} {:>7} {:>8} {:>8} {:>6} {:>9} {:>8} {:>6} {:>8} {:>5}",
         "path",
         "samples",
         "x4_mean",
@@ -182,7 +183,7 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
     );
     for r in &rows {
         println!(
-            "{:<7} {:>7} {:>8.4} {:>8.4} {:>6} {:>9.4} {:>7.1}% {:>6} {:>7.1}% {:>5}",
+            "{:<pw$} {:>7} {:>8.4} {:>8.4} {:>6} {:>9.4} {:>7.1}% {:>6} {:>7.1}% {:>5}",
             r.path,
             r.samples,
             r.x4_err_mean,

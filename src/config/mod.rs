@@ -6,6 +6,7 @@
 //! This module does not know about clap: `--set key=value` overrides arrive as strings.
 
 mod sections;
+pub mod tuned;
 
 pub use sections::*;
 use serde::{Deserialize, Serialize};

@@ -435,6 +435,11 @@ pub struct SacConfig {
     /// AR(1) correlation of `smooth` exploration noise per control period (0.9 at 10 Hz: about
     /// 1 s correlation time).
     pub noise_correlation: f64,
+    /// Weight of the anchor penalty on the actor loss, `anchor_weight * mean |a|^2` over the
+    /// six squashed actions (a = 0 is the anchor with `action_map = "anchored"`): the policy
+    /// leaves the generic gains only where the critic shows a clear gain in return (a
+    /// prior-anchored policy, as in residual RL and TD3+BC). 0 turns it off (the paper's loss).
+    pub anchor_weight: f64,
     /// Initial log standard deviation of the policy (pre-squash), set by the bias of its
     /// output layer, whose weights start at 1 % of their usual scale so that an untrained
     /// policy outputs about a = 0 (the anchor) with this spread.
@@ -484,6 +489,7 @@ impl Default for SacConfig {
             gain_anchor: [3.4, 0.15, 0.7, 1.25, 0.03, 0.4],
             exploration: Exploration::Smooth,
             noise_correlation: 0.9,
+            anchor_weight: 10.0,
             log_std_init: -1.5,
         }
     }

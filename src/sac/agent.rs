@@ -362,6 +362,13 @@ impl Agent {
 
         // The policy sample at s, with its graph (for the actor loss).
         let (a_new, logp) = squashed_sample(self.policy.forward(obs.clone()), eps);
+        let anchor = (self.cfg.anchor_weight > 0.0).then(|| {
+            a_new
+                .clone()
+                .powi_scalar(2)
+                .mean()
+                .mul_scalar(self.cfg.anchor_weight)
+        });
         // Constant copies: the actor loss differentiates through Q into the action but needs no
         // Q weight gradients (two wasted weight-gradient GEMMs per layer otherwise).
         let x_new = Self::q_in(obs.clone(), a_new);
@@ -398,7 +405,11 @@ impl Agent {
             }
         };
         losses.critic = self.update_critics(&obs, &act, q_target.autodiff());
-        let actor_loss = logp.mul_scalar(alpha).sub(q_new).mean().reshape([1, 1]);
+        let mut actor_loss = logp.mul_scalar(alpha).sub(q_new).mean();
+        if let Some(p) = anchor {
+            actor_loss = actor_loss.add(p);
+        }
+        let actor_loss = actor_loss.reshape([1, 1]);
         losses.actor = self.update_actor(actor_loss);
         if self.cfg.algo == SacAlgo::SacV2 {
             self.update_alpha(mean_logp);

@@ -21,6 +21,8 @@ pub struct Model {
     pub name: String,
     /// The model's training config (its `config.toml`).
     pub config: crate::config::Config,
+    /// The paths it was trained on (from its `summary.json`; empty when that is missing).
+    pub train_paths: Vec<String>,
 }
 
 impl Model {
@@ -31,7 +33,24 @@ impl Model {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| name_or_dir.to_string());
-        Ok(Self { dir, name, config })
+        let summary: serde_json::Value = std::fs::read_to_string(dir.join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .unwrap_or_default();
+        let train_paths = match (&summary["paths"], &summary["path"]) {
+            (serde_json::Value::Array(a), _) => a
+                .iter()
+                .filter_map(|v| v.as_str().map(str::to_string))
+                .collect(),
+            (_, serde_json::Value::String(p)) => vec![p.clone()],
+            _ => Vec::new(),
+        };
+        Ok(Self {
+            dir,
+            name,
+            config,
+            train_paths,
+        })
     }
 
     /// The deterministic SAC-PID controller of this model, built from `cfg` (the model's

@@ -1,0 +1,190 @@
+//! `sacpid compare`: the paper's Table 2. SAC-PID (a model), the fuzzy PID (`--fuzzy`) and the
+//! fixed PID tuned on the model's own training paths (`--pid`, on by default) drive the same
+//! seeded, jittered episodes; the table, per-episode CSV, an x4-over-time overlay of one
+//! episode (paper Fig. 10) and a trajectory overlay on the path (Fig. 9a) go to the run folder.
+//!
+//! Each row runs in its own resolved config: the model's (its training config, then the
+//! user's `--config`/`--set`), the command line's for the fuzzy PID, and the tuned config
+//! (then the user's `--set`) for the fixed PID. Their environments (sim, robot, camera,
+//! vision) must agree; differences are printed before the table.
+
+use super::eval::{ControllerChoice, Prepared, Row, eval_track, print_table, summarise};
+use crate::config::{Config, Overrides, diff};
+use crate::episode::TraceRow;
+use crate::error::InputError;
+use crate::report::plot::{self, Trace};
+use crate::track::{Track, load_many};
+use anyhow::Result;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Options of `sacpid compare`.
+#[derive(Debug, Clone)]
+pub struct CompareArgs {
+    pub model: String,
+    pub fuzzy: bool,
+    pub pid: bool,
+    /// Config of the fixed-PID row; default: the shipped tuned config of the model's training
+    /// paths (`configs/tuned/`).
+    pub pid_config: Option<PathBuf>,
+    pub paths: String,
+    pub episodes: usize,
+    pub seed: u64,
+    pub json: bool,
+    pub out: Option<PathBuf>,
+    pub overrides: Overrides,
+    pub force: bool,
+}
+
+/// The environment sections of a config (what must agree between rows of one table).
+fn env_changes(a: &Config, b: &Config) -> Vec<String> {
+    diff(a, b)
+        .into_iter()
+        .filter(|c| {
+            ["sim.", "robot.", "camera.", "vision."]
+                .iter()
+                .any(|p| c.key.starts_with(p))
+        })
+        .map(|c| c.to_string())
+        .collect()
+}
+
+/// The fixed-PID row's config: `--pid-config`, or the shipped tuned config of `train_paths`.
+fn pid_config(args: &CompareArgs, train_paths: &[String]) -> Result<(Config, String)> {
+    let o = Overrides {
+        file: args.pid_config.clone(),
+        set: args.overrides.set.clone(),
+    };
+    if args.pid_config.is_some() {
+        let label = args
+            .pid_config
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_default();
+        return Ok((o.apply(&Config::default(), "built-in defaults")?, label));
+    }
+    let Some((name, text)) = crate::config::tuned::for_paths(train_paths) else {
+        return Err(InputError(format!(
+            "no shipped tuned fixed-PID config for the model's training paths ({}): run \
+             `sacpid tune --path {} -o tuned.toml` and pass --pid-config tuned.toml (or --no-pid)",
+            train_paths.join(", "),
+            train_paths.join(",")
+        ))
+        .into());
+    };
+    let base = Config::from_toml_str(text, name)?;
+    Ok((o.apply(&base, name)?, name.to_string()))
+}
+
+pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
+    let tracks: Vec<Arc<Track>> = load_many(&args.paths)?.into_iter().map(Arc::new).collect();
+    let model = crate::sac::Model::open(&args.model)?;
+    let mut rows_in: Vec<(String, Prepared)> = Vec::new();
+    let sac = super::eval::prepare(
+        cli_cfg,
+        &args.overrides,
+        &ControllerChoice::Model(args.model.clone()),
+        args.force,
+    )?;
+    super::eval::print_changes(&model.name, &sac.changes);
+    rows_in.push(("sac-pid".into(), sac));
+    if args.fuzzy {
+        let p = super::eval::prepare(cli_cfg, &args.overrides, &ControllerChoice::Fuzzy, false)?;
+        rows_in.push(("fuzzy".into(), p));
+    }
+    if args.pid {
+        let (cfg, source) = pid_config(args, &model.train_paths)?;
+        eprintln!("tuned fixed PID: {source}");
+        let p = super::eval::prepare(&cfg, &Overrides::default(), &ControllerChoice::Pid, false)?;
+        rows_in.push(("pid-tuned".into(), p));
+    }
+    let reference = rows_in[0].1.cfg.clone();
+    for (label, p) in &rows_in[1..] {
+        let d = env_changes(&reference, &p.cfg);
+        if !d.is_empty() {
+            eprintln!(
+                "warning: the {label} row runs in another environment than {}: {}",
+                model.name,
+                d.join(", ")
+            );
+        }
+    }
+    let dir = crate::rundir::create(args.out.as_deref(), "compare", cli_cfg)?;
+    for (label, p) in &rows_in {
+        crate::atomic::write(
+            &dir.join(format!("config_{label}.toml")),
+            p.cfg.to_toml().as_bytes(),
+        )?;
+    }
+    let bar = ProgressBar::new((tracks.len() * rows_in.len() * args.episodes) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} compare {msg} [{bar:30}] {pos}/{len} episodes")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    let mut rows: Vec<Row> = Vec::new();
+    let mut all = Vec::new();
+    for track in &tracks {
+        let mut firsts: Vec<(String, Vec<TraceRow>)> = Vec::new();
+        for (label, p) in rows_in.iter_mut() {
+            bar.set_message(format!("{} {label}", track.name));
+            let mut cfg = p.cfg.clone();
+            cfg.sim.start_jitter.enabled = true;
+            let (m, mut traces) = eval_track(
+                &cfg,
+                track.clone(),
+                p.ctrl.as_mut(),
+                args.episodes,
+                args.seed,
+                1,
+                Some(&bar),
+            );
+            rows.push(summarise(&track.name, label, p.model.clone(), &m));
+            let name = p.model.clone().unwrap_or_else(|| label.clone());
+            firsts.push((name.clone(), traces.pop().unwrap_or_default()));
+            all.extend(m.into_iter().map(|e| (track.name.clone(), name.clone(), e)));
+        }
+        let xy: Vec<Vec<[f64; 2]>> = firsts
+            .iter()
+            .map(|(_, t)| t.iter().map(|r| [r.x, r.y]).collect())
+            .collect();
+        let tr: Vec<Trace<'_>> = firsts
+            .iter()
+            .zip(&xy)
+            .map(|((l, _), p)| Trace {
+                label: l,
+                points: p,
+            })
+            .collect();
+        plot::track_png(
+            track,
+            &tr,
+            &dir.join(format!("trajectory_compare_{}.png", track.name)),
+        )?;
+        let x4: Vec<Vec<(f64, f64)>> = firsts
+            .iter()
+            .map(|(_, t)| t.iter().filter_map(|r| r.x4.map(|x| (r.t, x))).collect())
+            .collect();
+        let labels: Vec<&str> = firsts.iter().map(|(l, _)| l.as_str()).collect();
+        plot::series_png(
+            &format!(
+                "{}: error x4 over time, episode 1 (seed {})",
+                track.name, args.seed
+            ),
+            "time [s]",
+            "x4 [-1, 1]",
+            &plot::labelled(&x4, &labels),
+            &dir.join(format!("x4_compare_{}.png", track.name)),
+        )?;
+    }
+    bar.finish_and_clear();
+    super::eval::write_results(&dir, &rows, &all, serde_json::json!([]))?;
+    print_table(&rows, args.json);
+    if args.json {
+        let json = serde_json::json!({ "rows": rows, "run_dir": dir });
+        println!("{json}");
+    }
+    eprintln!("run folder: {}", dir.display());
+    Ok(())
+}
