@@ -235,6 +235,15 @@ pub fn plot_path(dir: &Path, track: &Track, label: &str, traces: &[Vec<TraceRow>
     let Some(first) = traces.first() else {
         return Ok(());
     };
+    let xy0: Vec<[f64; 2]> = first.iter().map(|r| [r.x, r.y]).collect();
+    let g0: Vec<[f64; 6]> = first.iter().map(|r| r.gains).collect();
+    plot::gain_map_png(
+        track,
+        &xy0,
+        &g0,
+        &format!("{} - {label}: gains along episode 1", track.name),
+        &dir.join(format!("gain_map_{}.png", track.name)),
+    )?;
     for (file, title, names, offset) in [
         ("gains_main", "main PID gains", ["k_mp", "k_mi", "k_md"], 0),
         (

@@ -255,3 +255,83 @@ pub fn series_png(
         Ok(())
     })
 }
+
+/// Blue (0) -> red (1) colour scale.
+fn heat(t: f64) -> RGBColor {
+    let t = t.clamp(0.0, 1.0);
+    let lerp = |a: f64, b: f64| (a + (b - a) * t).round() as u8;
+    RGBColor(lerp(40.0, 220.0), lerp(80.0, 40.0), lerp(220.0, 40.0))
+}
+
+/// Where along the lap the controller chose which gains: side by side, the track with the
+/// trajectory coloured by k_mp (main PID) and by k_cp (auxiliary PID), blue = the lap's lowest
+/// value, red = its highest.
+pub fn gain_map_png(
+    track: &Track,
+    xy: &[[f64; 2]],
+    gains: &[[f64; 6]],
+    title: &str,
+    output: &Path,
+) -> Result<()> {
+    let (lo, hi) = track.bounds();
+    let pad = 0.4;
+    let (x0, x1, y0, y1) = (lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad);
+    let aspect = (y1 - y0) / (x1 - x0);
+    let w = 1400u32;
+    let h = ((w as f64 / 2.0 - 70.0) * aspect + 120.0).clamp(300.0, 1200.0) as u32;
+    draw_png(output, (w, h), |root| {
+        root.fill(&WHITE).map_err(e)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(e)?;
+        let panels = root.split_evenly((1, 2));
+        for (panel, (k, name)) in panels.iter().zip([(0usize, "k_mp"), (3, "k_cp")]) {
+            let (gmin, gmax) = gains
+                .iter()
+                .map(|g| g[k])
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(v), b.max(v))
+                });
+            let span = (gmax - gmin).max(1e-9);
+            let mut chart = ChartBuilder::on(panel)
+                .caption(
+                    format!("{name}: blue {gmin:.3} .. red {gmax:.3}"),
+                    ("sans-serif", 18),
+                )
+                .margin(10)
+                .x_label_area_size(30)
+                .y_label_area_size(40)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .x_desc("x [m]")
+                .y_desc("y [m]")
+                .light_line_style(RGBColor(240, 240, 240))
+                .draw()
+                .map_err(e)?;
+            let mut main: Vec<(f64, f64)> = track.main.pts.iter().map(|p| (p[0], p[1])).collect();
+            main.push(main[0]);
+            chart
+                .draw_series(LineSeries::new(
+                    main,
+                    RGBColor(170, 170, 170).stroke_width(6),
+                ))
+                .map_err(e)?;
+            for b in &track.branches {
+                let pts: Vec<(f64, f64)> = b.line.pts.iter().map(|p| (p[0], p[1])).collect();
+                chart
+                    .draw_series(LineSeries::new(
+                        pts,
+                        RGBColor(200, 200, 200).stroke_width(4),
+                    ))
+                    .map_err(e)?;
+            }
+            chart
+                .draw_series(xy.iter().zip(gains).map(|(p, g)| {
+                    Circle::new((p[0], p[1]), 3, heat((g[k] - gmin) / span).filled())
+                }))
+                .map_err(e)?;
+        }
+        root.present().map_err(e)?;
+        Ok(())
+    })
+}
