@@ -270,11 +270,13 @@ mod tests {
             episodes: 1,
             seed: 3,
             generation: 4,
+            threads: 1,
         };
         let g0 = propose(&spec, &cfg, 0, None, 10, 0);
         let mut own = fixed_gains(&cfg);
         clip(&mut own, &cfg.sac.gain_ranges);
         assert_eq!(g0[0], own);
+        assert_eq!(g0[1], cfg.sac.gain_anchor, "the anchor is tried too");
         let g1 = propose(&spec, &cfg, 1, Some(&g0[3]), 4, 10);
         for g in g0.iter().chain(&g1) {
             for (v, r) in g.iter().zip(&cfg.sac.gain_ranges) {

@@ -145,8 +145,10 @@ fn bandit_return(agent: &Agent, target: &[f32; ACT], n: usize) -> f64 {
 #[test]
 fn short_training_on_a_trivial_task_improves_the_return() {
     let target = [0.6f32, -0.4, 0.2, 0.8, -0.7, 0.0];
+    // The paper's actor loss (no anchor penalty, which would pull towards a = 0).
     let cfg = SacConfig {
         alpha: 0.01,
+        anchor_weight: 0.0,
         ..small(SacAlgo::SacV1)
     };
     let mut agent = Agent::new(&cfg, 11);
