@@ -413,10 +413,11 @@ pub struct SacConfig {
     /// Environment steps with uniformly random gains before learning starts.
     pub warmup_steps: usize,
     /// Gain box [kmp, kmi, kmd, kcp, kci, kcd]: the gains SAC-PID chooses from (and the box
-    /// `sacpid tune` searches). Each runs from 0 to at least twice the best fixed gain that
-    /// `sacpid tune --path suite/train` finds (3.42, 0.15, 0.72, 1.26, 0.03, 0.39 in a first
-    /// search), so a large part of the box is unstable: k_mi above ~0.45 or k_mp above ~5
-    /// oscillates off path4 with the other gains at their defaults.
+    /// `sacpid tune` searches), each from 0. It was set at twice a first tuning run on the
+    /// training suite (3.42, 0.15, 0.72, 1.26, 0.03, 0.39) or more; the shipped tuned config
+    /// (configs/tuned/suite-train.toml: 4.14, 0.19, 1.49, 1.23, 0.023, 0.66) lies inside it,
+    /// though k_md and k_cd at less than twice (1.35x, 1.5x). Much of the box is unstable:
+    /// k_mi above ~0.45 or k_mp above ~5 leaves path4 with the other gains at their defaults.
     pub gain_ranges: [GainRange; 6],
     /// How the squashed action a in [-1, 1] maps into the box: `anchored` (a = 0 is
     /// `gain_anchor`, a = -1 the box's lower and a = +1 its upper bound, linear on each side,
