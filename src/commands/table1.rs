@@ -78,6 +78,15 @@ pub fn run(cli_cfg: &Config, args: &Table1Args) -> Result<()> {
         prepared.push((*label, *path, p));
     }
     let dir = crate::rundir::create(args.out.as_deref(), "table1", cli_cfg)?;
+    // Each model's resolved config (and each tuned PID's) next to the table.
+    for (label, path, p) in &prepared {
+        let name = match &p.model {
+            Some(m) => format!("config_{m}.toml"),
+            None if *label == "pid-tuned" => format!("config_pid-tuned_{path}.toml"),
+            None => continue,
+        };
+        crate::atomic::write(&dir.join(name), p.cfg.to_toml().as_bytes())?;
+    }
     let bar = ProgressBar::new((prepared.len() * args.episodes) as u64);
     bar.set_style(
         ProgressStyle::with_template("{spinner} table1 {msg} [{bar:30}] {pos}/{len} episodes")
