@@ -12,7 +12,6 @@ use super::eval::{ControllerChoice, Prepared, Row, eval_track, print_table, summ
 use crate::config::{Config, Overrides, diff};
 use crate::episode::TraceRow;
 use crate::error::InputError;
-use crate::report::plot::{self, Trace};
 use crate::track::{Track, load_many};
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -145,37 +144,18 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
             firsts.push((name.clone(), traces.pop().unwrap_or_default()));
             all.extend(m.into_iter().map(|e| (track.name.clone(), name.clone(), e)));
         }
-        let xy: Vec<Vec<[f64; 2]>> = firsts
-            .iter()
-            .map(|(_, t)| t.iter().map(|r| [r.x, r.y]).collect())
-            .collect();
-        let tr: Vec<Trace<'_>> = firsts
-            .iter()
-            .zip(&xy)
-            .map(|((l, _), p)| Trace {
-                label: l,
-                points: p,
-            })
-            .collect();
-        plot::track_png(
+        let refs: Vec<&[TraceRow]> = firsts.iter().map(|(_, t)| t.as_slice()).collect();
+        let labels: Vec<String> = firsts.iter().map(|(l, _)| l.clone()).collect();
+        super::eval::overlay_plots(
+            &dir,
             track,
-            &tr,
-            &dir.join(format!("trajectory_compare_{}.png", track.name)),
-        )?;
-        let x4: Vec<Vec<(f64, f64)>> = firsts
-            .iter()
-            .map(|(_, t)| t.iter().filter_map(|r| r.x4.map(|x| (r.t, x))).collect())
-            .collect();
-        let labels: Vec<&str> = firsts.iter().map(|(l, _)| l.as_str()).collect();
-        plot::series_png(
+            &refs,
+            &labels,
             &format!(
                 "{}: error x4 over time, episode 1 (seed {})",
                 track.name, args.seed
             ),
-            "time [s]",
-            "x4 [-1, 1]",
-            &plot::labelled(&x4, &labels),
-            &dir.join(format!("x4_compare_{}.png", track.name)),
+            &format!("compare_{}", track.name),
         )?;
     }
     bar.finish_and_clear();

@@ -197,38 +197,55 @@ pub fn summarise(path: &str, controller: &str, model: Option<String>, m: &[Episo
     }
 }
 
-/// Write the trajectory and x4 plots of one path.
-pub fn plot_path(dir: &Path, track: &Track, label: &str, traces: &[Vec<TraceRow>]) -> Result<()> {
+/// Labelled traces over the path and their x4 over time: `trajectory_<stem>.png` and
+/// `x4_<stem>.png` in `dir`.
+pub fn overlay_plots(
+    dir: &Path,
+    track: &Track,
+    traces: &[&[TraceRow]],
+    labels: &[String],
+    title: &str,
+    stem: &str,
+) -> Result<()> {
     let xy: Vec<Vec<[f64; 2]>> = traces
         .iter()
         .map(|t| t.iter().map(|r| [r.x, r.y]).collect())
         .collect();
-    let labels: Vec<String> = (0..xy.len())
-        .map(|i| format!("{label} episode {}", i + 1))
-        .collect();
     let tr: Vec<Trace<'_>> = xy
         .iter()
-        .zip(&labels)
+        .zip(labels)
         .map(|(p, l)| Trace {
             label: l,
             points: p,
         })
         .collect();
-    plot::track_png(
-        track,
-        &tr,
-        &dir.join(format!("trajectory_{}.png", track.name)),
-    )?;
+    plot::track_png(track, &tr, &dir.join(format!("trajectory_{stem}.png")))?;
     let x4: Vec<Vec<(f64, f64)>> = traces
         .iter()
         .map(|t| t.iter().filter_map(|r| r.x4.map(|x| (r.t, x))).collect())
         .collect();
     plot::series_png(
-        &format!("{} - {label}: error x4 over time", track.name),
+        title,
         "time [s]",
         "x4 [-1, 1]",
-        &plot::labelled(&x4, &labels),
-        &dir.join(format!("x4_{}.png", track.name)),
+        &plot::labelled(&x4, labels),
+        &dir.join(format!("x4_{stem}.png")),
+    )
+}
+
+/// Write the trajectory, x4, gains and gain-map plots of one path.
+pub fn plot_path(dir: &Path, track: &Track, label: &str, traces: &[Vec<TraceRow>]) -> Result<()> {
+    let labels: Vec<String> = (0..traces.len())
+        .map(|i| format!("{label} episode {}", i + 1))
+        .collect();
+    let refs: Vec<&[TraceRow]> = traces.iter().map(Vec::as_slice).collect();
+    overlay_plots(
+        dir,
+        track,
+        &refs,
+        &labels,
+        &format!("{} - {label}: error x4 over time", track.name),
+        &track.name,
     )?;
     // The gains the controller chose over the first episode (flat for fixed gains), main and
     // auxiliary PID apart: their scales differ by two orders of magnitude.

@@ -97,26 +97,26 @@ pub fn eval_path(
             let h = renderer.calib.height as usize;
             let visible = [h - 1, h - 1 - h / 6, h - h / 3]
                 .iter()
-                .any(|&r| truth::x_at_row(&track, &pose, s, &renderer.calib, r).is_some());
+                .any(|&r| truth::x_at_row(track, &pose, s, &renderer.calib, r).is_some());
             if visible {
                 lost_false += 1;
             }
             continue;
         };
-        let Some(x4_true) = truth::x_at_row(&track, &pose, s, &renderer.calib, p.rows[3]) else {
+        let Some(x4_true) = truth::x_at_row(track, &pose, s, &renderer.calib, p.rows[3]) else {
             continue;
         };
         let err = (state.x4() - x4_true).abs();
         errs.push(err);
-        let fork_ahead = truth::junction_ahead(&track, s, 1.4).is_some_and(|d| d >= 0.35);
+        let fork_ahead = truth::junction_ahead(track, s, 1.4).is_some_and(|d| d >= 0.35);
         if fork_ahead {
             fork_errs.push(err);
             if err > 0.2 {
                 captured += 1;
             }
         }
-        if truth::is_curve(&track, s, near, far, 0.4) {
-            let k = truth::curvature_ahead(&track, s, near, far);
+        if truth::is_curve(track, s, near, far, 0.4) {
+            let k = truth::curvature_ahead(track, s, near, far);
             curve_n += 1;
             if (state.ec() < 0.0) == (k > 0.0) && state.ec() != 0.0 {
                 curve_ok += 1;

@@ -101,9 +101,8 @@ mod tests {
             ..SacConfig::default()
         };
         let g = gains_from_action(&[0.0; ACT], &sac);
-        for i in 0..ACT {
-            let r = sac.gain_ranges[i];
-            assert!((g[i] - 0.5 * (r[0] + r[1])).abs() < 1e-12);
+        for (gi, r) in g.iter().zip(&sac.gain_ranges) {
+            assert!((gi - 0.5 * (r[0] + r[1])).abs() < 1e-12);
         }
     }
 }

@@ -27,6 +27,10 @@ pub struct Batch {
     pub len: usize,
 }
 
+/// What [`Replay::undo`] restores: (len, head) at [`Replay::begin_undo`], and each row
+/// overwritten since (index, old contents).
+type UndoLog = (usize, usize, Vec<(usize, [f32; STRIDE])>);
+
 /// Ring buffer of transitions.
 #[derive(Debug, Clone)]
 pub struct Replay {
@@ -34,8 +38,8 @@ pub struct Replay {
     capacity: usize,
     len: usize,
     head: usize,
-    /// Undo log since [`Replay::begin_undo`]: (len, head) then, and the rows overwritten since.
-    undo: Option<(usize, usize, Vec<(usize, [f32; STRIDE])>)>,
+    /// Undo log since [`Replay::begin_undo`].
+    undo: Option<UndoLog>,
 }
 
 impl Replay {

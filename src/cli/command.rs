@@ -1,0 +1,350 @@
+//! The typed commands and the one place where clap's parsed arguments become them (with their
+//! resolved configs).
+
+use super::{Cli, Cmd, ConfigArgs, PoseArgs};
+use crate::config::{Config, Layer, Overrides};
+use anyhow::{Context, Result};
+use std::path::PathBuf;
+
+/// A parsed, typed command.
+#[derive(Debug, Clone)]
+pub enum Command {
+    Paths,
+    Show {
+        path: String,
+        output: PathBuf,
+    },
+    Render {
+        config: Config,
+        path: String,
+        at: f64,
+        offset: f64,
+        heading_deg: f64,
+        randomize: bool,
+        seed: u64,
+        output: PathBuf,
+    },
+    Config {
+        config: Config,
+    },
+    Vision {
+        config: Config,
+        args: crate::commands::vision::VisionArgs,
+    },
+    Eval {
+        config: Config,
+        args: crate::commands::eval::EvalArgs,
+    },
+    Train {
+        config: Config,
+        args: crate::commands::train::TrainArgs,
+    },
+    Bench {
+        config: Config,
+        what: String,
+    },
+    Tune {
+        config: Config,
+        args: crate::commands::tune::TuneArgs,
+    },
+    Compare {
+        config: Config,
+        args: crate::commands::compare::CompareArgs,
+    },
+    Table1 {
+        config: Config,
+        args: crate::commands::table1::Table1Args,
+    },
+    VisionEval {
+        config: Config,
+        args: crate::commands::vision_eval::VisionEvalArgs,
+    },
+}
+
+/// `--path P` or, without it, the paper's shipped paths.
+fn path_list(path: Option<String>) -> String {
+    path.unwrap_or_else(|| "paper".into())
+}
+
+impl ConfigArgs {
+    fn overrides(&self) -> Overrides {
+        Overrides {
+            file: self.config.clone(),
+            set: self.set.clone(),
+        }
+    }
+}
+
+/// `--episodes 0` is bad input, not one episode.
+fn at_least_one_episode(episodes: usize) -> Result<()> {
+    if episodes == 0 {
+        return Err(
+            crate::error::InputError("--episodes must be at least 1 (got 0)".into()).into(),
+        );
+    }
+    Ok(())
+}
+
+/// The built-in defaults with `--config` and `--set` applied.
+fn load_config(a: &ConfigArgs) -> Result<Config> {
+    Config::load(a.config.as_deref(), &a.set).context("loading the configuration")
+}
+
+pub(super) fn from_cli(cli: Cli) -> Result<Command> {
+    Ok(match cli.cmd {
+        Cmd::Paths => Command::Paths,
+        Cmd::Show { path, output } => Command::Show { path, output },
+        Cmd::Render {
+            path,
+            pose:
+                PoseArgs {
+                    at,
+                    offset,
+                    heading,
+                },
+            randomize,
+            seed,
+            output,
+            cfg,
+        } => {
+            let config = load_config(&cfg)?;
+            Command::Render {
+                seed: seed.unwrap_or(config.seed),
+                config,
+                path,
+                at,
+                offset,
+                heading_deg: heading,
+                randomize,
+                output,
+            }
+        }
+        Cmd::Vision {
+            path,
+            pose:
+                PoseArgs {
+                    at,
+                    offset,
+                    heading,
+                },
+            image,
+            camera,
+            v,
+            w,
+            output,
+            json,
+            cfg,
+        } => {
+            use crate::commands::vision::{Source, VisionArgs};
+            // defaults, then --config, then the camera calibration, then --set.
+            let mut layers = Vec::new();
+            if let Some(f) = &cfg.config {
+                layers.push(Layer::config_file(f)?);
+            }
+            if let Some(c) = &camera {
+                layers.push(Layer::camera_file(c)?);
+            }
+            let config =
+                Config::resolve(&Config::default(), "built-in defaults", &layers, &cfg.set)
+                    .context("loading the configuration")?;
+            let source = match (path, image) {
+                (Some(path), _) => Source::Track {
+                    path,
+                    at,
+                    offset,
+                    heading_deg: heading,
+                },
+                (None, Some(file)) => Source::Image { file },
+                (None, None) => unreachable!("clap requires --path or --image"),
+            };
+            Command::Vision {
+                config,
+                args: VisionArgs {
+                    source,
+                    v,
+                    w,
+                    output,
+                    json,
+                },
+            }
+        }
+        Cmd::VisionEval {
+            path,
+            all: _,
+            samples,
+            seed,
+            randomize,
+            json,
+            cfg,
+        } => {
+            let config = load_config(&cfg)?;
+            Command::VisionEval {
+                args: crate::commands::vision_eval::VisionEvalArgs {
+                    paths: path_list(path),
+                    samples,
+                    seed: seed.unwrap_or(config.seed),
+                    randomize,
+                    json,
+                },
+                config,
+            }
+        }
+        Cmd::Train {
+            path,
+            allow_heldout,
+            name,
+            episodes,
+            seed,
+            resume,
+            out,
+            models_dir,
+            cfg,
+        } => {
+            let mut config = load_config(&cfg)?;
+            if let Some(s) = seed {
+                config.seed = s;
+            }
+            if resume.is_some() && (!cfg.overrides().is_empty() || seed.is_some()) {
+                return Err(crate::error::InputError(
+                    "--resume continues with the run's own saved config.toml (so that it repeats \
+                     the uninterrupted run exactly): drop --config, --set and --seed \
+                     (--episodes N extends the run)"
+                        .into(),
+                )
+                .into());
+            }
+            Command::Train {
+                config,
+                args: crate::commands::train::TrainArgs {
+                    path,
+                    name,
+                    out,
+                    resume,
+                    episodes,
+                    models_dir,
+                    allow_heldout,
+                },
+            }
+        }
+        Cmd::Eval {
+            controller,
+            model,
+            path,
+            all: _,
+            episodes,
+            seed,
+            no_jitter,
+            randomize,
+            json,
+            out,
+            force,
+            table1,
+            cfg,
+        } => {
+            use crate::commands::eval::{ControllerChoice, EvalArgs};
+            let config = load_config(&cfg)?;
+            at_least_one_episode(episodes)?;
+            if table1 {
+                return Ok(Command::Table1 {
+                    args: crate::commands::table1::Table1Args {
+                        episodes,
+                        seed: seed.unwrap_or(config.seed),
+                        json,
+                        out,
+                        overrides: cfg.overrides(),
+                        force,
+                    },
+                    config,
+                });
+            }
+            let controller = match (model, controller.as_str()) {
+                (Some(m), _) => ControllerChoice::Model(m),
+                (None, "pid") => ControllerChoice::Pid,
+                (None, _) => ControllerChoice::Fuzzy,
+            };
+            Command::Eval {
+                args: EvalArgs {
+                    controller,
+                    paths: path_list(path),
+                    episodes,
+                    seed: seed.unwrap_or(config.seed),
+                    overrides: cfg.overrides(),
+                    force,
+                    json,
+                    out,
+                    jitter: !no_jitter,
+                    randomize,
+                },
+                config,
+            }
+        }
+        Cmd::Compare {
+            fuzzy,
+            pid: _,
+            no_pid,
+            pid_config,
+            model,
+            path,
+            episodes,
+            seed,
+            json,
+            out,
+            force,
+            cfg,
+        } => {
+            let config = load_config(&cfg)?;
+            at_least_one_episode(episodes)?;
+            Command::Compare {
+                args: crate::commands::compare::CompareArgs {
+                    model,
+                    fuzzy,
+                    pid: !no_pid,
+                    pid_config,
+                    paths: path,
+                    episodes,
+                    seed: seed.unwrap_or(config.seed),
+                    json,
+                    out,
+                    overrides: cfg.overrides(),
+                    force,
+                },
+                config,
+            }
+        }
+        Cmd::Tune {
+            path,
+            budget,
+            episodes,
+            seed,
+            json,
+            out,
+            output,
+            allow_heldout,
+            jobs,
+            cfg,
+        } => {
+            let config = load_config(&cfg)?;
+            Command::Tune {
+                args: crate::commands::tune::TuneArgs {
+                    paths: path,
+                    budget,
+                    episodes,
+                    seed: seed.unwrap_or(config.seed),
+                    json,
+                    out,
+                    output,
+                    allow_heldout,
+                    jobs,
+                },
+                config,
+            }
+        }
+        Cmd::Bench { what, cfg } => Command::Bench {
+            config: load_config(&cfg)?,
+            what,
+        },
+        Cmd::Config { cfg } => Command::Config {
+            config: load_config(&cfg)?,
+        },
+    })
+}

@@ -1,0 +1,213 @@
+//! The learning sections of the config: SAC hyper-parameters (paper Appendix A), the action
+//! map into the gain box, exploration, and the training loop (paths, randomisation).
+
+use super::GainRange;
+use serde::{Deserialize, Serialize};
+
+/// Which SAC variant trains the gains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SacAlgo {
+    /// The paper's SAC (Haarnoja 2018a): value net V with EMA target, twin Q, fixed alpha.
+    SacV1,
+    /// SAC v2: no V net, target twin Q, learned temperature.
+    SacV2,
+}
+
+/// SAC hyper-parameters (paper Appendix A).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SacConfig {
+    pub algo: SacAlgo,
+    /// Temperature alpha (Appendix A: 0.05); the initial value for sac-v2.
+    pub alpha: f64,
+    /// Learning rate of V, Q and pi (Appendix A: 3e-4).
+    pub lr: f64,
+    /// Discount gamma (Appendix A: 0.99).
+    pub gamma: f64,
+    /// Replay buffer capacity, transitions (Appendix A: 2e6).
+    pub buffer_size: usize,
+    /// Hidden layers of every network (Appendix A: 2).
+    pub hidden_layers: usize,
+    /// Units per hidden layer (Appendix A: 512).
+    pub hidden_units: usize,
+    /// Minibatch size b (Appendix A: 512).
+    pub batch_size: usize,
+    /// Target smoothing coefficient chi (Appendix A: 0.005).
+    pub tau: f64,
+    /// Target update interval, gradient steps (Appendix A: 1).
+    pub target_interval: usize,
+    /// Gradient steps per environment step (Appendix A: 1).
+    pub gradient_steps: usize,
+    /// Environment steps with uniformly random gains before learning starts.
+    pub warmup_steps: usize,
+    /// Gain box [kmp, kmi, kmd, kcp, kci, kcd]: the gains SAC-PID chooses from (and the box
+    /// `sacpid tune` searches), each from 0. It was set at twice a first tuning run on the
+    /// training suite (3.42, 0.15, 0.72, 1.26, 0.03, 0.39) or more; the shipped tuned config
+    /// (configs/tuned/suite-train.toml: 4.14, 0.19, 1.49, 1.23, 0.023, 0.66) lies inside it,
+    /// though k_md and k_cd at less than twice (1.35x, 1.5x). Much of the box is unstable:
+    /// k_mi above ~0.45 or k_mp above ~5 leaves path4 with the other gains at their defaults.
+    pub gain_ranges: [GainRange; 6],
+    /// How the squashed action a in [-1, 1] maps into the box: `anchored` (a = 0 is
+    /// `gain_anchor`, a = -1 the box's lower and a = +1 its upper bound, linear on each side,
+    /// so an untrained policy starts at a sane controller and can still reach the whole box)
+    /// or `linear` (a = 0 is the box centre).
+    pub action_map: ActionMap,
+    /// The gains at a = 0 for `action_map = "anchored"`: a generic default inside the box,
+    /// not a per-path tune (the defaults are `sacpid tune --path suite/train` rounded; the
+    /// held-out paths take no part).
+    pub gain_anchor: [f64; 6],
+    /// Exploration noise while training: `smooth` (the policy's Gaussian noise, correlated
+    /// over time as an AR(1) process with `noise_correlation` per control period, so the
+    /// gains wander instead of jumping every 0.1 s; SAC is off-policy, so the critic learns
+    /// from whatever was tried) or `white` (an independent sample every step, as in the paper).
+    pub exploration: Exploration,
+    /// AR(1) correlation of `smooth` exploration noise per control period (0.9 at 10 Hz: about
+    /// 1 s correlation time).
+    pub noise_correlation: f64,
+    /// Weight of the anchor penalty on the actor loss, `anchor_weight * mean |a|^2` over the
+    /// six squashed actions (a = 0 is the anchor with `action_map = "anchored"`): the policy
+    /// leaves the generic gains only where the critic shows a clear gain in return (a
+    /// prior-anchored policy, as in residual RL and TD3+BC). 0 turns it off (the paper's loss).
+    pub anchor_weight: f64,
+    /// Initial log standard deviation of the policy (pre-squash), set by the bias of its
+    /// output layer, whose weights start at 1 % of their usual scale so that an untrained
+    /// policy outputs about a = 0 (the anchor) with this spread.
+    pub log_std_init: f64,
+}
+
+/// Squashed action -> gains (see [`SacConfig::action_map`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ActionMap {
+    Linear,
+    Anchored,
+}
+
+/// Exploration noise while training (see [`SacConfig::exploration`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Exploration {
+    White,
+    Smooth,
+}
+
+impl Default for SacConfig {
+    fn default() -> Self {
+        Self {
+            algo: SacAlgo::SacV1,
+            alpha: 0.05,
+            lr: 3e-4,
+            gamma: 0.99,
+            buffer_size: 2_000_000,
+            hidden_layers: 2,
+            hidden_units: 512,
+            batch_size: 512,
+            tau: 0.005,
+            target_interval: 1,
+            gradient_steps: 1,
+            warmup_steps: 2000,
+            gain_ranges: [
+                [0.0, 8.0],
+                [0.0, 0.8],
+                [0.0, 2.0],
+                [0.0, 3.0],
+                [0.0, 0.5],
+                [0.0, 1.0],
+            ],
+            action_map: ActionMap::Anchored,
+            gain_anchor: [3.4, 0.15, 0.7, 1.25, 0.03, 0.4],
+            exploration: Exploration::Smooth,
+            noise_correlation: 0.9,
+            anchor_weight: 10.0,
+            log_std_init: -1.5,
+        }
+    }
+}
+
+/// Training loop bookkeeping.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Training episodes.
+    pub episodes: usize,
+    /// Deterministic evaluation every N episodes (0 = never).
+    pub eval_every: usize,
+    /// Episodes per periodic evaluation.
+    pub eval_episodes: usize,
+    /// Checkpoint every N episodes (0 = only at the end and on Ctrl-C).
+    pub checkpoint_every: usize,
+    /// Save the replay buffer with checkpoints.
+    pub save_buffer: bool,
+    /// Start each episode at a random point of the main loop (`auto`: on when training on
+    /// more than one path; the goal is then one lap from there).
+    pub random_start: Switch,
+    /// Drive each episode in a random direction of the loop (`auto`: on with several paths).
+    pub both_directions: Switch,
+    /// Per-episode dynamics randomisation (off by default).
+    pub randomize: DynamicsRandomize,
+}
+
+/// `auto`, `on` or `off`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Switch {
+    Auto,
+    On,
+    Off,
+}
+
+impl Switch {
+    /// On, off, or `auto_value` for `auto`.
+    pub fn resolve(self, auto_value: bool) -> bool {
+        match self {
+            Switch::Auto => auto_value,
+            Switch::On => true,
+            Switch::Off => false,
+        }
+    }
+}
+
+/// Per-episode randomisation of the robot's dynamics while training (domain randomisation):
+/// each episode draws its own command delay, lag time constants, skid-steer ICR factor and,
+/// with `mecanum_prob`, the mecanum model instead of the configured one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DynamicsRandomize {
+    pub enabled: bool,
+    /// Command delay, control periods: uniform integer in [0, max].
+    pub command_delay_max: u32,
+    /// Multiplier of robot.lag_linear and robot.lag_angular: uniform in [min, max].
+    pub lag_scale: [f64; 2],
+    /// Skid-steer ICR factor: uniform in [min, max].
+    pub icr_factor: [f64; 2],
+    /// Probability of the mecanum model in an episode.
+    pub mecanum_prob: f64,
+}
+
+impl Default for DynamicsRandomize {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            command_delay_max: 2,
+            lag_scale: [0.5, 2.0],
+            icr_factor: [1.2, 1.8],
+            mecanum_prob: 0.0,
+        }
+    }
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 500,
+            eval_every: 25,
+            eval_episodes: 5,
+            checkpoint_every: 25,
+            save_buffer: true,
+            random_start: Switch::Auto,
+            both_directions: Switch::Auto,
+            randomize: DynamicsRandomize::default(),
+        }
+    }
+}
