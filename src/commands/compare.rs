@@ -14,7 +14,6 @@ use crate::episode::TraceRow;
 use crate::error::InputError;
 use crate::track::{Track, load_many};
 use anyhow::Result;
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -116,11 +115,9 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
             p.cfg.to_toml().as_bytes(),
         )?;
     }
-    let bar = ProgressBar::new((tracks.len() * rows_in.len() * args.episodes) as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} compare {msg} [{bar:30}] {pos}/{len} episodes")
-            .expect("static template")
-            .progress_chars("=> "),
+    let bar = crate::report::episode_bar(
+        "compare",
+        (tracks.len() * rows_in.len() * args.episodes) as u64,
     );
     let mut rows: Vec<Row> = Vec::new();
     let mut all = Vec::new();

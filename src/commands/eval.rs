@@ -9,7 +9,7 @@ use crate::error::InputError;
 use crate::report::plot::{self, Trace};
 use crate::track::Track;
 use anyhow::Result;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -419,14 +419,7 @@ pub fn run(cli_cfg: &Config, args: &EvalArgs) -> Result<()> {
     let cfg = &cfg;
     let label = model.clone().unwrap_or_else(|| ctrl.label());
     let dir = crate::rundir::create(args.out.as_deref(), &format!("eval-{label}"), cfg)?;
-    let bar = ProgressBar::new((tracks.len() * args.episodes) as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} eval {msg} [{bar:30}] {pos}/{len} episodes ({elapsed})",
-        )
-        .expect("static template")
-        .progress_chars("=> "),
-    );
+    let bar = crate::report::episode_bar("eval", (tracks.len() * args.episodes) as u64);
     let mut rows = Vec::new();
     let mut all = Vec::new();
     for track in &tracks {

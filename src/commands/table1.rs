@@ -10,7 +10,6 @@ use super::eval::{
 use crate::config::{Config, Overrides};
 use crate::track::Track;
 use anyhow::Result;
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -87,12 +86,7 @@ pub fn run(cli_cfg: &Config, args: &Table1Args) -> Result<()> {
         };
         crate::atomic::write(&dir.join(name), p.cfg.to_toml().as_bytes())?;
     }
-    let bar = ProgressBar::new((prepared.len() * args.episodes) as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} table1 {msg} [{bar:30}] {pos}/{len} episodes")
-            .expect("static template")
-            .progress_chars("=> "),
-    );
+    let bar = crate::report::episode_bar("table1", (prepared.len() * args.episodes) as u64);
     let mut rows: Vec<Row> = Vec::new();
     let mut all = Vec::new();
     for (label, path, p) in prepared.iter_mut() {
