@@ -217,3 +217,41 @@ fn the_readme_path_file_example_is_a_valid_track() {
     let o = sacpid(dir.path(), &["show", "--path", "mine.toml", "-o", "m.png"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn vision_eval_on_a_folder_of_frames_scores_labels_and_writes_a_contact_sheet() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let frames = d.join("frames");
+    std::fs::create_dir(&frames).unwrap();
+    for f in ["straight.png", "line_lost.png"] {
+        std::fs::copy(common::fixture(f), frames.join(f)).unwrap();
+    }
+    // A 4:3 frame (tape right of centre) is padded, not stretched.
+    let mut wide = image::RgbImage::from_pixel(160, 120, image::Rgb([225, 225, 225]));
+    for y in 0..120 {
+        for x in 110..122 {
+            wide.put_pixel(x, y, image::Rgb([20, 20, 20]));
+        }
+    }
+    wide.save(frames.join("tall.png")).unwrap();
+    std::fs::write(
+        frames.join("labels.json"),
+        r#"{"frames": {"straight.png": {"line": true, "x4": [0.1, 0.2]},
+                       "line_lost.png": {"line": false, "x4": null},
+                       "tall.png": {"line": true, "x4": [0.40, 0.45]}}}"#,
+    )
+    .unwrap();
+    let o = sacpid(
+        d,
+        &["vision-eval", "--images", "frames", "--json", "--out", "vi"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["labelled"], 3);
+    assert_eq!(v["right"], 3, "{v}");
+    assert_eq!(v["frames_with_state_outside_unit_range"], 0);
+    assert!(d.join("vi/contact_sheet.png").is_file());
+    let o = sacpid(d, &["vision-eval", "--images", "nowhere"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

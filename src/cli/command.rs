@@ -59,6 +59,10 @@ pub enum Command {
         config: Config,
         args: crate::commands::vision_eval::VisionEvalArgs,
     },
+    VisionImages {
+        config: Config,
+        args: crate::commands::vision_images::ImagesArgs,
+    },
 }
 
 /// `--path P` or, without it, the paper's shipped paths.
@@ -174,10 +178,24 @@ pub(super) fn from_cli(cli: Cli) -> Result<Command> {
             samples,
             seed,
             randomize,
+            images,
+            labels,
+            out,
             json,
             cfg,
         } => {
             let config = load_config(&cfg)?;
+            if let Some(dir) = images {
+                return Ok(Command::VisionImages {
+                    config,
+                    args: crate::commands::vision_images::ImagesArgs {
+                        dir,
+                        labels,
+                        json,
+                        out,
+                    },
+                });
+            }
             Command::VisionEval {
                 args: crate::commands::vision_eval::VisionEvalArgs {
                     paths: path_list(path),

@@ -116,6 +116,17 @@ enum Cmd {
         /// Turn on the camera appearance randomisation.
         #[arg(long)]
         randomize: bool,
+        /// Instead: score the pipeline on the PNG/JPEG frames of this folder (e.g. a real
+        /// robot's), padded to the pipeline's aspect, with a contact sheet of debug views.
+        #[arg(long, conflicts_with_all = ["path", "all", "randomize"])]
+        images: Option<PathBuf>,
+        /// Labels for --images (default DIR/labels.json): {"frames": {name: {"line": bool,
+        /// "x4": [lo, hi] | null}}}.
+        #[arg(long, requires = "images")]
+        labels: Option<PathBuf>,
+        /// Run folder for --images (default runs/vision-images-<time>).
+        #[arg(long, requires = "images")]
+        out: Option<PathBuf>,
         #[arg(long)]
         json: bool,
         #[command(flatten)]

@@ -11,6 +11,7 @@ pub mod train;
 pub mod tune;
 pub mod vision;
 pub mod vision_eval;
+pub mod vision_images;
 
 use crate::cli::Command;
 use anyhow::Result;
@@ -41,6 +42,7 @@ pub fn run(cmd: Command) -> Result<()> {
         ),
         Command::Vision { config, args } => vision::run(&config, &args),
         Command::VisionEval { config, args } => vision_eval::run(&config, &args),
+        Command::VisionImages { config, args } => vision_images::run(&config, &args),
         Command::Eval { config, args } => eval::run(&config, &args),
         Command::Train { config, args } => train::run(&config, &args),
         Command::Tune { config, args } => tune::run(&config, &args),

@@ -1,0 +1,239 @@
+//! `sacpid vision-eval --images DIR [--labels labels.json]`: the vision pipeline on a folder
+//! of real camera frames, scored against labelled x4 intervals and line presence (the format
+//! of `shared/data/real_frames/labels.json`), with a contact sheet of the debug views.
+//!
+//! Aspect ratio: a frame whose aspect differs from the pipeline's (128x72, 16:9) is padded with
+//! its own floor colour (the 90th-percentile grey level), never stretched: a narrower frame
+//! (4:3) on the left and right, so its rows keep their places and x4 maps back to the original
+//! frame's width exactly (x4_frame = x4_padded * padded_width / width); a wider one at the top,
+//! so the rows nearest the robot stay at the bottom. The score is a report, not a pass/fail.
+
+use crate::config::Config;
+use crate::error::InputError;
+use crate::vision::Pipeline;
+use anyhow::{Context, Result};
+use image::{Rgb, RgbImage};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Options of `sacpid vision-eval --images`.
+#[derive(Debug, Clone)]
+pub struct ImagesArgs {
+    pub dir: PathBuf,
+    /// Labels (default: DIR/labels.json when it exists).
+    pub labels: Option<PathBuf>,
+    pub json: bool,
+    pub out: Option<PathBuf>,
+}
+
+/// One frame's result.
+#[derive(Debug, Clone, Serialize)]
+pub struct FrameRow {
+    pub file: String,
+    pub width: u32,
+    pub height: u32,
+    /// x4 in the original frame's normalisation (None: line lost).
+    pub x4: Option<f64>,
+    pub label_line: Option<bool>,
+    pub label_x4: Option<[f64; 2]>,
+    /// Right within 0.05 of the labelled interval (or lost where there is no line); None
+    /// without a label.
+    pub right: Option<bool>,
+    /// State entries x1..y5 outside [-1, 1].
+    pub out_of_range: usize,
+}
+
+/// Pad `img` to `aspect` (width / height) with grey `fill`; returns the image and the factor
+/// padded width / width.
+pub fn pad_to_aspect(img: &RgbImage, aspect: f64) -> (RgbImage, f64) {
+    let (w, h) = (img.width() as f64, img.height() as f64);
+    let (pw, ph) = if w / h < aspect - 1e-9 {
+        ((h * aspect).round(), h)
+    } else if w / h > aspect + 1e-9 {
+        (w, (w / aspect).round())
+    } else {
+        return (img.clone(), 1.0);
+    };
+    let mut greys: Vec<u8> = img
+        .pixels()
+        .map(|p| ((p[0] as u32 + p[1] as u32 + p[2] as u32) / 3) as u8)
+        .collect();
+    greys.sort_unstable();
+    let g = greys[(greys.len() * 9 / 10).min(greys.len() - 1)];
+    let mut out = RgbImage::from_pixel(pw as u32, ph as u32, Rgb([g, g, g]));
+    let (ox, oy) = (((pw - w) / 2.0) as i64, (ph - h) as i64);
+    image::imageops::overlay(&mut out, img, ox, oy);
+    (out, pw / w)
+}
+
+fn read_labels(file: &Path) -> Result<serde_json::Map<String, serde_json::Value>> {
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| InputError(format!("cannot read labels {}: {e}", file.display())))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| InputError(format!("invalid labels {}: {e}", file.display())))?;
+    match v.get("frames") {
+        Some(serde_json::Value::Object(m)) => Ok(m.clone()),
+        _ => Err(InputError(format!(
+            "invalid labels {}: expected {{\"frames\": {{name: {{\"line\": bool, \"x4\": [lo, hi] | null}}}}}}",
+            file.display()
+        ))
+        .into()),
+    }
+}
+
+pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&args.dir)
+        .map_err(|e| {
+            InputError(format!(
+                "cannot read image folder {}: {e}",
+                args.dir.display()
+            ))
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension()
+                .and_then(|x| x.to_str())
+                .is_some_and(|x| matches!(x.to_ascii_lowercase().as_str(), "png" | "jpg" | "jpeg"))
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(InputError(format!("no PNG or JPEG frames in {}", args.dir.display())).into());
+    }
+    let label_file = args
+        .labels
+        .clone()
+        .or_else(|| Some(args.dir.join("labels.json")).filter(|p| p.is_file()));
+    let labels = match &label_file {
+        Some(f) => read_labels(f)?,
+        None => Default::default(),
+    };
+    let dir = crate::rundir::create(args.out.as_deref(), "vision-images", cfg)?;
+    let calib = crate::sim::Calibration::from_config(&cfg.camera);
+    let aspect = cfg.camera.width as f64 / cfg.camera.height as f64;
+    let mut pipe = Pipeline::new(calib, &cfg.vision);
+    let (tw, th) = (384u32, 216u32);
+    let cols = 4u32;
+    let rows_n = (files.len() as u32).div_ceil(cols);
+    let mut sheet = RgbImage::from_pixel(cols * tw, rows_n * th, Rgb([255, 255, 255]));
+    let mut rows = Vec::new();
+    for (i, f) in files.iter().enumerate() {
+        let img = image::open(f)
+            .map_err(|e| InputError(format!("cannot read image {}: {e}", f.display())))?
+            .to_rgb8();
+        let (padded, k) = pad_to_aspect(&img, aspect);
+        let p = pipe.process(&padded, 0.3, 0.0);
+        let name = f
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let x4 = p.state.map(|s| s.x4() * k);
+        let out_of_range = p
+            .state
+            .map_or(0, |s| s.0[..10].iter().filter(|v| v.abs() > 1.0).count());
+        let label = labels.get(&name);
+        let label_line = label.and_then(|l| l["line"].as_bool());
+        let label_x4 = label.and_then(|l| {
+            let a = l["x4"].as_array()?;
+            Some([a.first()?.as_f64()?, a.get(1)?.as_f64()?])
+        });
+        let right = label_line.map(|line| match (line, x4, label_x4) {
+            (false, None, _) => true,
+            (true, Some(x), Some([lo, hi])) => x >= lo - 0.05 && x <= hi + 0.05,
+            _ => false,
+        });
+        let dbg = crate::report::vision_debug::compose(&padded, &pipe, &p);
+        let small = image::imageops::resize(&dbg, tw, th, image::imageops::FilterType::Triangle);
+        image::imageops::overlay(
+            &mut sheet,
+            &small,
+            ((i as u32 % cols) * tw) as i64,
+            ((i as u32 / cols) * th) as i64,
+        );
+        rows.push(FrameRow {
+            file: name,
+            width: img.width(),
+            height: img.height(),
+            x4,
+            label_line,
+            label_x4,
+            right,
+            out_of_range,
+        });
+    }
+    crate::atomic::write_png(&dir.join("contact_sheet.png"), &sheet).context("contact sheet")?;
+    let labelled = rows.iter().filter(|r| r.right.is_some()).count();
+    let right = rows.iter().filter(|r| r.right == Some(true)).count();
+    let oor = rows.iter().filter(|r| r.out_of_range > 0).count();
+    let json = serde_json::json!({
+        "frames": rows,
+        "labelled": labelled,
+        "right": right,
+        "frames_with_state_outside_unit_range": oor,
+        "run_dir": dir,
+    });
+    crate::atomic::write(
+        &dir.join("results.json"),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
+    if args.json {
+        println!("{json}");
+    } else {
+        println!(
+            "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}",
+            "frame", "size", "x4", "label", "right", "outside_1"
+        );
+        for r in &rows {
+            let label = match (r.label_line, r.label_x4) {
+                (Some(false), _) => "no line".to_string(),
+                (Some(true), Some([a, b])) => format!("[{a:+.2}, {b:+.2}]"),
+                _ => "-".to_string(),
+            };
+            println!(
+                "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}",
+                r.file,
+                format!("{}x{}", r.width, r.height),
+                r.x4.map_or("lost".into(), |x| format!("{x:+.3}")),
+                label,
+                r.right.map_or("-", |b| if b { "yes" } else { "NO" }),
+                r.out_of_range
+            );
+        }
+        println!(
+            "right: {right} of {labelled} labelled frames (x4 within 0.05 of the interval, lost where there is no line); frames with a state entry outside [-1, 1]: {oor}"
+        );
+    }
+    eprintln!(
+        "run folder: {} (contact_sheet.png: the debug views, row by row in table order)",
+        dir.display()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_4_3_frame_is_padded_left_and_right_never_stretched() {
+        let mut img = RgbImage::from_pixel(160, 120, Rgb([230, 230, 230]));
+        for y in 0..120 {
+            img.put_pixel(100, y, Rgb([0, 0, 0]));
+        }
+        let (p, k) = pad_to_aspect(&img, 16.0 / 9.0);
+        assert_eq!((p.width(), p.height()), (213, 120));
+        assert!((k - 213.0 / 160.0).abs() < 1e-12);
+        // The tape column keeps its offset from the centre, scaled back by k.
+        let ox = (213 - 160) / 2;
+        assert_eq!(p.get_pixel(100 + ox, 60)[0], 0);
+        let x_pad = ((100 + ox) as f64 - 213.0 / 2.0) / (213.0 / 2.0);
+        let x_orig = (100.0 - 80.0) / 80.0;
+        assert!(
+            (x_pad * k - x_orig).abs() < 0.01,
+            "{} vs {x_orig}",
+            x_pad * k
+        );
+        // The padding is the frame's floor colour.
+        assert_eq!(p.get_pixel(0, 0)[0], 230);
+    }
+}
