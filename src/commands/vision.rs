@@ -35,6 +35,9 @@ pub struct VisionArgs {
 }
 
 pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
+    // A frame of another aspect is padded to the pipeline's (never stretched); `k` maps an x
+    // of the padded frame back to the frame's own normalisation.
+    let mut k = 1.0;
     let (frame, cam) = match &args.source {
         Source::Track {
             path,
@@ -51,7 +54,10 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             let img = image::open(file)
                 .map_err(|e| InputError(format!("cannot read image {}: {e}", file.display())))?
                 .to_rgb8();
-            (img, cfg.camera.clone())
+            let aspect = cfg.camera.width as f64 / cfg.camera.height as f64;
+            let (padded, factor) = super::vision_images::pad_to_aspect(&img, aspect);
+            k = factor;
+            (padded, cfg.camera.clone())
         }
     };
     let calib = Calibration::from_config(&cam);
@@ -70,6 +76,8 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             "line_lost": p.state.is_none(),
             "state": p.state.map(|s| s.0.to_vec()),
             "x4": p.state.map(|s| s.x4()),
+            "x4_frame": p.state.map(|s| s.x4() * k),
+            "pad_factor": k,
             "e_c": p.state.map(|s| s.ec()),
             "rows": p.rows,
             "c_line": p.c_line,
