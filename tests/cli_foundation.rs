@@ -255,3 +255,16 @@ fn vision_eval_on_a_folder_of_frames_scores_labels_and_writes_a_contact_sheet() 
     let o = sacpid(d, &["vision-eval", "--images", "nowhere"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+#[test]
+fn show_draws_every_path_of_a_group() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sacpid(
+        dir.path(),
+        &["show", "--path", "suite/heldout", "-o", "h.png"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in ["hairpin_s", "wide_hairpins", "chicane_rect"] {
+        assert!(dir.path().join(format!("h_{name}.png")).is_file(), "{name}");
+    }
+}

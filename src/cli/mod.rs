@@ -48,7 +48,8 @@ enum Cmd {
     Paths,
     /// Draw the top view of a path (loop, branches, start arrow) to a PNG.
     Show {
-        /// Shipped path name (path1..path4, test) or a path to a TOML file.
+        /// A path (name or TOML file), or several (folder, group, comma-separated list): then
+        /// one PNG each, named <output stem>_<path name>.png.
         #[arg(long)]
         path: String,
         /// Output PNG.

@@ -30,10 +30,22 @@ pub fn list() -> Result<()> {
     Ok(())
 }
 
+/// Draw one path to `output`; several (a list, folder or group) to `<output stem>_<name>.png`.
 pub fn show(path: &str, output: &Path) -> Result<()> {
-    let track = Track::load(path)?;
-    crate::report::plot::track_png(&track, &[], output)
-        .with_context(|| format!("drawing {}", output.display()))?;
-    eprintln!("wrote {}", output.display());
+    let tracks = crate::track::load_many(path)?;
+    for track in &tracks {
+        let out = if tracks.len() == 1 {
+            output.to_path_buf()
+        } else {
+            let stem = output
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("path");
+            output.with_file_name(format!("{stem}_{}.png", track.name))
+        };
+        crate::report::plot::track_png(track, &[], &out)
+            .with_context(|| format!("drawing {}", out.display()))?;
+        eprintln!("wrote {}", out.display());
+    }
     Ok(())
 }
