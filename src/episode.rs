@@ -47,6 +47,39 @@ pub struct EpisodeMetrics {
     pub iteration_us: f64,
 }
 
+/// `episodes` seeded episodes of `ctrl` on `track` (seeds `seed`, `seed + 1`, ...: the same for
+/// every controller, so rows of one table drive the same start poses); the traces of the
+/// first `keep_traces` episodes are kept. `on_episode` runs after each (progress bars).
+pub fn run_seeded(
+    cfg: &crate::config::Config,
+    track: std::sync::Arc<crate::track::Track>,
+    ctrl: &mut dyn Controller,
+    episodes: usize,
+    seed: u64,
+    keep_traces: usize,
+    on_episode: &mut dyn FnMut(&EpisodeMetrics),
+) -> (Vec<EpisodeMetrics>, Vec<Vec<TraceRow>>) {
+    let mut env = Env::new(cfg, track);
+    let mut metrics = Vec::with_capacity(episodes);
+    let mut traces = Vec::new();
+    for i in 0..episodes {
+        let mut tr = Vec::new();
+        let keep = i < keep_traces;
+        let m = run(
+            &mut env,
+            ctrl,
+            seed.wrapping_add(i as u64),
+            keep.then_some(&mut tr),
+        );
+        if keep {
+            traces.push(tr);
+        }
+        on_episode(&m);
+        metrics.push(m);
+    }
+    (metrics, traces)
+}
+
 /// Run one episode of `ctrl` in `env`, seeded; `trace` collects the per-step rows if given.
 pub fn run(
     env: &mut Env,

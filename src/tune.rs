@@ -14,7 +14,6 @@
 
 use crate::config::{Config, GainRange};
 use crate::control::{FixedPid, Gains};
-use crate::env::Env;
 use crate::episode;
 use crate::sac::agent::rng_for;
 use crate::track::Track;
@@ -91,16 +90,12 @@ pub fn evaluate(
     let success = tracks
         .iter()
         .map(|t| {
-            let mut env = Env::new(&c, t.clone());
-            let ok = (0..episodes)
-                .filter(|&i| {
-                    let m = episode::run(&mut env, &mut ctrl, seed.wrapping_add(i as u64), None);
+            let (m, _) =
+                episode::run_seeded(&c, t.clone(), &mut ctrl, episodes, seed, 0, &mut |m| {
                     x4 += m.x4_abs_mean;
                     n += 1;
-                    m.success
-                })
-                .count();
-            ok as f64 / episodes.max(1) as f64
+                });
+            m.iter().filter(|e| e.success).count() as f64 / episodes.max(1) as f64
         })
         .collect();
     (success, x4 / n.max(1) as f64)
@@ -229,18 +224,14 @@ pub fn search(
         } else {
             spec.generation.min(spec.budget - all.len())
         };
-        let best = best(&all).map(|c| c.gains);
-        let gains = propose(spec, cfg, generation_no, best.as_ref(), n, all.len());
+        let best_gains = best(&all).map(|c| c.gains);
+        let gains = propose(spec, cfg, generation_no, best_gains.as_ref(), n, all.len());
         let first = all.len();
         all.extend(evaluate_all(cfg, tracks, &gains, spec, first));
         generation_no += 1;
-        progress(all.len(), best_ref(&all));
+        progress(all.len(), best(&all).expect("at least one candidate"));
     }
     all
-}
-
-fn best_ref(all: &[Candidate]) -> &Candidate {
-    best(all).expect("at least one candidate")
 }
 
 /// The best candidate: highest score, the earliest on ties.

@@ -54,13 +54,9 @@ fn pid_config(args: &CompareArgs, train_paths: &[String]) -> Result<(Config, Str
         file: args.pid_config.clone(),
         set: args.overrides.set.clone(),
     };
-    if args.pid_config.is_some() {
-        let label = args
-            .pid_config
-            .as_ref()
-            .map(|p| p.display().to_string())
-            .unwrap_or_default();
-        return Ok((o.apply(&Config::default(), "built-in defaults")?, label));
+    if let Some(file) = &args.pid_config {
+        let cfg = o.apply(&Config::default(), "built-in defaults")?;
+        return Ok((cfg, file.display().to_string()));
     }
     let Some((name, text)) = crate::config::tuned::for_paths(train_paths) else {
         return Err(InputError(format!(

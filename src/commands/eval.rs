@@ -3,7 +3,6 @@
 
 use crate::config::{Change, Config, Overrides, changes_policy_meaning, diff};
 use crate::control::{Controller, FixedPid, FuzzyPid};
-use crate::env::Env;
 use crate::episode::{self, EpisodeMetrics, TraceRow};
 use crate::error::InputError;
 use crate::report::plot::{self, Trace};
@@ -150,27 +149,11 @@ pub fn eval_track(
     keep_traces: usize,
     progress: Option<&ProgressBar>,
 ) -> (Vec<EpisodeMetrics>, Vec<Vec<TraceRow>>) {
-    let mut env = Env::new(cfg, track);
-    let mut metrics = Vec::with_capacity(episodes);
-    let mut traces = Vec::new();
-    for i in 0..episodes {
-        let mut tr = Vec::new();
-        let keep = i < keep_traces;
-        let m = episode::run(
-            &mut env,
-            ctrl,
-            seed.wrapping_add(i as u64),
-            keep.then_some(&mut tr),
-        );
-        if keep {
-            traces.push(tr);
-        }
-        metrics.push(m);
+    episode::run_seeded(cfg, track, ctrl, episodes, seed, keep_traces, &mut |_| {
         if let Some(p) = progress {
             p.inc(1);
         }
-    }
-    (metrics, traces)
+    })
 }
 
 /// Summarise episodes into a Table 1 row.

@@ -51,6 +51,7 @@ pub fn run(cli_cfg: &Config, args: &Table1Args) -> Result<()> {
     let plan = plan();
     // Resolve every row first: a missing model fails before any episode runs.
     let mut prepared = Vec::new();
+    let mut printed = std::collections::BTreeSet::new();
     for (choice, label, path) in &plan {
         let base = match choice {
             ControllerChoice::Pid => {
@@ -66,11 +67,8 @@ pub fn run(cli_cfg: &Config, args: &Table1Args) -> Result<()> {
             _ => cli_cfg.clone(),
         };
         let p = prepare(&base, &args.overrides, choice, args.force)?;
-        if let (Some(m), ControllerChoice::Model(_)) = (&p.model, choice)
-            && *path != "test"
-            && !prepared
-                .iter()
-                .any(|(_, _, q): &(_, _, super::eval::Prepared)| q.model.as_ref() == Some(m))
+        if let Some(m) = &p.model
+            && printed.insert(m.clone())
         {
             print_changes(m, &p.changes);
         }

@@ -113,7 +113,7 @@ fn open_run(cli_cfg: &Config, args: &TrainArgs) -> Result<(Config, PathBuf)> {
 pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     // Bad input first: an unknown or broken path file leaves no run folder behind.
     let tracks = load_many(&args.path)?;
-    super::tune::refuse_heldout(&tracks, args.allow_heldout, "train")?;
+    super::refuse_heldout(&tracks, args.allow_heldout, "train")?;
     let names: Vec<String> = tracks.iter().map(|t| t.name.clone()).collect();
     let tracks: Vec<Arc<Track>> = tracks.into_iter().map(Arc::new).collect();
     let (mut cfg, dir) = open_run(cli_cfg, args)?;

@@ -5,7 +5,7 @@
 
 use crate::config::Config;
 use crate::error::InputError;
-use crate::track::{Track, is_heldout, load_many};
+use crate::track::{Track, load_many};
 use crate::tune::{self, Candidate, TuneSpec};
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -30,24 +30,6 @@ pub struct TuneArgs {
     pub allow_heldout: bool,
     /// Worker threads (0 = one per core).
     pub jobs: usize,
-}
-
-/// Refuse held-out suite paths for training and tuning unless the user insists.
-pub fn refuse_heldout(tracks: &[Track], allow: bool, verb: &str) -> Result<()> {
-    let held: Vec<&str> = tracks
-        .iter()
-        .map(|t| t.name.as_str())
-        .filter(|n| is_heldout(n))
-        .collect();
-    if held.is_empty() || allow {
-        return Ok(());
-    }
-    Err(InputError(format!(
-        "refusing to {verb} on held-out path(s) {}: suite/heldout is never trained or tuned on, \
-         so that it measures generalisation; pass --allow-heldout to do it anyway",
-        held.join(", ")
-    ))
-    .into())
 }
 
 fn table(all: &[Candidate], names: &[String]) -> String {
@@ -97,7 +79,7 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
         return Err(InputError("--budget and --episodes must be at least 1".into()).into());
     }
     let tracks = load_many(&args.paths)?;
-    refuse_heldout(&tracks, args.allow_heldout, "tune")?;
+    super::refuse_heldout(&tracks, args.allow_heldout, "tune")?;
     let names: Vec<String> = tracks.iter().map(|t| t.name.clone()).collect();
     let tracks: Vec<Arc<Track>> = tracks.into_iter().map(Arc::new).collect();
     let dir = crate::rundir::create(args.out.as_deref(), "tune", cfg)?;

@@ -38,7 +38,7 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
     // A frame of another aspect is padded to the pipeline's (never stretched); `k` maps an x
     // of the padded frame back to the frame's own normalisation.
     let mut k = 1.0;
-    let (frame, cam) = match &args.source {
+    let frame = match &args.source {
         Source::Track {
             path,
             at,
@@ -48,7 +48,7 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             let track = Track::load(path)?;
             let r = Renderer::new(&track, &cfg.camera);
             let pose = track.pose_at(*at, *offset, heading_deg.to_radians());
-            (r.render(&pose), cfg.camera.clone())
+            r.render(&pose)
         }
         Source::Image { file } => {
             let img = image::open(file)
@@ -57,10 +57,10 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             let aspect = cfg.camera.width as f64 / cfg.camera.height as f64;
             let (padded, factor) = super::vision_images::pad_to_aspect(&img, aspect);
             k = factor;
-            (padded, cfg.camera.clone())
+            padded
         }
     };
-    let calib = Calibration::from_config(&cam);
+    let calib = Calibration::from_config(&cfg.camera);
     let mut pipe = Pipeline::new(calib, &cfg.vision);
     let p = pipe.process(&frame, args.v, args.w);
     if let Some(out) = &args.output {

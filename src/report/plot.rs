@@ -75,11 +75,22 @@ const COLOURS: [RGBColor; 5] = [
     RGBColor(148, 103, 189),
 ];
 
+/// A track's tape bounds padded by `pad` m: (x0, x1, y0, y1).
+fn extent(track: &Track, pad: f64) -> (f64, f64, f64, f64) {
+    let (lo, hi) = track.bounds();
+    (lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad)
+}
+
+/// The closed main loop as plot points (first point repeated at the end).
+fn loop_points(track: &Track) -> Vec<(f64, f64)> {
+    let mut main: Vec<(f64, f64)> = track.main.pts.iter().map(|p| (p[0], p[1])).collect();
+    main.push(main[0]);
+    main
+}
+
 /// Top view of a track: main loop, branches, start arrow, and optional trajectories.
 pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<()> {
-    let (lo, hi) = track.bounds();
-    let pad = 0.6;
-    let (x0, x1, y0, y1) = (lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad);
+    let (x0, x1, y0, y1) = extent(track, 0.6);
     let aspect = (y1 - y0) / (x1 - x0);
     let w = 900u32;
     let h = ((w as f64 - 80.0) * aspect + 110.0).clamp(300.0, 1400.0) as u32;
@@ -107,10 +118,8 @@ pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<(
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(e)?;
-        let mut main: Vec<(f64, f64)> = track.main.pts.iter().map(|p| (p[0], p[1])).collect();
-        main.push(main[0]);
         chart
-            .draw_series(LineSeries::new(main, BLACK.stroke_width(3)))
+            .draw_series(LineSeries::new(loop_points(track), BLACK.stroke_width(3)))
             .map_err(e)?
             .label("main loop")
             .legend(swatch(BLACK.stroke_width(3)));
@@ -273,9 +282,7 @@ pub fn gain_map_png(
     title: &str,
     output: &Path,
 ) -> Result<()> {
-    let (lo, hi) = track.bounds();
-    let pad = 0.4;
-    let (x0, x1, y0, y1) = (lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad);
+    let (x0, x1, y0, y1) = extent(track, 0.4);
     let aspect = (y1 - y0) / (x1 - x0);
     let w = 1400u32;
     let h = ((w as f64 / 2.0 - 70.0) * aspect + 120.0).clamp(300.0, 1200.0) as u32;
@@ -308,11 +315,9 @@ pub fn gain_map_png(
                 .light_line_style(RGBColor(240, 240, 240))
                 .draw()
                 .map_err(e)?;
-            let mut main: Vec<(f64, f64)> = track.main.pts.iter().map(|p| (p[0], p[1])).collect();
-            main.push(main[0]);
             chart
                 .draw_series(LineSeries::new(
-                    main,
+                    loop_points(track),
                     RGBColor(170, 170, 170).stroke_width(6),
                 ))
                 .map_err(e)?;

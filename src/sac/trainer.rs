@@ -182,12 +182,8 @@ impl Trainer {
                 }
             }
         }
-        let (mean, log_std) = policy_out(&self.policy_inference(), obs);
+        let (mean, log_std) = policy_out(&self.agent.policy.valid(), obs);
         squash(&mean, &log_std, eps)
-    }
-
-    fn policy_inference(&self) -> super::nets::Mlp {
-        self.agent.policy.valid()
     }
 
     /// Step 2: one gradient update on a seeded minibatch; a non-finite loss stops the run.
