@@ -74,6 +74,15 @@ impl Env {
         &self.track
     }
 
+    pub fn track_arc(&self) -> Arc<Track> {
+        self.track.clone()
+    }
+
+    /// Ground truth now (for logs: what the last frame was rendered at).
+    pub fn truth(&self) -> &Truth {
+        self.world.truth()
+    }
+
     /// The last rendered frame.
     pub fn frame(&self) -> &RgbImage {
         &self.frame

@@ -1,9 +1,10 @@
 //! Episode runner: one controller, one lap attempt, with its metrics (and optionally the
 //! per-step trace for plots and logs).
 
-use crate::control::Controller;
-use crate::env::Env;
+use crate::control::{Controller, Output};
+use crate::env::{Env, Step};
 use crate::sim::Status;
+use crate::vision::State;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -47,6 +48,19 @@ pub struct EpisodeMetrics {
     pub iteration_us: f64,
 }
 
+/// Watches episodes step by step (recordings). With an observer attached, Ctrl-C (when the
+/// command installed [`crate::interrupt`]) cuts the episode at the next step.
+pub trait Observer {
+    /// An episode starts: `env.frame()` is its first frame.
+    fn start(&mut self, env: &Env, seed: u64);
+    /// The controller answered `out` to `state`, computed from `env.frame()`.
+    fn act(&mut self, env: &Env, state: Option<&State>, out: &Output);
+    /// The environment's answer to that command.
+    fn outcome(&mut self, step: &Step);
+    /// The episode ended (None: cut by Ctrl-C).
+    fn end(&mut self, metrics: Option<&EpisodeMetrics>);
+}
+
 /// `episodes` seeded episodes of `ctrl` on `track` (seeds `seed`, `seed + 1`, ...: the same for
 /// every controller, so rows of one table drive the same start poses); the traces of the
 /// first `keep_traces` episodes are kept. `on_episode` runs after each (progress bars).
@@ -59,6 +73,31 @@ pub fn run_seeded(
     keep_traces: usize,
     on_episode: &mut dyn FnMut(&EpisodeMetrics),
 ) -> (Vec<EpisodeMetrics>, Vec<Vec<TraceRow>>) {
+    run_observed(
+        cfg,
+        track,
+        ctrl,
+        episodes,
+        seed,
+        keep_traces,
+        on_episode,
+        None,
+    )
+}
+
+/// [`run_seeded`] with an observer. Stops early (returning the complete episodes) when
+/// Ctrl-C was pressed.
+#[allow(clippy::too_many_arguments)]
+pub fn run_observed<'o>(
+    cfg: &crate::config::Config,
+    track: std::sync::Arc<crate::track::Track>,
+    ctrl: &mut dyn Controller,
+    episodes: usize,
+    seed: u64,
+    keep_traces: usize,
+    on_episode: &mut dyn FnMut(&EpisodeMetrics),
+    mut obs: Option<&mut (dyn Observer + 'o)>,
+) -> (Vec<EpisodeMetrics>, Vec<Vec<TraceRow>>) {
     let mut env = Env::new(cfg, track);
     let mut metrics = Vec::with_capacity(episodes);
     let mut traces = Vec::new();
@@ -70,7 +109,11 @@ pub fn run_seeded(
             ctrl,
             seed.wrapping_add(i as u64),
             keep.then_some(&mut tr),
+            obs.as_deref_mut(),
         );
+        if crate::interrupt::requested() {
+            break;
+        }
         if keep {
             traces.push(tr);
         }
@@ -81,20 +124,30 @@ pub fn run_seeded(
 }
 
 /// Run one episode of `ctrl` in `env`, seeded; `trace` collects the per-step rows if given.
-pub fn run(
+pub fn run<'o>(
     env: &mut Env,
     ctrl: &mut dyn Controller,
     seed: u64,
     mut trace: Option<&mut Vec<TraceRow>>,
+    mut obs: Option<&mut (dyn Observer + 'o)>,
 ) -> EpisodeMetrics {
     ctrl.reset();
     let mut state = env.reset(seed);
+    if let Some(o) = obs.as_deref_mut() {
+        o.start(env, seed);
+    }
     let (mut steps, mut ret, mut sum_x4, mut max_x4, mut iter_us) = (0usize, 0.0, 0.0, 0.0f64, 0.0);
     loop {
         let t0 = Instant::now();
         let out = ctrl.step(state.as_ref());
         let ctrl_us = t0.elapsed().as_secs_f64() * 1e6;
+        if let Some(o) = obs.as_deref_mut() {
+            o.act(env, state.as_ref(), &out);
+        }
         let st = env.step(out.v, out.w);
+        if let Some(o) = obs.as_deref_mut() {
+            o.outcome(&st);
+        }
         steps += 1;
         ret += st.reward;
         iter_us += ctrl_us + st.info.vision_us;
@@ -117,9 +170,10 @@ pub fn run(
             });
         }
         state = st.state;
-        if st.done || st.truncated {
+        let cut = obs.is_some() && crate::interrupt::requested();
+        if st.done || st.truncated || cut {
             let t = st.info.truth;
-            return EpisodeMetrics {
+            let m = EpisodeMetrics {
                 seed,
                 status: st.info.status,
                 success: st.info.status == Status::Goal,
@@ -136,6 +190,10 @@ pub fn run(
                 ret,
                 iteration_us: iter_us / steps as f64,
             };
+            if let Some(o) = obs.as_deref_mut() {
+                o.end((!cut).then_some(&m));
+            }
+            return m;
         }
     }
 }

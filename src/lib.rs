@@ -13,6 +13,8 @@ pub mod control;
 pub mod env;
 pub mod episode;
 pub mod error;
+pub mod interrupt;
+pub mod record;
 pub mod report;
 pub mod rundir;
 pub mod sac;

@@ -63,6 +63,10 @@ pub enum Command {
         config: Config,
         args: crate::commands::vision_images::ImagesArgs,
     },
+    Replay {
+        config: Config,
+        args: crate::commands::replay::ReplayArgs,
+    },
 }
 
 /// `--path P` or, without it, the paper's shipped paths.
@@ -257,6 +261,7 @@ pub(super) fn from_cli(cli: Cli) -> Result<Command> {
             out,
             force,
             table1,
+            record,
             cfg,
         } => {
             use crate::commands::eval::{ControllerChoice, EvalArgs};
@@ -292,6 +297,7 @@ pub(super) fn from_cli(cli: Cli) -> Result<Command> {
                     out,
                     jitter: !no_jitter,
                     randomize,
+                    record,
                 },
                 config,
             }
@@ -308,6 +314,7 @@ pub(super) fn from_cli(cli: Cli) -> Result<Command> {
             json,
             out,
             force,
+            record,
             cfg,
         } => {
             let config = load_config(&cfg)?;
@@ -325,8 +332,45 @@ pub(super) fn from_cli(cli: Cli) -> Result<Command> {
                     out,
                     overrides: cfg.overrides(),
                     force,
+                    record,
                 },
                 config,
+            }
+        }
+        Cmd::Replay {
+            file,
+            model,
+            controller,
+            output,
+            tolerance,
+            allow_truncated,
+            json,
+            cfg,
+        } => {
+            use crate::commands::eval::ControllerChoice;
+            if !(tolerance >= 0.0) {
+                return Err(crate::error::InputError(format!(
+                    "--tolerance must be a number >= 0 (got {tolerance})"
+                ))
+                .into());
+            }
+            let controller = match (model, controller.as_deref()) {
+                (Some(m), _) => Some(ControllerChoice::Model(m)),
+                (None, Some("pid")) => Some(ControllerChoice::Pid),
+                (None, Some(_)) => Some(ControllerChoice::Fuzzy),
+                (None, None) => None,
+            };
+            Command::Replay {
+                config: load_config(&cfg)?,
+                args: crate::commands::replay::ReplayArgs {
+                    file,
+                    controller,
+                    json,
+                    out: output,
+                    tolerance,
+                    allow_truncated,
+                    overrides: cfg.overrides(),
+                },
             }
         }
         Cmd::Tune {

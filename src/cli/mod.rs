@@ -203,6 +203,11 @@ enum Cmd {
         /// the fuzzy PID.
         #[arg(long, conflicts_with_all = ["model", "path", "all"])]
         table1: bool,
+        /// Record every episode to this MCAP file (camera frames, top view, pose, state,
+        /// gains, PID terms, command, reward; opens in Foxglove; `sacpid replay` reads it).
+        #[arg(long, value_name = "FILE.mcap")]
+        #[arg(conflicts_with = "table1")]
+        record: Option<PathBuf>,
         #[command(flatten)]
         cfg: ConfigArgs,
     },
@@ -241,6 +246,37 @@ enum Cmd {
         /// Allow overrides that change what the model's policy inputs or outputs mean.
         #[arg(long)]
         force: bool,
+        /// Record each row's episodes to <stem>-<row>.mcap (e.g. rec-sac-pid.mcap for
+        /// --record rec.mcap).
+        #[arg(long, value_name = "FILE.mcap")]
+        record: Option<PathBuf>,
+        #[command(flatten)]
+        cfg: ConfigArgs,
+    },
+    /// Run vision and a controller open-loop on a recording's frames and compare state and
+    /// command with what was recorded (exit 1 beyond the tolerance, 2 on a bad file); on a
+    /// frames-only MCAP (a real robot's camera log) write the commands it would have sent.
+    Replay {
+        /// The MCAP file.
+        file: PathBuf,
+        /// Controller: a trained model (name under models/ or folder)...
+        #[arg(long, conflicts_with = "controller")]
+        model: Option<String>,
+        /// ...or a baseline; default: the controller the recording names.
+        #[arg(long, value_parser = ["pid", "fuzzy"])]
+        controller: Option<String>,
+        /// Write the replayed steps (state, gains, PID terms, command) to this MCAP.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Largest absolute difference per field that passes.
+        #[arg(long, default_value_t = 1e-4)]
+        tolerance: f64,
+        /// Replay the complete episodes of a truncated file (a run killed mid-recording).
+        #[arg(long)]
+        allow_truncated: bool,
+        /// Print one JSON object to stdout (the table goes to stderr).
+        #[arg(long)]
+        json: bool,
         #[command(flatten)]
         cfg: ConfigArgs,
     },

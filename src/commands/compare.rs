@@ -33,6 +33,17 @@ pub struct CompareArgs {
     pub out: Option<PathBuf>,
     pub overrides: Overrides,
     pub force: bool,
+    /// Record each row to `<stem>-<row>.mcap` next to this path.
+    pub record: Option<PathBuf>,
+}
+
+/// `rec.mcap` -> `rec-<label>.mcap`.
+pub fn row_recording(path: &std::path::Path, label: &str) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "recording".into());
+    path.with_file_name(format!("{stem}-{label}.mcap"))
 }
 
 /// The environment sections of a config (what must agree between rows of one table).
@@ -115,11 +126,36 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
         "compare",
         (tracks.len() * rows_in.len() * args.episodes) as u64,
     );
+    let mut recs = Vec::new();
+    for (label, p) in &rows_in {
+        recs.push(match &args.record {
+            Some(path) => {
+                let mut cfg = p.cfg.clone();
+                cfg.sim.start_jitter.enabled = true;
+                let model = (label == "sac-pid").then_some(args.model.as_str());
+                let ctrl = if model.is_some() {
+                    "sac-pid".into()
+                } else {
+                    p.ctrl.label()
+                };
+                Some(super::eval::start_recording(
+                    &row_recording(path, label),
+                    &cfg,
+                    &ctrl,
+                    model,
+                )?)
+            }
+            None => None,
+        });
+    }
     let mut rows: Vec<Row> = Vec::new();
     let mut all = Vec::new();
-    for track in &tracks {
+    'tracks: for track in &tracks {
         let mut firsts: Vec<(String, Vec<TraceRow>)> = Vec::new();
-        for (label, p) in rows_in.iter_mut() {
+        for ((label, p), rec) in rows_in.iter_mut().zip(recs.iter_mut()) {
+            if crate::interrupt::requested() {
+                break 'tracks;
+            }
             bar.set_message(format!("{} {label}", track.name));
             let mut cfg = p.cfg.clone();
             cfg.sim.start_jitter.enabled = true;
@@ -131,7 +167,11 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
                 args.seed,
                 1,
                 Some(&bar),
+                rec.as_mut().map(|r| r as &mut dyn crate::episode::Observer),
             );
+            if m.is_empty() {
+                break 'tracks;
+            }
             rows.push(summarise(&track.name, label, p.model.clone(), &m));
             let name = p.model.clone().unwrap_or_else(|| label.clone());
             firsts.push((name.clone(), traces.pop().unwrap_or_default()));
@@ -152,6 +192,9 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
         )?;
     }
     bar.finish_and_clear();
+    for r in recs.into_iter().flatten() {
+        super::eval::finish_recording(r)?;
+    }
     super::eval::write_results(&dir, &rows, &all, serde_json::json!([]))?;
     print_table(&rows, args.json);
     if args.json {
@@ -159,5 +202,5 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
         println!("{json}");
     }
     eprintln!("run folder: {}", dir.display());
-    Ok(())
+    super::eval::check_interrupted(&dir)
 }

@@ -42,6 +42,8 @@ pub struct EvalArgs {
     pub overrides: Overrides,
     /// Allow overrides that change what a model's policy inputs or outputs mean.
     pub force: bool,
+    /// Record every episode to this MCAP file.
+    pub record: Option<PathBuf>,
 }
 
 /// One row of Table 1.
@@ -148,12 +150,61 @@ pub fn eval_track(
     seed: u64,
     keep_traces: usize,
     progress: Option<&ProgressBar>,
+    obs: Option<&mut dyn episode::Observer>,
 ) -> (Vec<EpisodeMetrics>, Vec<Vec<TraceRow>>) {
-    episode::run_seeded(cfg, track, ctrl, episodes, seed, keep_traces, &mut |_| {
-        if let Some(p) = progress {
-            p.inc(1);
-        }
-    })
+    episode::run_observed(
+        cfg,
+        track,
+        ctrl,
+        episodes,
+        seed,
+        keep_traces,
+        &mut |_| {
+            if let Some(p) = progress {
+                p.inc(1);
+            }
+        },
+        obs,
+    )
+}
+
+/// Open a recording for `--record` (Ctrl-C then closes it cleanly instead of killing the run).
+pub fn start_recording(
+    path: &Path,
+    cfg: &Config,
+    controller: &str,
+    model: Option<&str>,
+) -> Result<crate::record::EpisodeRecorder> {
+    crate::interrupt::install();
+    crate::record::EpisodeRecorder::create(
+        path,
+        crate::record::metadata(cfg, controller, model),
+        controller,
+    )
+}
+
+/// Close a recording and say where it is; an error if Ctrl-C cut the run.
+pub fn finish_recording(rec: crate::record::EpisodeRecorder) -> Result<()> {
+    let path = rec.path().to_path_buf();
+    let bytes = rec.finish()?;
+    eprintln!(
+        "recording: {} ({:.1} MB)",
+        path.display(),
+        bytes as f64 / 1e6
+    );
+    Ok(())
+}
+
+/// After a run with recordings: Ctrl-C is an error (exit 1) once everything is saved.
+pub fn check_interrupted(dir: &Path) -> Result<()> {
+    if crate::interrupt::requested() {
+        anyhow::bail!(
+            "interrupted: the complete episodes are saved in {} (the cut episode is marked \
+             `interrupted` in the recording)",
+            dir.display()
+        );
+    }
+    Ok(())
 }
 
 /// Summarise episodes into a Table 1 row.
@@ -403,9 +454,20 @@ pub fn run(cli_cfg: &Config, args: &EvalArgs) -> Result<()> {
     let label = model.clone().unwrap_or_else(|| ctrl.label());
     let dir = crate::rundir::create(args.out.as_deref(), &format!("eval-{label}"), cfg)?;
     let bar = crate::report::episode_bar("eval", (tracks.len() * args.episodes) as u64);
+    let model_arg = match &args.controller {
+        ControllerChoice::Model(m) => Some(m.as_str()),
+        _ => None,
+    };
+    let mut rec = match &args.record {
+        Some(p) => Some(start_recording(p, cfg, &label, model_arg)?),
+        None => None,
+    };
     let mut rows = Vec::new();
     let mut all = Vec::new();
     for track in &tracks {
+        if crate::interrupt::requested() {
+            break;
+        }
         bar.set_message(track.name.clone());
         let (m, traces) = eval_track(
             cfg,
@@ -415,7 +477,11 @@ pub fn run(cli_cfg: &Config, args: &EvalArgs) -> Result<()> {
             args.seed,
             3,
             Some(&bar),
+            rec.as_mut().map(|r| r as &mut dyn episode::Observer),
         );
+        if m.is_empty() {
+            break;
+        }
         plot_path(&dir, track, &label, &traces)?;
         let controller = if model.is_some() {
             "sac-pid".to_string()
@@ -429,11 +495,14 @@ pub fn run(cli_cfg: &Config, args: &EvalArgs) -> Result<()> {
         );
     }
     bar.finish_and_clear();
+    if let Some(r) = rec {
+        finish_recording(r)?;
+    }
     let json = write_results(&dir, &rows, &all, serde_json::to_value(&changes)?)?;
     print_table(&rows, args.json);
     if args.json {
         println!("{json}");
     }
     eprintln!("run folder: {}", dir.display());
-    Ok(())
+    check_interrupted(&dir)
 }

@@ -6,6 +6,7 @@ pub mod compare;
 pub mod eval;
 mod paths;
 mod render;
+pub mod replay;
 pub mod table1;
 pub mod train;
 pub mod tune;
@@ -48,6 +49,7 @@ pub fn run(cmd: Command) -> Result<()> {
         Command::Tune { config, args } => tune::run(&config, &args),
         Command::Compare { config, args } => compare::run(&config, &args),
         Command::Table1 { config, args } => table1::run(&config, &args),
+        Command::Replay { config, args } => replay::run(&config, &args),
         Command::Bench { config, what } => {
             if what != "train" {
                 bench::closed_loop_table(&config)?;

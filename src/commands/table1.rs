@@ -100,6 +100,7 @@ pub fn run(cli_cfg: &Config, args: &Table1Args) -> Result<()> {
             args.seed,
             0,
             Some(&bar),
+            None,
         );
         rows.push(summarise(path, label, p.model.clone(), &m));
         let name = p.model.clone().unwrap_or_else(|| label.to_string());

@@ -15,7 +15,6 @@ use std::collections::VecDeque;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Options of `sacpid train`.
@@ -34,8 +33,6 @@ pub struct TrainArgs {
     /// Allow training on held-out suite paths.
     pub allow_heldout: bool,
 }
-
-static STOP: AtomicBool = AtomicBool::new(false);
 
 /// One metrics.csv row (columns of [`METRICS_HEADER`]).
 fn metrics_row(t: &Trainer, e: &EpisodeStats, eval: Option<f64>) -> String {
@@ -141,8 +138,7 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
         Vec::new()
     };
 
-    STOP.store(false, Ordering::SeqCst);
-    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    crate::interrupt::install();
     let total = cfg.train.episodes as u64;
     let bar = ProgressBar::new(total);
     bar.set_style(
@@ -160,7 +156,7 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     bar.set_position(trainer.st.episode);
     let mut t_ep = Instant::now();
     let mut recent: VecDeque<bool> = VecDeque::new();
-    let end = trainer.run(total, &STOP, |t, e, eval| {
+    let end = trainer.run(total, crate::interrupt::flag(), |t, e, eval| {
         let dt = t_ep.elapsed().as_secs_f64().max(1e-9);
         t_ep = Instant::now();
         recent.push_back(e.success);
@@ -199,7 +195,7 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     plots(&dir, &rows, &name)?;
-    let final_eval = trainer.evaluate(cfg.train.eval_episodes.max(5), cfg.seed ^ 0xE7A1);
+    let final_eval = trainer.evaluate(cfg.train.eval_episodes.max(5), cfg.seed ^ 0xE7A1)?;
     let st = &trainer.st;
     let summary = serde_json::json!({
         "name": name,

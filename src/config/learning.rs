@@ -146,6 +146,9 @@ pub struct TrainConfig {
     pub both_directions: Switch,
     /// Per-episode dynamics randomisation (off by default).
     pub randomize: DynamicsRandomize,
+    /// Record the periodic evaluation episodes as MCAP files in the run folder
+    /// (`recordings/eval_<episode>.mcap`; see `sacpid replay`).
+    pub record_eval: bool,
 }
 
 /// `auto`, `on` or `off`.
@@ -208,6 +211,7 @@ impl Default for TrainConfig {
             random_start: Switch::Auto,
             both_directions: Switch::Auto,
             randomize: DynamicsRandomize::default(),
+            record_eval: false,
         }
     }
 }

@@ -321,26 +321,41 @@ impl Trainer {
 
     /// Deterministic evaluation of the current policy: `episodes` jittered episodes from the
     /// start of every training path, forward, default robot (no learning).
-    pub fn evaluate(&self, episodes: usize, seed: u64) -> f64 {
+    pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<f64> {
         let mut cfg = self.cfg.clone();
         cfg.sim.start_jitter.enabled = true;
         let mut ctrl = SacPid::new("eval".into(), &self.agent.policy, &cfg.sac, &cfg.control);
+        let mut rec = match (cfg.train.record_eval, self.ckpt_dir.parent()) {
+            (true, Some(run)) => {
+                let path = run
+                    .join("recordings")
+                    .join(format!("eval_{:06}.mcap", self.st.episode));
+                let mut meta = crate::record::metadata(&cfg, "sac-pid", None);
+                meta.insert("checkpoint_episode".into(), self.st.episode.to_string());
+                Some(crate::record::EpisodeRecorder::create(
+                    &path, meta, "sac-pid",
+                )?)
+            }
+            _ => None,
+        };
         let mut ok = 0usize;
         for t in &self.tracks {
             let mut env = Env::new(&cfg, t.clone());
-            ok += (0..episodes)
-                .filter(|&i| {
-                    episode::run(
-                        &mut env,
-                        &mut ctrl,
-                        seed.wrapping_add(1_000_003 * (i as u64 + 1)),
-                        None,
-                    )
-                    .success
-                })
-                .count();
+            for i in 0..episodes {
+                let m = episode::run(
+                    &mut env,
+                    &mut ctrl,
+                    seed.wrapping_add(1_000_003 * (i as u64 + 1)),
+                    None,
+                    rec.as_mut().map(|r| r as &mut dyn episode::Observer),
+                );
+                ok += m.success as usize;
+            }
         }
-        ok as f64 / (episodes * self.tracks.len()).max(1) as f64
+        if let Some(r) = rec {
+            r.finish()?;
+        }
+        Ok(ok as f64 / (episodes * self.tracks.len()).max(1) as f64)
     }
 
     /// Step 3: write every network, optimiser, the replay buffer and the counters.
@@ -363,12 +378,14 @@ impl Trainer {
                 return Ok(RunEnd::Interrupted);
             };
             let every = self.cfg.train.eval_every as u64;
-            let eval = (every > 0 && self.st.episode % every == 0).then(|| {
-                self.evaluate(
-                    self.cfg.train.eval_episodes,
-                    self.cfg.seed ^ self.st.episode,
-                )
-            });
+            let eval = (every > 0 && self.st.episode % every == 0)
+                .then(|| {
+                    self.evaluate(
+                        self.cfg.train.eval_episodes,
+                        self.cfg.seed ^ self.st.episode,
+                    )
+                })
+                .transpose()?;
             report(self, &stats, eval)?;
             let interrupted = stop.load(Ordering::SeqCst);
             let every = self.cfg.train.checkpoint_every as u64;
