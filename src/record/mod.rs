@@ -190,7 +190,12 @@ impl Observer for EpisodeRecorder {
     fn end(&mut self, m: Option<&EpisodeMetrics>) {
         match m {
             Some(m) => {
-                let v = serde_json::to_value(m).ok();
+                // Without the wall-time field, so that a recording is a pure function of
+                // seed, config and code (re-recording unchanged behaviour gives the same bytes).
+                let mut v = serde_json::to_value(m).ok();
+                if let Some(o) = v.as_mut().and_then(|v| v.as_object_mut()) {
+                    o.remove("iteration_us");
+                }
                 self.event("end", v);
             }
             None => self.event("interrupted", None),
