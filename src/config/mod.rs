@@ -151,6 +151,14 @@ impl Config {
         pos("camera.hfov_deg", self.camera.hfov_deg);
         pos("camera.mount_height", self.camera.mount_height);
         pos("camera.pitch_deg", self.camera.pitch_deg);
+        if let Some(k) = &self.camera.intrinsics {
+            pos("camera.intrinsics.fx", k.fx);
+            pos("camera.intrinsics.fy", k.fy);
+            pos("camera.intrinsics.width", k.width as f64);
+            pos("camera.intrinsics.height", k.height as f64);
+            pos("camera.intrinsics.cx (+1)", k.cx.abs() + 1.0);
+            pos("camera.intrinsics.cy (+1)", k.cy.abs() + 1.0);
+        }
         pos("vision.ec_scale", self.vision.ec_scale);
         pos("sac.lr", self.sac.lr);
         if self.sim.substeps == 0 {

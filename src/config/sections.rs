@@ -144,6 +144,46 @@ pub struct CameraConfig {
     pub tape_albedo: f64,
     /// Appearance randomisation (all off by default).
     pub randomize: Randomize,
+    /// A real camera's calibrated intrinsics (`[camera.intrinsics]`); without them the
+    /// pinhole is ideal: fx = fy from `hfov_deg`, principal point at the image centre.
+    pub intrinsics: Option<Intrinsics>,
+}
+
+/// Pinhole intrinsics from a calibration (OpenCV's camera matrix K), in pixels of the
+/// calibration images; frames of that size are padded to width:height and scaled to the
+/// pipeline's size as `vision --image` does, and these are mapped the same way.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Intrinsics {
+    /// Focal lengths, px.
+    pub fx: f64,
+    pub fy: f64,
+    /// Principal point, px.
+    pub cx: f64,
+    pub cy: f64,
+    /// Size of the calibration images, px.
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Intrinsics {
+    /// (fx, fy, cx, cy) in the pipeline's `w` x `h` frame: frames narrower than w:h are padded
+    /// left and right equally, wider ones at the top (see `vision_images::pad_to_aspect`),
+    /// then scaled.
+    pub fn in_frame(&self, w: u32, h: u32) -> (f64, f64, f64, f64) {
+        let (w0, h0) = (self.width as f64, self.height as f64);
+        let aspect = w as f64 / h as f64;
+        let (pw, ph) = if w0 / h0 < aspect - 1e-9 {
+            ((h0 * aspect).round(), h0)
+        } else if w0 / h0 > aspect + 1e-9 {
+            (w0, (w0 / aspect).round())
+        } else {
+            (w0, h0)
+        };
+        let (ox, oy) = (((pw - w0) / 2.0).floor(), ph - h0);
+        let (sx, sy) = (w as f64 / pw, h as f64 / ph);
+        (self.fx * sx, self.fy * sy, (self.cx + ox) * sx, (self.cy + oy) * sy)
+    }
 }
 
 impl Default for CameraConfig {
@@ -160,6 +200,7 @@ impl Default for CameraConfig {
             floor_albedo: 0.85,
             tape_albedo: 0.08,
             randomize: Randomize::default(),
+            intrinsics: None,
         }
     }
 }

@@ -34,15 +34,19 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 impl Calibration {
     /// Calibration of the configured camera.
     pub fn from_config(c: &CameraConfig) -> Self {
-        let fx = (c.width as f64 / 2.0) / (c.hfov_deg.to_radians() / 2.0).tan();
+        let f = (c.width as f64 / 2.0) / (c.hfov_deg.to_radians() / 2.0).tan();
+        let (fx, fy, cx, cy) = match &c.intrinsics {
+            Some(k) => k.in_frame(c.width, c.height),
+            None => (f, f, c.width as f64 / 2.0, c.height as f64 / 2.0),
+        };
         let (sp, cp) = c.pitch_deg.to_radians().sin_cos();
         Self {
             width: c.width,
             height: c.height,
             fx,
-            fy: fx,
-            cx: c.width as f64 / 2.0,
-            cy: c.height as f64 / 2.0,
+            fy,
+            cx,
+            cy,
             pos: [c.mount_forward, c.mount_left, c.mount_height],
             axis: [cp, 0.0, -sp],
             right: [0.0, -1.0, 0.0],
@@ -89,6 +93,34 @@ impl Calibration {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn calibrated_intrinsics_map_through_padding_and_scaling() {
+        // A 640x480 calibration equal to the ideal 70-degree pinhole of the padded frame:
+        // the padded frame is 853x480 (pad 106 px left), so fx = 426.5 / tan(35 deg). The
+        // padded width rounds to whole pixels: equal to 0.1 % and 0.1 px.
+        let ideal = Calibration::from_config(&CameraConfig::default());
+        let f = 426.5 / 35f64.to_radians().tan();
+        let c = CameraConfig {
+            intrinsics: Some(crate::config::Intrinsics {
+                fx: f,
+                fy: f,
+                cx: 320.0,
+                cy: 240.0,
+                width: 640,
+                height: 480,
+            }),
+            ..CameraConfig::default()
+        };
+        let cal = Calibration::from_config(&c);
+        assert!((cal.fx / ideal.fx - 1.0).abs() < 1e-3 && (cal.fy / ideal.fy - 1.0).abs() < 1e-3);
+        assert!((cal.cx - ideal.cx).abs() < 0.1, "{} {}", cal.cx, ideal.cx);
+        assert!((cal.cy - ideal.cy).abs() < 0.1, "{} {}", cal.cy, ideal.cy);
+        // A wider-than-16:9 calibration is padded at the top: its principal point moves down.
+        let wide = crate::config::Intrinsics { fx: 500.0, fy: 500.0, cx: 500.0, cy: 200.0, width: 1000, height: 400 };
+        let (_, _, cx, cy) = wide.in_frame(128, 72);
+        assert!((cx - 64.0).abs() < 1e-9 && (cy - (200.0 + 163.0) * 72.0 / 563.0).abs() < 1e-9, "{cx} {cy}");
+    }
 
     #[test]
     fn project_inverts_unproject() {
