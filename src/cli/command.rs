@@ -42,6 +42,12 @@ pub enum Command {
     Bench {
         config: Config,
         what: String,
+        json: bool,
+        repeat: usize,
+    },
+    BenchTorch {
+        config: Config,
+        args: crate::commands::bench_torch::TorchArgs,
     },
     Tune {
         config: Config,
@@ -401,10 +407,52 @@ pub(super) fn from_cli(cli: Cli) -> Result<Command> {
                 config,
             }
         }
-        Cmd::Bench { what, cfg } => Command::Bench {
-            config: load_config(&cfg)?,
+        Cmd::Bench {
             what,
-        },
+            json,
+            repeat,
+            python,
+            script,
+            iters,
+            threads,
+            cfg,
+        } => {
+            if repeat == 0 || iters == 0 {
+                return Err(crate::error::InputError(
+                    "--repeat and --iters must be at least 1".into(),
+                )
+                .into());
+            }
+            if json && what == "loop" {
+                return Err(crate::error::InputError(
+                    "--json is for `bench train` and `bench compare-torch` (the loop table is text)"
+                        .into(),
+                )
+                .into());
+            }
+            let config = load_config(&cfg)?;
+            if what == "compare-torch" {
+                return Ok(Command::BenchTorch {
+                    config,
+                    args: crate::commands::bench_torch::TorchArgs {
+                        python,
+                        script,
+                        repeat,
+                        iters,
+                        threads: threads.unwrap_or_else(|| {
+                            std::thread::available_parallelism().map_or(1, |n| n.get())
+                        }),
+                        json,
+                    },
+                });
+            }
+            Command::Bench {
+                config,
+                what,
+                json,
+                repeat,
+            }
+        }
         Cmd::Config { cfg } => Command::Config {
             config: load_config(&cfg)?,
         },

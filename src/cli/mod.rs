@@ -314,10 +314,29 @@ enum Cmd {
         cfg: ConfigArgs,
     },
     /// Print timing tables: `loop` (per-stage and closed-loop throughput), `train` (SAC
-    /// gradient updates and policy inference), or `all`.
+    /// gradient updates and policy inference), `all`, or `compare-torch` (the PyTorch SAC v1
+    /// reference and sacpid's update, interleaved; needs torch in --python).
     Bench {
-        #[arg(value_parser = ["loop", "train", "all"], default_value = "all")]
+        #[arg(value_parser = ["loop", "train", "all", "compare-torch"], default_value = "all")]
         what: String,
+        /// `train`: one JSON object with every row instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Measure N interleaved rounds and report the median of their medians.
+        #[arg(long, default_value_t = 1)]
+        repeat: usize,
+        /// compare-torch: the Python interpreter that has torch and numpy.
+        #[arg(long, default_value = "python3")]
+        python: String,
+        /// compare-torch: the reference script.
+        #[arg(long, default_value = "benches/sac_v1_torch.py")]
+        script: PathBuf,
+        /// compare-torch: updates timed per round and side.
+        #[arg(long, default_value_t = 100)]
+        iters: usize,
+        /// compare-torch: PyTorch threads (default: one per core, as sacpid's pool).
+        #[arg(long)]
+        threads: Option<usize>,
         #[command(flatten)]
         cfg: ConfigArgs,
     },

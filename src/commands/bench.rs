@@ -8,13 +8,12 @@ use crate::sim::{Renderer, World};
 use crate::track::Track;
 use crate::vision::Pipeline;
 use anyhow::Result;
-use burn::tensor::Tensor;
 use std::hint::black_box;
 use std::sync::Arc;
 use std::time::Instant;
 
 /// Median of per-call wall times (microseconds) of `f` over `n` calls after a warm-up.
-fn median_us(n: usize, mut f: impl FnMut(usize)) -> f64 {
+pub(super) fn median_us(n: usize, mut f: impl FnMut(usize)) -> f64 {
     for i in 0..n / 10 {
         f(i);
     }
@@ -118,239 +117,26 @@ pub fn closed_loop_table(cfg: &Config) -> Result<()> {
     Ok(())
 }
 
-/// Mean milliseconds of one gradient update for `cfg`'s network and batch (20 updates after
-/// 3 warm-up ones), with the agent and the random replay it used.
-fn update_ms(
-    cfg: &crate::config::SacConfig,
-    seed: u64,
-) -> (f64, (crate::sac::agent::Agent, crate::sac::replay::Replay)) {
-    use crate::sac::agent::{Agent, rng_for};
-    use crate::sac::replay::{Batch, Replay};
-    let mut agent = Agent::new(cfg, seed);
-    let mut rng = rng_for(seed, 7, 0);
-    let replay = Replay::random(20_000, &mut rng);
-    let mut batch = Batch::default();
-    for _ in 0..3 {
-        replay.sample(cfg.batch_size, &mut rng, &mut batch);
-        agent.update(&batch);
-    }
-    let n = 20;
-    let t0 = Instant::now();
-    for _ in 0..n {
-        replay.sample(cfg.batch_size, &mut rng, &mut batch);
-        black_box(agent.update(&batch));
-    }
-    (t0.elapsed().as_secs_f64() * 1e3 / n as f64, (agent, replay))
+/// The CPU's model name (from /proc/cpuinfo; "unknown" elsewhere).
+pub fn cpu_name() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
 }
 
-/// One row of the table for `cfg`'s network and batch: update ms, single-state policy
-/// inference us, env steps/s with the policy acting, training steps/s (env step + update).
-fn update_rate(
-    cfg: &crate::config::SacConfig,
-    seed: u64,
-    run_cfg: &Config,
-    track: &Arc<Track>,
-) -> (f64, f64, f64, f64) {
-    use crate::sac::agent::rng_for;
-    use crate::sac::replay::OBS;
-    let (ms, (mut agent, replay)) = update_ms(cfg, seed);
-    let mut rng = rng_for(seed, 7, 1);
-    let obs = [0.1f32; OBS];
-    let infer = median_us(500, |_| {
-        black_box(agent.act(&obs, true, &mut rng));
-    });
-    let (acting, training) = env_rates(run_cfg, track, &mut agent, &replay);
-    (ms, infer, acting, training)
-}
-
-/// Environment steps per second with `agent`'s stochastic policy choosing the gains, without
-/// and with one gradient update per step (a training step), on path4.
-fn env_rates(
-    cfg: &Config,
-    track: &Arc<Track>,
-    agent: &mut crate::sac::agent::Agent,
-    replay: &crate::sac::replay::Replay,
-) -> (f64, f64) {
-    use crate::sac::agent::rng_for;
-    use crate::sac::controller::gains_from_action;
-    use crate::sac::replay::Batch;
-    let mut env = Env::new(cfg, track.clone());
-    let mut pid = DualPid::new(&cfg.control);
-    let mut rng = rng_for(cfg.seed, 8, 0);
-    let mut batch = Batch::default();
-    let mut state = env.reset(cfg.seed);
-    let mut run = |steps: usize, learn: bool, agent: &mut crate::sac::agent::Agent| {
-        let t0 = Instant::now();
-        for _ in 0..steps {
-            let out = match state {
-                Some(s) => {
-                    let a = agent.act(&s.0, false, &mut rng);
-                    pid.step(s.x4(), s.ec(), &gains_from_action(&a, &agent.cfg))
-                }
-                None => pid.hold(&gains_from_action(&[0.0; 6], &agent.cfg)),
-            };
-            let st = env.step(out.v, out.w);
-            state = st.state;
-            if st.done || st.truncated {
-                pid.reset();
-                state = env.reset(cfg.seed);
-            }
-            if learn {
-                replay.sample(agent.cfg.batch_size, &mut rng, &mut batch);
-                black_box(agent.update(&batch));
-            }
-        }
-        steps as f64 / t0.elapsed().as_secs_f64()
-    };
-    let acting = run(500, false, agent);
-    let training = run(
-        if agent.cfg.hidden_units > 128 {
-            20
-        } else {
-            300
-        },
-        true,
-        agent,
-    );
-    (acting, training)
-}
-
-pub fn train_table(cfg: &Config) -> Result<()> {
-    let paper = crate::config::SacConfig::default();
-    let fast = crate::config::Config::load(Some(std::path::Path::new("configs/fast.toml")), &[])
-        .map(|c| c.sac)
-        .unwrap_or_else(|_| crate::config::SacConfig {
-            hidden_units: 64,
-            batch_size: 128,
-            ..paper.clone()
-        });
-    // Where the time goes: one raw 512 x 512 x 512 GEMM on the same backend.
-    let dev = crate::sac::backend::device().inner();
-    let a = Tensor::<2>::ones([512, 512], &dev);
-    let b = Tensor::<2>::ones([512, 512], &dev);
-    // Forward passes multiply A B; backward passes A^T B (weight gradients) and A B^T (input
-    // gradients), which the GEMM reads through strided views.
-    type Gemm = fn(&Tensor<2>, &Tensor<2>) -> Tensor<2>;
-    let layouts: [(&str, Gemm); 3] = [
-        ("A B", |a, b| a.clone().matmul(b.clone())),
-        ("A^T B", |a, b| a.clone().transpose().matmul(b.clone())),
-        ("A B^T", |a, b| a.clone().matmul(b.clone().transpose())),
-    ];
-    for (label, f) in layouts {
-        let gemm = median_us(50, |_| {
-            black_box(f(&a, &b).into_data());
-        });
-        println!(
-            "raw GEMM 512x512x512 {label:<6} ({}): {:.2} ms = {:.0} GFLOP/s",
-            crate::sac::backend::NAME,
-            gemm / 1e3,
-            2.0 * 512f64.powi(3) / (gemm * 1e3)
-        );
+/// Median of a list (NaN-free).
+pub fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
     }
-    // One control step of SAC-PID with the paper's policy: vision + 2x512 policy + dual PID.
-    {
-        use crate::control::Controller;
-        let track = Track::load("path4")?;
-        let r = Renderer::new(&track, &cfg.camera);
-        let frames: Vec<_> = (0..32)
-            .map(|i| r.render(&track.pose_at(i as f64 * track.main.length / 32.0, 0.02, 0.03)))
-            .collect();
-        let mut pipe = Pipeline::new(r.calib, &cfg.vision);
-        let agent = crate::sac::agent::Agent::new(&crate::config::SacConfig::default(), cfg.seed);
-        let mut ctrl = crate::sac::controller::SacPid::new(
-            "bench".into(),
-            &agent.policy,
-            &agent.cfg,
-            &cfg.control,
-        );
-        let step = median_us(2000, |i| {
-            let p = pipe.process(&frames[i % 32], 0.3, 0.1);
-            black_box(ctrl.step(p.state.as_ref()));
-        });
-        println!("control step, vision + 2x512 policy + dual PID: {step:.1} us (median)");
-    }
-    // The part of an update that does not scale with the batch: the same 2x512 nets at
-    // batch 8 (GEMMs ~1/64 of the work) leave Adam on ~0.8 M parameters, per-op dispatch and
-    // autodiff bookkeeping.
-    {
-        let small = crate::config::SacConfig {
-            batch_size: 8,
-            ..paper.clone()
-        };
-        let (ms, _) = update_ms(&small, cfg.seed);
-        println!(
-            "paper 2x512 SacV1 update at batch 8 (Adam, per-op and autodiff overhead): {ms:.2} ms"
-        );
-    }
-    // The project's own share of an update: sampling a minibatch of 512 from the replay
-    // buffer and uploading its five arrays as tensors.
-    {
-        use crate::sac::agent::{BatchTensors, rng_for};
-        use crate::sac::replay::{Batch, Replay};
-        let mut rng = rng_for(cfg.seed, 9, 0);
-        let replay = Replay::random(200_000, &mut rng);
-        let mut batch = Batch::default();
-        let dev = crate::sac::backend::device();
-        let us = median_us(200, |_| {
-            replay.sample(paper.batch_size, &mut rng, &mut batch);
-            black_box(BatchTensors::upload(&batch, &dev));
-        });
-        println!(
-            "replay sample + upload, batch 512 (the project's share of an update): {us:.0} us"
-        );
-    }
-    println!(
-        "sacpid bench train (burn {} CPU backend, one process; env steps on path4 with the \
-         stochastic policy choosing gains, train steps = env step + one update)",
-        crate::sac::backend::NAME
-    );
-    println!(
-        "{:<30} {:>10} {:>10} {:>14} {:>14} {:>14}",
-        "network / batch",
-        "update ms",
-        "updates/s",
-        "policy act us",
-        "env steps/s",
-        "train steps/s"
-    );
-    let track = Arc::new(Track::load("path4")?);
-    for (label, sc) in [
-        (
-            format!(
-                "paper {}x{} / {}",
-                sc_layers(&paper),
-                paper.hidden_units,
-                paper.batch_size
-            ),
-            paper.clone(),
-        ),
-        (
-            format!(
-                "fast {}x{} / {}",
-                sc_layers(&fast),
-                fast.hidden_units,
-                fast.batch_size
-            ),
-            fast.clone(),
-        ),
-    ] {
-        for algo in [crate::config::SacAlgo::SacV1, crate::config::SacAlgo::SacV2] {
-            let sc = crate::config::SacConfig { algo, ..sc.clone() };
-            let (ms, infer, acting, training) = update_rate(&sc, cfg.seed, cfg, &track);
-            println!(
-                "{:<30} {:>10.2} {:>10.1} {:>14.1} {:>14.0} {:>14.0}",
-                format!("{label} {algo:?}"),
-                ms,
-                1e3 / ms,
-                infer,
-                acting,
-                training
-            );
-        }
-    }
-    Ok(())
-}
-
-fn sc_layers(c: &crate::config::SacConfig) -> usize {
-    c.hidden_layers
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { (v[n / 2 - 1] + v[n / 2]) / 2.0 }
 }

@@ -2,6 +2,8 @@
 //! file and the problem; [`exit_code`] maps bad input to exit code 2.
 
 mod bench;
+pub mod bench_torch;
+pub mod bench_train;
 pub mod compare;
 pub mod eval;
 mod paths;
@@ -50,15 +52,26 @@ pub fn run(cmd: Command) -> Result<()> {
         Command::Compare { config, args } => compare::run(&config, &args),
         Command::Table1 { config, args } => table1::run(&config, &args),
         Command::Replay { config, args } => replay::run(&config, &args),
-        Command::Bench { config, what } => {
-            if what != "train" {
+        Command::Bench {
+            config,
+            what,
+            json,
+            repeat,
+        } => {
+            if what != "train" && !json {
                 bench::closed_loop_table(&config)?;
             }
             if what != "loop" {
-                bench::train_table(&config)?;
+                let b = bench_train::measure(&config, repeat)?;
+                if json {
+                    println!("{}", serde_json::to_string(&b)?);
+                } else {
+                    bench_train::print(&b);
+                }
             }
             Ok(())
         }
+        Command::BenchTorch { config, args } => bench_torch::run(&config, &args),
         Command::Config { config } => {
             print!("{}", config.to_toml());
             Ok(())

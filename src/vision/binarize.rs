@@ -66,6 +66,22 @@ pub fn otsu(hist: &[u32; 256]) -> Option<(u8, f64, f64)> {
     best.map(|(t, _, m0, m1)| (t, m0, m1))
 }
 
+/// Grey-level histogram (four interleaved counters, summed: see [`flatten`]).
+pub fn histogram(grey: &[u8]) -> [u32; 256] {
+    let mut h4 = [[0u32; 256]; 4];
+    let mut quads = grey.chunks_exact(4);
+    for q in &mut quads {
+        h4[0][q[0] as usize] += 1;
+        h4[1][q[1] as usize] += 1;
+        h4[2][q[2] as usize] += 1;
+        h4[3][q[3] as usize] += 1;
+    }
+    for &g in quads.remainder() {
+        h4[0][g as usize] += 1;
+    }
+    std::array::from_fn(|i| h4[0][i] + h4[1][i] + h4[2][i] + h4[3][i])
+}
+
 /// Block size of the background estimate, px.
 const BLOCK: (usize, usize) = (16, 12);
 
@@ -73,22 +89,32 @@ const BLOCK: (usize, usize) = (16, 12);
 pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
     let (bw, bh) = (width.div_ceil(BLOCK.0), height.div_ceil(BLOCK.1));
     let mut bg = vec![0f32; bw * bh];
-    let mut hist = [0u16; 256];
+    // Four interleaved histograms: consecutive pixels of one grey level (most of a flat
+    // floor) would otherwise serialise on one counter's load-increment-store.
+    let mut hist = [[0u16; 256]; 4];
     for by in 0..bh {
         for bx in 0..bw {
-            hist.iter_mut().for_each(|h| *h = 0);
+            hist.iter_mut().for_each(|h| h.fill(0));
             let (x0, y0) = (bx * BLOCK.0, by * BLOCK.1);
             let (x1, y1) = ((x0 + BLOCK.0).min(width), (y0 + BLOCK.1).min(height));
             for y in y0..y1 {
-                for &g in &grey[y * width + x0..y * width + x1] {
-                    hist[g as usize] += 1;
+                let row = &grey[y * width + x0..y * width + x1];
+                let mut quads = row.chunks_exact(4);
+                for q in &mut quads {
+                    hist[0][q[0] as usize] += 1;
+                    hist[1][q[1] as usize] += 1;
+                    hist[2][q[2] as usize] += 1;
+                    hist[3][q[3] as usize] += 1;
+                }
+                for &g in quads.remainder() {
+                    hist[0][g as usize] += 1;
                 }
             }
             let n = ((x1 - x0) * (y1 - y0)) as u32;
             let mut need = n / 10; // top 10 %
             let mut level = 255;
             while level > 0 {
-                let h = hist[level] as u32;
+                let h = hist.iter().map(|h| h[level] as u32).sum::<u32>();
                 if h > need {
                     break;
                 }
@@ -138,11 +164,7 @@ pub fn binarize(grey: &mut [u8], width: usize, height: usize, cfg: &VisionConfig
     let threshold = match cfg.threshold_method {
         ThresholdMethod::Fixed => Some(cfg.threshold),
         ThresholdMethod::Otsu => {
-            let mut hist = [0u32; 256];
-            for &g in grey.iter() {
-                hist[g as usize] += 1;
-            }
-            otsu(&hist).and_then(|(t, m0, m1)| {
+            otsu(&histogram(grey)).and_then(|(t, m0, m1)| {
                 (m1 - m0 >= cfg.min_contrast).then_some(t.min(cfg.threshold_cap))
             })
         }
