@@ -256,9 +256,11 @@ pub fn measure(cfg: &Config, repeat: usize) -> Result<TrainBench> {
             (l, sc, a)
         })
         .collect();
-    let rounds = (0..repeat.max(1))
-        .map(|_| round(cfg, &mut agents, &replay))
-        .collect::<Result<Vec<_>>>()?;
+    let rounds = crate::sac::backend::in_pool(|| {
+        (0..repeat.max(1))
+            .map(|_| round(cfg, &mut agents, &replay))
+            .collect::<Result<Vec<_>>>()
+    })?;
     Ok(combine(rounds))
 }
 
@@ -293,5 +295,5 @@ pub fn paper_update_ms(seed: u64, n: usize) -> f64 {
     let mut agent = Agent::new(&sc, seed);
     let mut rng = rng_for(seed, 7, 0);
     let replay = Replay::random(20_000, &mut rng);
-    update_ms(&mut agent, &replay, sc.batch_size, n, seed)
+    crate::sac::backend::in_pool(|| update_ms(&mut agent, &replay, sc.batch_size, n, seed))
 }

@@ -156,7 +156,7 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     bar.set_position(trainer.st.episode);
     let mut t_ep = Instant::now();
     let mut recent: VecDeque<bool> = VecDeque::new();
-    let end = trainer.run(total, crate::interrupt::flag(), |t, e, eval| {
+    let end = crate::sac::backend::in_pool(|| trainer.run(total, crate::interrupt::flag(), |t, e, eval| {
         let dt = t_ep.elapsed().as_secs_f64().max(1e-9);
         t_ep = Instant::now();
         recent.push_back(e.success);
@@ -176,7 +176,7 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
             eval.map_or(String::new(), |e| format!(" | eval {:.0}%", 100.0 * e))
         ));
         Ok(())
-    });
+    }));
     match end? {
         RunEnd::Interrupted => {
             bar.abandon();
