@@ -30,7 +30,12 @@ fn torch_round(a: &TorchArgs) -> Result<f64> {
     let out = Command::new(&a.python)
         .arg(&a.script)
         .args(["--hidden", "512", "--batch", "512"])
-        .args(["--iters", &a.iters.to_string(), "--threads", &a.threads.to_string()])
+        .args([
+            "--iters",
+            &a.iters.to_string(),
+            "--threads",
+            &a.threads.to_string(),
+        ])
         .output()
         .with_context(|| format!("running {} {}", a.python, a.script.display()))?;
     let text = String::from_utf8_lossy(&out.stdout);
@@ -41,7 +46,10 @@ fn torch_round(a: &TorchArgs) -> Result<f64> {
             anyhow::anyhow!(
                 "{} printed no RESULT line: {}",
                 a.script.display(),
-                String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or("")
+                String::from_utf8_lossy(&out.stderr)
+                    .lines()
+                    .last()
+                    .unwrap_or("")
             )
         })?;
     let v: serde_json::Value = serde_json::from_str(line)?;
@@ -50,7 +58,10 @@ fn torch_round(a: &TorchArgs) -> Result<f64> {
 
 /// Whether `python` can import torch (and numpy); the reason if not.
 fn torch_missing(python: &str) -> Option<String> {
-    match Command::new(python).args(["-c", "import torch, numpy"]).output() {
+    match Command::new(python)
+        .args(["-c", "import torch, numpy"])
+        .output()
+    {
         Err(e) => Some(format!("cannot run {python}: {e}")),
         Ok(o) if !o.status.success() => Some(
             String::from_utf8_lossy(&o.stderr)
@@ -65,7 +76,9 @@ fn torch_missing(python: &str) -> Option<String> {
 
 pub fn run(cfg: &Config, a: &TorchArgs) -> Result<()> {
     if !a.script.is_file() {
-        return Err(InputError(format!("reference script {} not found", a.script.display())).into());
+        return Err(
+            InputError(format!("reference script {} not found", a.script.display())).into(),
+        );
     }
     if let Some(why) = torch_missing(&a.python) {
         eprintln!(
@@ -78,8 +91,16 @@ pub fn run(cfg: &Config, a: &TorchArgs) -> Result<()> {
     let (mut torch, mut ours) = (Vec::new(), Vec::new());
     for k in 0..a.repeat.max(1) {
         torch.push(torch_round(a)?);
-        ours.push(super::bench_train::paper_update_ms(cfg.seed + k as u64, a.iters));
-        eprintln!("round {}: torch {:.2} ms, sacpid {:.2} ms", k + 1, torch[k], ours[k]);
+        ours.push(super::bench_train::paper_update_ms(
+            cfg.seed + k as u64,
+            a.iters,
+        ));
+        eprintln!(
+            "round {}: torch {:.2} ms, sacpid {:.2} ms",
+            k + 1,
+            torch[k],
+            ours[k]
+        );
     }
     let (mt, mo) = (median(&torch), median(&ours));
     let json = serde_json::json!({

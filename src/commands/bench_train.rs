@@ -60,7 +60,13 @@ pub struct TrainBench {
 }
 
 /// Median ms of one gradient update over `n` updates (after 3 warm-up ones).
-pub fn update_ms(agent: &mut Agent, replay: &Replay, batch_size: usize, n: usize, seed: u64) -> f64 {
+pub fn update_ms(
+    agent: &mut Agent,
+    replay: &Replay,
+    batch_size: usize,
+    n: usize,
+    seed: u64,
+) -> f64 {
     let mut rng = rng_for(seed, 7, agent.updates);
     let mut batch = Batch::default();
     for _ in 0..3 {
@@ -111,7 +117,15 @@ fn env_rates(cfg: &Config, track: &Arc<Track>, agent: &mut Agent, replay: &Repla
         steps as f64 / t0.elapsed().as_secs_f64()
     };
     let acting = run(500, false, agent);
-    let training = run(if agent.cfg.hidden_units > 128 { 20 } else { 300 }, true, agent);
+    let training = run(
+        if agent.cfg.hidden_units > 128 {
+            20
+        } else {
+            300
+        },
+        true,
+        agent,
+    );
     (acting, training)
 }
 
@@ -127,7 +141,10 @@ fn configs() -> Vec<(String, SacConfig)> {
     let mut out = Vec::new();
     for (name, sc) in [("paper", paper), ("fast", fast)] {
         for algo in [SacAlgo::SacV1, SacAlgo::SacV2] {
-            let label = format!("{name} {}x{} / {} {algo:?}", sc.hidden_layers, sc.hidden_units, sc.batch_size);
+            let label = format!(
+                "{name} {}x{} / {} {algo:?}",
+                sc.hidden_layers, sc.hidden_units, sc.batch_size
+            );
             out.push((label, SacConfig { algo, ..sc.clone() }));
         }
     }
@@ -135,7 +152,11 @@ fn configs() -> Vec<(String, SacConfig)> {
 }
 
 /// One round of every measurement.
-fn round(cfg: &Config, agents: &mut [(String, SacConfig, Agent)], replay: &Replay) -> Result<TrainBench> {
+fn round(
+    cfg: &Config,
+    agents: &mut [(String, SacConfig, Agent)],
+    replay: &Replay,
+) -> Result<TrainBench> {
     let dev = crate::sac::backend::device().inner();
     let a = Tensor::<2>::ones([512, 512], &dev);
     let b = Tensor::<2>::ones([512, 512], &dev);
@@ -153,7 +174,11 @@ fn round(cfg: &Config, agents: &mut [(String, SacConfig, Agent)], replay: &Repla
             let us = median_us(50, |_| {
                 black_box(f(&a, &b).into_data());
             });
-            (label.to_string(), us / 1e3, 2.0 * 512f64.powi(3) / (us * 1e3))
+            (
+                label.to_string(),
+                us / 1e3,
+                2.0 * 512f64.powi(3) / (us * 1e3),
+            )
         })
         .collect();
     // One control step of SAC-PID with the paper's policy: vision + 2x512 policy + dual PID.
@@ -164,7 +189,12 @@ fn round(cfg: &Config, agents: &mut [(String, SacConfig, Agent)], replay: &Repla
         .collect();
     let mut pipe = Pipeline::new(r.calib, &cfg.vision);
     let paper_agent = &agents[0].2;
-    let mut ctrl = crate::sac::controller::SacPid::new("bench".into(), &paper_agent.policy, &paper_agent.cfg, &cfg.control);
+    let mut ctrl = crate::sac::controller::SacPid::new(
+        "bench".into(),
+        &paper_agent.policy,
+        &paper_agent.cfg,
+        &cfg.control,
+    );
     let control_step_us = median_us(2000, |i| {
         let p = pipe.process(&frames[i % 32], 0.3, 0.1);
         black_box(ctrl.step(p.state.as_ref()));
@@ -273,17 +303,36 @@ pub fn print(b: &TrainBench) {
         println!("raw GEMM 512x512x512 {label:<6}: {ms:.2} ms = {gf:.0} GFLOP/s");
     }
     println!("vision frame -> state: {:.1} us", b.vision_us);
-    println!("control step, vision + 2x512 policy + dual PID: {:.1} us", b.control_step_us);
-    println!("paper 2x512 SacV1 update at batch 8 (Adam, per-op and autodiff overhead): {:.2} ms", b.update_batch8_ms);
-    println!("replay sample + upload, batch 512: {:.0} us", b.replay_upload_us);
+    println!(
+        "control step, vision + 2x512 policy + dual PID: {:.1} us",
+        b.control_step_us
+    );
+    println!(
+        "paper 2x512 SacV1 update at batch 8 (Adam, per-op and autodiff overhead): {:.2} ms",
+        b.update_batch8_ms
+    );
+    println!(
+        "replay sample + upload, batch 512: {:.0} us",
+        b.replay_upload_us
+    );
     println!(
         "{:<30} {:>10} {:>10} {:>14} {:>14} {:>14}",
-        "network / batch", "update ms", "updates/s", "policy act us", "env steps/s", "train steps/s"
+        "network / batch",
+        "update ms",
+        "updates/s",
+        "policy act us",
+        "env steps/s",
+        "train steps/s"
     );
     for r in &b.rows {
         println!(
             "{:<30} {:>10.2} {:>10.1} {:>14.1} {:>14.0} {:>14.0}",
-            r.label, r.update_ms, r.updates_per_s, r.policy_act_us, r.env_steps_per_s, r.train_steps_per_s
+            r.label,
+            r.update_ms,
+            r.updates_per_s,
+            r.policy_act_us,
+            r.env_steps_per_s,
+            r.train_steps_per_s
         );
     }
 }

@@ -156,27 +156,29 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     bar.set_position(trainer.st.episode);
     let mut t_ep = Instant::now();
     let mut recent: VecDeque<bool> = VecDeque::new();
-    let end = crate::sac::backend::in_pool(|| trainer.run(total, crate::interrupt::flag(), |t, e, eval| {
-        let dt = t_ep.elapsed().as_secs_f64().max(1e-9);
-        t_ep = Instant::now();
-        recent.push_back(e.success);
-        if recent.len() > 20 {
-            recent.pop_front();
-        }
-        rows.push(metrics_row(t, e, eval));
-        write_metrics(&dir, &rows)?;
-        bar.set_position(t.st.episode);
-        bar.set_message(format!(
-            "success {:.0}% | {} | return {:.1} | {:.0} env steps/s | {:.0} updates/s{}",
-            100.0 * recent.iter().filter(|&&s| s).count() as f64 / recent.len() as f64,
-            e.path,
-            e.ret,
-            e.env_steps as f64 / dt,
-            e.updates as f64 / dt,
-            eval.map_or(String::new(), |e| format!(" | eval {:.0}%", 100.0 * e))
-        ));
-        Ok(())
-    }));
+    let end = crate::sac::backend::in_pool(|| {
+        trainer.run(total, crate::interrupt::flag(), |t, e, eval| {
+            let dt = t_ep.elapsed().as_secs_f64().max(1e-9);
+            t_ep = Instant::now();
+            recent.push_back(e.success);
+            if recent.len() > 20 {
+                recent.pop_front();
+            }
+            rows.push(metrics_row(t, e, eval));
+            write_metrics(&dir, &rows)?;
+            bar.set_position(t.st.episode);
+            bar.set_message(format!(
+                "success {:.0}% | {} | return {:.1} | {:.0} env steps/s | {:.0} updates/s{}",
+                100.0 * recent.iter().filter(|&&s| s).count() as f64 / recent.len() as f64,
+                e.path,
+                e.ret,
+                e.env_steps as f64 / dt,
+                e.updates as f64 / dt,
+                eval.map_or(String::new(), |e| format!(" | eval {:.0}%", 100.0 * e))
+            ));
+            Ok(())
+        })
+    });
     match end? {
         RunEnd::Interrupted => {
             bar.abandon();

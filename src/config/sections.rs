@@ -182,7 +182,12 @@ impl Intrinsics {
         };
         let (ox, oy) = (((pw - w0) / 2.0).floor(), ph - h0);
         let (sx, sy) = (w as f64 / pw, h as f64 / ph);
-        (self.fx * sx, self.fy * sy, (self.cx + ox) * sx, (self.cy + oy) * sy)
+        (
+            self.fx * sx,
+            self.fy * sy,
+            (self.cx + ox) * sx,
+            (self.cy + oy) * sy,
+        )
     }
 }
 

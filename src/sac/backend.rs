@@ -37,7 +37,12 @@ pub fn device() -> Device {
 /// 51 ms inside. Results are bit-identical (the split never changes a GEMM's summation order).
 pub fn in_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
-    match POOL.get_or_init(|| rayon::ThreadPoolBuilder::new().thread_name(|i| format!("sacpid-{i}")).build().ok()) {
+    match POOL.get_or_init(|| {
+        rayon::ThreadPoolBuilder::new()
+            .thread_name(|i| format!("sacpid-{i}"))
+            .build()
+            .ok()
+    }) {
         Some(pool) => pool.install(f),
         None => f(),
     }

@@ -117,9 +117,19 @@ mod tests {
         assert!((cal.cx - ideal.cx).abs() < 0.1, "{} {}", cal.cx, ideal.cx);
         assert!((cal.cy - ideal.cy).abs() < 0.1, "{} {}", cal.cy, ideal.cy);
         // A wider-than-16:9 calibration is padded at the top: its principal point moves down.
-        let wide = crate::config::Intrinsics { fx: 500.0, fy: 500.0, cx: 500.0, cy: 200.0, width: 1000, height: 400 };
+        let wide = crate::config::Intrinsics {
+            fx: 500.0,
+            fy: 500.0,
+            cx: 500.0,
+            cy: 200.0,
+            width: 1000,
+            height: 400,
+        };
         let (_, _, cx, cy) = wide.in_frame(128, 72);
-        assert!((cx - 64.0).abs() < 1e-9 && (cy - (200.0 + 163.0) * 72.0 / 563.0).abs() < 1e-9, "{cx} {cy}");
+        assert!(
+            (cx - 64.0).abs() < 1e-9 && (cy - (200.0 + 163.0) * 72.0 / 563.0).abs() < 1e-9,
+            "{cx} {cy}"
+        );
     }
 
     #[test]

@@ -82,6 +82,10 @@ pub fn histogram(grey: &[u8]) -> [u32; 256] {
     std::array::from_fn(|i| h4[0][i] + h4[1][i] + h4[2][i] + h4[3][i])
 }
 
+/// A block's background below this fraction of its brightest neighbour's is tape (see
+/// [`flatten`]).
+const BAND_RATIO: f32 = 0.5;
+
 /// Block size of the background estimate, px.
 const BLOCK: (usize, usize) = (16, 12);
 
@@ -124,6 +128,27 @@ pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
             bg[by * bw + bx] = (level as f32).max(8.0);
         }
     }
+    // A block inside a band of tape wider than the block has tape as its top-10 % level, and
+    // dividing by it would turn the inside of the band into floor. Lighting varies slowly
+    // from block to block, tape against floor by 3x or more: a block darker than
+    // `BAND_RATIO` of its brightest neighbour takes that neighbour's level. Three passes
+    // fill bands up to six blocks (96 px) across from their edges.
+    for _ in 0..3 {
+        let prev = bg.clone();
+        for by in 0..bh {
+            for bx in 0..bw {
+                let mut brightest = 0f32;
+                for ny in by.saturating_sub(1)..(by + 2).min(bh) {
+                    for nx in bx.saturating_sub(1)..(bx + 2).min(bw) {
+                        brightest = brightest.max(prev[ny * bw + nx]);
+                    }
+                }
+                if prev[by * bw + bx] < BAND_RATIO * brightest {
+                    bg[by * bw + bx] = brightest;
+                }
+            }
+        }
+    }
     // Bilinear interpolation of the gain 230 / background between block centres; the column
     // weights are shared by all rows, the row weights by all columns.
     for b in bg.iter_mut() {
@@ -163,11 +188,9 @@ pub fn binarize(grey: &mut [u8], width: usize, height: usize, cfg: &VisionConfig
     mask.data.clear();
     let threshold = match cfg.threshold_method {
         ThresholdMethod::Fixed => Some(cfg.threshold),
-        ThresholdMethod::Otsu => {
-            otsu(&histogram(grey)).and_then(|(t, m0, m1)| {
-                (m1 - m0 >= cfg.min_contrast).then_some(t.min(cfg.threshold_cap))
-            })
-        }
+        ThresholdMethod::Otsu => otsu(&histogram(grey)).and_then(|(t, m0, m1)| {
+            (m1 - m0 >= cfg.min_contrast).then_some(t.min(cfg.threshold_cap))
+        }),
     };
     mask.threshold = threshold;
     match threshold {

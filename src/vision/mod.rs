@@ -167,7 +167,11 @@ impl Pipeline {
         }
         let ec = (c_robot - c_line.unwrap_or(0.0)) / self.cfg.ec_scale;
         // NaN (a degenerate fit, or NaN odometry) would pass a clamp: e_c is then 0.
-        s[10] = if ec.is_finite() { ec.clamp(-1.0, 1.0) as f32 } else { 0.0 };
+        s[10] = if ec.is_finite() {
+            ec.clamp(-1.0, 1.0) as f32
+        } else {
+            0.0
+        };
         if s[..10].iter().any(|v| !v.is_finite()) {
             return Perception {
                 state: None,
@@ -220,7 +224,10 @@ mod contract_tests {
             let p = pipe.process(img, v, w);
             if let Some(s) = p.state {
                 for (k, x) in s.0[..11].iter().enumerate() {
-                    assert!(x.is_finite() && (-1.0..=1.0).contains(x), "{what}: s[{k}] = {x}");
+                    assert!(
+                        x.is_finite() && (-1.0..=1.0).contains(x),
+                        "{what}: s[{k}] = {x}"
+                    );
                 }
             }
         }
@@ -243,13 +250,34 @@ mod contract_tests {
         let mut cases: Vec<(String, RgbImage)> = vec![
             ("black".into(), frame(w, h, |_, _| 0)),
             ("white".into(), frame(w, h, |_, _| 255)),
-            ("checkerboard".into(), frame(w, h, |x, y| if (x / 8 + y / 8) % 2 == 0 { 0 } else { 255 })),
-            ("pixel checkerboard".into(), frame(w, h, |x, y| if (x + y) % 2 == 0 { 0 } else { 255 })),
-            ("single-pixel line".into(), frame(w, h, |x, _| if x == w / 2 { 0 } else { 230 })),
-            ("single pixel".into(), frame(w, h, |x, y| if x == 3 && y == h - 1 { 0 } else { 230 })),
-            ("left edge band".into(), frame(w, h, |x, _| if x < 3 { 0 } else { 230 })),
-            ("right edge band".into(), frame(w, h, |x, _| if x + 3 >= w { 0 } else { 230 })),
-            ("bottom half dark".into(), frame(w, h, |_, y| if y > h / 2 { 10 } else { 230 })),
+            (
+                "checkerboard".into(),
+                frame(w, h, |x, y| if (x / 8 + y / 8) % 2 == 0 { 0 } else { 255 }),
+            ),
+            (
+                "pixel checkerboard".into(),
+                frame(w, h, |x, y| if (x + y) % 2 == 0 { 0 } else { 255 }),
+            ),
+            (
+                "single-pixel line".into(),
+                frame(w, h, |x, _| if x == w / 2 { 0 } else { 230 }),
+            ),
+            (
+                "single pixel".into(),
+                frame(w, h, |x, y| if x == 3 && y == h - 1 { 0 } else { 230 }),
+            ),
+            (
+                "left edge band".into(),
+                frame(w, h, |x, _| if x < 3 { 0 } else { 230 }),
+            ),
+            (
+                "right edge band".into(),
+                frame(w, h, |x, _| if x + 3 >= w { 0 } else { 230 }),
+            ),
+            (
+                "bottom half dark".into(),
+                frame(w, h, |_, y| if y > h / 2 { 10 } else { 230 }),
+            ),
             ("1x1".into(), frame(1, 1, |_, _| 0)),
             ("640x480 noise".into(), {
                 let mut r = StdRng::seed_from_u64(1);

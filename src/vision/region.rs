@@ -66,6 +66,10 @@ fn boundary_normal(mask: &Mask, x: isize, y: usize, cfg: &VisionConfig) -> bool 
     classify(mask, x, y as isize, cfg.tau1, cfg.tau2, cfg.floor_value) == BoundaryKind::Normal
 }
 
+/// Weight of a run's width against its distance from the prediction (px per px) when the
+/// tape splits: the continuation that runs most nearly along the view is the narrowest.
+const WIDTH_WEIGHT: f64 = 2.0;
+
 enum Mode {
     Tracking,
     Bridging {
@@ -102,16 +106,22 @@ fn grow_once(
     let (w, h) = (mask.width, mask.height);
     let centre = w as f64 / 2.0;
     // Start: the run nearest the image centre in the lowest row (of the bottom third) with tape.
+    // A run across the whole width is a crossing under the camera, not the line: its ends
+    // are the image borders, and a boundary fit through them points anywhere.
     let mut y = h;
     let mut start = None;
     while y > h - h / 3 {
         y -= 1;
         runs(mask, y, rs);
-        if let Some(&run) = rs.iter().min_by(|a, b| {
-            let ca = (a.0 + a.1) as f64 / 2.0 - centre;
-            let cb = (b.0 + b.1) as f64 / 2.0 - centre;
-            ca.abs().partial_cmp(&cb.abs()).unwrap()
-        }) {
+        if let Some(&run) = rs
+            .iter()
+            .filter(|r| !(r.0 == 0 && r.1 == w - 1))
+            .min_by(|a, b| {
+                let ca = (a.0 + a.1) as f64 / 2.0 - centre;
+                let cb = (b.0 + b.1) as f64 / 2.0 - centre;
+                ca.abs().partial_cmp(&cb.abs()).unwrap()
+            })
+        {
             start = Some(run);
             break;
         }
@@ -146,7 +156,8 @@ fn grow_once(
                     // prediction and, of those, the narrowest run: the tape that runs most
                     // nearly along the view, not a branch or crossing leaving sideways.
                     let score = |r: &(usize, usize)| {
-                        ((r.0 + r.1) as f64 / 2.0 - pred).abs() + (r.1 - r.0 + 1) as f64
+                        ((r.0 + r.1) as f64 / 2.0 - pred).abs()
+                            + WIDTH_WEIGHT * (r.1 - r.0 + 1) as f64
                     };
                     score(a).partial_cmp(&score(b)).unwrap()
                 });
@@ -166,7 +177,7 @@ fn grow_once(
                 let jump = width > 1.3 * recent + 1.5;
                 let tracked = trace.spans.iter().rev().take_while(|s| !s.fitted).count();
                 if (left_fork || right_fork || jump || split)
-                    && tracked >= 3
+                    && tracked >= 1
                     && !suppressed.contains(&y)
                 {
                     // Fit on the rows before the widening began: drop trailing rows already
@@ -175,12 +186,19 @@ fn grow_once(
                     while end > n - tracked + 2 && trace.spans[end - 1].width() > recent + 0.5 {
                         end -= 1;
                     }
-                    let k = cfg.fit_rows.min(end - (n - tracked)).max(2);
+                    // A straight line (degree 1) through at least 3 rows; with fewer (a
+                    // crossing right above the bottom row) the boundaries are held constant.
+                    let avail = end - (n - tracked);
+                    let (k, degree) = if avail >= 3 {
+                        (cfg.fit_rows.min(avail), 1)
+                    } else {
+                        (avail.max(1), 0)
+                    };
                     let tail = &trace.spans[end - k..end];
                     let xs: Vec<f64> = tail.iter().map(|s| s.row as f64).collect();
                     let ls: Vec<f64> = tail.iter().map(|s| s.left).collect();
                     let rr: Vec<f64> = tail.iter().map(|s| s.right).collect();
-                    if let (Some(lp), Some(rp)) = (fit(&xs, &ls, 1), fit(&xs, &rr, 1)) {
+                    if let (Some(lp), Some(rp)) = (fit(&xs, &ls, degree), fit(&xs, &rr, degree)) {
                         if left_fork {
                             trace.forks.push((l.saturating_sub(1), y));
                         }
