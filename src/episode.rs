@@ -63,32 +63,11 @@ pub trait Observer {
 
 /// `episodes` seeded episodes of `ctrl` on `track` (seeds `seed`, `seed + 1`, ...: the same for
 /// every controller, so rows of one table drive the same start poses); the traces of the
-/// first `keep_traces` episodes are kept. `on_episode` runs after each (progress bars).
-pub fn run_seeded(
-    cfg: &crate::config::Config,
-    track: std::sync::Arc<crate::track::Track>,
-    ctrl: &mut dyn Controller,
-    episodes: usize,
-    seed: u64,
-    keep_traces: usize,
-    on_episode: &mut dyn FnMut(&EpisodeMetrics),
-) -> (Vec<EpisodeMetrics>, Vec<Vec<TraceRow>>) {
-    run_observed(
-        cfg,
-        track,
-        ctrl,
-        episodes,
-        seed,
-        keep_traces,
-        on_episode,
-        None,
-    )
-}
-
-/// [`run_seeded`] with an observer. Stops early (returning the complete episodes) when
-/// Ctrl-C was pressed.
+/// first `keep_traces` episodes are kept. `on_episode` runs after each (progress bars);
+/// `obs` watches every step (recordings). Stops early, returning the complete episodes, when
+/// Ctrl-C was pressed (with [`crate::interrupt`] installed).
 #[allow(clippy::too_many_arguments)]
-pub fn run_observed<'o>(
+pub fn run_seeded<'o>(
     cfg: &crate::config::Config,
     track: std::sync::Arc<crate::track::Track>,
     ctrl: &mut dyn Controller,

@@ -90,11 +90,19 @@ pub fn evaluate(
     let success = tracks
         .iter()
         .map(|t| {
-            let (m, _) =
-                episode::run_seeded(&c, t.clone(), &mut ctrl, episodes, seed, 0, &mut |m| {
+            let (m, _) = episode::run_seeded(
+                &c,
+                t.clone(),
+                &mut ctrl,
+                episodes,
+                seed,
+                0,
+                &mut |m| {
                     x4 += m.x4_abs_mean;
                     n += 1;
-                });
+                },
+                None,
+            );
             m.iter().filter(|e| e.success).count() as f64 / episodes.max(1) as f64
         })
         .collect();

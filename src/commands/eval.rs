@@ -152,7 +152,7 @@ pub fn eval_track(
     progress: Option<&ProgressBar>,
     obs: Option<&mut dyn episode::Observer>,
 ) -> (Vec<EpisodeMetrics>, Vec<Vec<TraceRow>>) {
-    episode::run_observed(
+    episode::run_seeded(
         cfg,
         track,
         ctrl,

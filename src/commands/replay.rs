@@ -12,12 +12,12 @@
 
 use super::eval::ControllerChoice;
 use crate::config::{Config, Overrides};
-use crate::control::{Controller, FixedPid, FuzzyPid, Output};
+use crate::control::{Controller, FixedPid, FuzzyPid};
 use crate::error::InputError;
 use crate::record::msg::{Command, EpisodeMsg, StepMsg, Velocity};
 use crate::record::{Recorder, StepJob, reader};
 use crate::sim::Calibration;
-use crate::vision::{Pipeline, State};
+use crate::vision::Pipeline;
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -104,34 +104,6 @@ fn build_controller(choice: &ControllerChoice, cfg: &Config) -> Result<Box<dyn C
         ControllerChoice::Fuzzy => Box::new(FuzzyPid::new(&cfg.control)),
         ControllerChoice::Model(m) => Box::new(crate::sac::Model::open(m)?.controller(cfg)?),
     })
-}
-
-fn step_msg(
-    episode: u32,
-    step: u32,
-    t: f64,
-    measured: Velocity,
-    state: Option<&State>,
-    out: &Output,
-) -> StepMsg {
-    StepMsg {
-        episode,
-        step,
-        t,
-        state: state.map(|s| s.0),
-        measured,
-        gains: out.gains,
-        main: (&out.main).into(),
-        aux: (&out.aux).into(),
-        command: Command {
-            v_x: out.v,
-            w: out.w,
-        },
-        reward: None,
-        status: None,
-        pose: None,
-        offset: None,
-    }
 }
 
 pub fn run(cli_cfg: &Config, args: &ReplayArgs) -> Result<()> {
@@ -240,7 +212,7 @@ pub fn run(cli_cfg: &Config, args: &ReplayArgs) -> Result<()> {
                         frame: None,
                         top: None,
                         log_t: s.msg.t,
-                        msg: step_msg(
+                        msg: StepMsg::from_output(
                             s.msg.episode,
                             s.msg.step,
                             s.msg.t,
@@ -295,7 +267,7 @@ pub fn run(cli_cfg: &Config, args: &ReplayArgs) -> Result<()> {
                     frame: None,
                     top: None,
                     log_t: t,
-                    msg: step_msg(1, i as u32 + 1, t, m, p.state.as_ref(), &out),
+                    msg: StepMsg::from_output(1, i as u32 + 1, t, m, p.state.as_ref(), &out),
                 })?;
             }
         }

@@ -26,7 +26,7 @@ use crate::env::{Env, Step};
 use crate::episode::{EpisodeMetrics, Observer};
 use crate::vision::State;
 use anyhow::Result;
-use msg::{Command, EpisodeMsg, Pose2, StepMsg, Velocity};
+use msg::{EpisodeMsg, Pose2, StepMsg, Velocity};
 use std::collections::BTreeMap;
 use std::path::Path;
 pub use writer::{Recorder, StepJob};
@@ -149,29 +149,23 @@ impl Observer for EpisodeRecorder {
             top: (top.len() == n * n && n > 0).then_some((top, n as u32)),
             log_t: self.last,
             msg: StepMsg {
-                episode: self.episode,
-                step: self.step,
-                t: truth.time,
-                state: state.map(|s| s.0),
-                measured: Velocity {
-                    v_x: truth.twist.vx,
-                    v_w: truth.twist.w,
-                },
-                gains: out.gains,
-                main: (&out.main).into(),
-                aux: (&out.aux).into(),
-                command: Command {
-                    v_x: out.v,
-                    w: out.w,
-                },
-                reward: None,
-                status: None,
                 pose: Some(Pose2 {
                     x: truth.pose.x,
                     y: truth.pose.y,
                     theta: truth.pose.theta,
                 }),
                 offset: Some(truth.offset),
+                ..StepMsg::from_output(
+                    self.episode,
+                    self.step,
+                    truth.time,
+                    Velocity {
+                        v_x: truth.twist.vx,
+                        v_w: truth.twist.w,
+                    },
+                    state,
+                    out,
+                )
             },
         });
     }

@@ -100,6 +100,39 @@ pub struct StepMsg {
     pub offset: Option<f64>,
 }
 
+impl StepMsg {
+    /// The step message of the controller's answer `out` to `state` (computed from a frame
+    /// at simulated time `t`, s, with odometry `measured`); reward, status and ground truth
+    /// left empty for the caller that has them.
+    pub fn from_output(
+        episode: u32,
+        step: u32,
+        t: f64,
+        measured: Velocity,
+        state: Option<&crate::vision::State>,
+        out: &crate::control::Output,
+    ) -> Self {
+        Self {
+            episode,
+            step,
+            t,
+            state: state.map(|s| s.0),
+            measured,
+            gains: out.gains,
+            main: (&out.main).into(),
+            aux: (&out.aux).into(),
+            command: Command {
+                v_x: out.v,
+                w: out.w,
+            },
+            reward: None,
+            status: None,
+            pose: None,
+            offset: None,
+        }
+    }
+}
+
 /// `/sacpid/episode`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct EpisodeMsg {

@@ -69,17 +69,22 @@ pub fn otsu(hist: &[u32; 256]) -> Option<(u8, f64, f64)> {
 /// Grey-level histogram (four interleaved counters, summed: see [`flatten`]).
 pub fn histogram(grey: &[u8]) -> [u32; 256] {
     let mut h4 = [[0u32; 256]; 4];
-    let mut quads = grey.chunks_exact(4);
+    count4(grey, &mut h4);
+    std::array::from_fn(|i| h4[0][i] + h4[1][i] + h4[2][i] + h4[3][i])
+}
+
+/// Add `px` to four interleaved histograms (pixel k to histogram k mod 4).
+#[inline]
+fn count4<T: Copy + std::ops::AddAssign + From<u8>>(px: &[u8], h: &mut [[T; 256]; 4]) {
+    let mut quads = px.chunks_exact(4);
     for q in &mut quads {
-        h4[0][q[0] as usize] += 1;
-        h4[1][q[1] as usize] += 1;
-        h4[2][q[2] as usize] += 1;
-        h4[3][q[3] as usize] += 1;
+        for k in 0..4 {
+            h[k][q[k] as usize] += T::from(1);
+        }
     }
     for &g in quads.remainder() {
-        h4[0][g as usize] += 1;
+        h[0][g as usize] += T::from(1);
     }
-    std::array::from_fn(|i| h4[0][i] + h4[1][i] + h4[2][i] + h4[3][i])
 }
 
 /// A block's background below this fraction of its brightest neighbour's is tape (see
@@ -102,17 +107,7 @@ pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
             let (x0, y0) = (bx * BLOCK.0, by * BLOCK.1);
             let (x1, y1) = ((x0 + BLOCK.0).min(width), (y0 + BLOCK.1).min(height));
             for y in y0..y1 {
-                let row = &grey[y * width + x0..y * width + x1];
-                let mut quads = row.chunks_exact(4);
-                for q in &mut quads {
-                    hist[0][q[0] as usize] += 1;
-                    hist[1][q[1] as usize] += 1;
-                    hist[2][q[2] as usize] += 1;
-                    hist[3][q[3] as usize] += 1;
-                }
-                for &g in quads.remainder() {
-                    hist[0][g as usize] += 1;
-                }
+                count4(&grey[y * width + x0..y * width + x1], &mut hist);
             }
             let n = ((x1 - x0) * (y1 - y0)) as u32;
             let mut need = n / 10; // top 10 %
