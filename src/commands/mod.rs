@@ -9,6 +9,7 @@ pub mod eval;
 mod paths;
 mod render;
 pub mod replay;
+mod results;
 pub mod table1;
 pub mod train;
 pub mod tune;
