@@ -464,3 +464,28 @@ fn ctrl_c_mid_recording_closes_the_file_with_the_cut_episode_marked() {
     let o = sacpid(d.path(), &["replay", &file.to_string_lossy()]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn replay_output_keeps_the_recordings_log_times() {
+    let d = tempfile::tempdir().unwrap();
+    let f = record_segment(d.path(), "pid.mcap", &["--controller", "pid"]);
+    let out = d.path().join("replayed.mcap");
+    let o = sacpid(
+        d.path(),
+        &["replay", &f.to_string_lossy(), "-o", &out.to_string_lossy()],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (a, b) = (reader::open(&f).unwrap(), reader::open(&out).unwrap());
+    let times = |r: &reader::Recording| -> Vec<u64> {
+        r.episodes
+            .iter()
+            .flat_map(|e| e.steps.iter().map(|s| s.log_time))
+            .collect()
+    };
+    assert_eq!(b.episodes.len(), 2);
+    assert_eq!(times(&a), times(&b));
+    assert!(
+        times(&b).windows(2).all(|w| w[0] < w[1]),
+        "log time goes back"
+    );
+}

@@ -175,7 +175,10 @@ pub fn run(cli_cfg: &Config, args: &ReplayArgs) -> Result<()> {
             episodes += 1;
             ctrl.reset();
             if let Some(o) = out_rec.as_mut() {
-                o.episode(ep.steps.first().map_or(0.0, |s| s.msg.t), ep.start.clone())?;
+                o.episode(
+                    ep.steps.first().map_or(0.0, |s| s.log_time as f64 * 1e-9),
+                    ep.start.clone(),
+                )?;
             }
             for s in &ep.steps {
                 let what = format!("episode {} step {}", s.msg.episode, s.msg.step);
@@ -211,7 +214,7 @@ pub fn run(cli_cfg: &Config, args: &ReplayArgs) -> Result<()> {
                     o.step(StepJob {
                         frame: None,
                         top: None,
-                        log_t: s.msg.t,
+                        log_t: s.log_time as f64 * 1e-9,
                         msg: StepMsg::from_output(
                             s.msg.episode,
                             s.msg.step,

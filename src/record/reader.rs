@@ -16,6 +16,8 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone)]
 pub struct RecStep {
     pub msg: StepMsg,
+    /// Log time of the step in the file, ns.
+    pub log_time: u64,
     /// Encoded camera frame (PNG or JPEG), if recorded.
     pub image: Option<Vec<u8>>,
 }
@@ -175,7 +177,11 @@ pub fn open(path: &Path) -> Result<Recording> {
                         format!("step message {} before any episode start", m.sequence),
                     ));
                 };
-                ep.steps.push(RecStep { msg: s, image });
+                ep.steps.push(RecStep {
+                    msg: s,
+                    log_time: m.log_time,
+                    image,
+                });
             }
             _ => {}
         }
