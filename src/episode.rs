@@ -90,7 +90,10 @@ pub fn run_seeded<'o>(
             keep.then_some(&mut tr),
             obs.as_deref_mut(),
         );
-        if crate::interrupt::requested() {
+        // With an observer, Ctrl-C cut this episode short (dropped); without one it ran to
+        // its end (kept) and the run stops after it.
+        let interrupted = crate::interrupt::requested();
+        if interrupted && obs.is_some() {
             break;
         }
         if keep {
@@ -98,6 +101,9 @@ pub fn run_seeded<'o>(
         }
         on_episode(&m);
         metrics.push(m);
+        if interrupted {
+            break;
+        }
     }
     (metrics, traces)
 }

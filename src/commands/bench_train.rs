@@ -237,7 +237,7 @@ fn round(
     Ok(TrainBench {
         cpu: cpu_name(),
         backend: crate::sac::backend::NAME.to_string(),
-        threads: rayon_threads(),
+        threads: rayon::current_num_threads(),
         repeat: 1,
         gemm,
         control_step_us,
@@ -246,10 +246,6 @@ fn round(
         replay_upload_us,
         rows,
     })
-}
-
-fn rayon_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// The medians of `rounds`, field by field.

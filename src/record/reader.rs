@@ -48,7 +48,8 @@ pub struct Recording {
     /// The `sacpid` metadata record (empty for a file not made by sacpid).
     pub metadata: BTreeMap<String, String>,
     pub episodes: Vec<RecEpisode>,
-    /// Every `/camera/image` frame in order (with velocities), for frames-only replay.
+    /// The `/camera/image` frames in order (with velocities) that no step claimed: every
+    /// frame of a frames-only file; those of a sacpid recording are in their steps.
     pub frames: Vec<RecFrame>,
     /// Message count per topic.
     pub topics: BTreeMap<String, usize>,
@@ -115,7 +116,6 @@ pub fn open(path: &Path) -> Result<Recording> {
     let stream = mcap::read::MessageStream::new_with_options(&buf, lenient())
         .map_err(|e| bad(path, format!("unreadable MCAP: {e}")))?;
     let b64 = base64::engine::general_purpose::STANDARD;
-    let mut last_image: Option<(u64, Vec<u8>)> = None;
     let mut velocity: Option<Velocity> = None;
     let mut count = 0usize;
     for m in stream {
@@ -147,10 +147,9 @@ pub fn open(path: &Path) -> Result<Recording> {
                 })?;
                 rec.frames.push(RecFrame {
                     log_time: m.log_time,
-                    image: bytes.clone(),
+                    image: bytes,
                     velocity,
                 });
-                last_image = Some((m.log_time, bytes));
             }
             msg::VELOCITY => velocity = Some(decode(path, topic, m.sequence, &m.data)?),
             msg::EPISODE => {
@@ -167,8 +166,9 @@ pub fn open(path: &Path) -> Result<Recording> {
             }
             msg::STEP => {
                 let s: StepMsg = decode(path, topic, m.sequence, &m.data)?;
-                let image = match last_image.take() {
-                    Some((t, b)) if t == m.log_time => Some(b),
+                // The frame the state came from moves into the step (held once, not twice).
+                let image = match rec.frames.last() {
+                    Some(f) if f.log_time == m.log_time => rec.frames.pop().map(|f| f.image),
                     _ => None,
                 };
                 let Some(ep) = rec.episodes.last_mut() else {
