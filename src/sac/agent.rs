@@ -222,6 +222,12 @@ impl Agent {
             }
             SacAlgo::SacV2 => (None, None, Some(q1.valid()), Some(q2.valid()), None),
         };
+        // First accesses in the order the sequential update made them (policy hidden layers,
+        // then Q1, Q2; sac-v2's targets already touched Q), so seeded runs keep their numbers,
+        // and no lazy initialisation is left to race inside the parallel update.
+        policy.touch_params();
+        q1.touch_params();
+        q2.touch_params();
         Self {
             cfg: cfg.clone(),
             device,
@@ -264,52 +270,6 @@ impl Agent {
         Tensor::cat(vec![obs, act], 1)
     }
 
-    /// sac-v1 step 1: V(s) towards min Q(s, a~pi) - alpha log pi (both detached).
-    pub fn update_value(&mut self, obs: &Tensor<2>, target: Tensor<2>) -> f64 {
-        let v = self.v.take().expect("sac-v1 has a value net");
-        let loss = v
-            .forward(obs.clone())
-            .sub(target)
-            .powi_scalar(2)
-            .mean()
-            .mul_scalar(0.5);
-        let value = loss.clone().into_scalar::<f64>();
-        let grads = GradientsParams::from_grads(loss.backward(), &v);
-        let opt = self.opt_v.as_mut().expect("sac-v1 has a value optimiser");
-        self.v = Some(opt.step(self.cfg.lr, v, grads));
-        value
-    }
-
-    /// Step 2: twin soft Q towards `target` = r + gamma (1 - done) V'(s'), one backward.
-    pub fn update_critics(&mut self, obs: &Tensor<2>, act: &Tensor<2>, target: Tensor<2>) -> f64 {
-        let x = Self::q_in(obs.clone(), act.clone());
-        let l1 = self
-            .q1
-            .forward(x.clone())
-            .sub(target.clone())
-            .powi_scalar(2)
-            .mean();
-        let l2 = self.q2.forward(x).sub(target).powi_scalar(2).mean();
-        let loss = l1.add(l2).mul_scalar(0.5);
-        let value = loss.clone().into_scalar::<f64>();
-        let mut g = loss.backward();
-        let g1 = GradientsParams::from_module(&mut g, &self.q1);
-        let g2 = GradientsParams::from_module(&mut g, &self.q2);
-        self.q1 = self.opt_q1.step(self.cfg.lr, self.q1.clone(), g1);
-        self.q2 = self.opt_q2.step(self.cfg.lr, self.q2.clone(), g2);
-        value
-    }
-
-    /// Step 3: policy loss mean(alpha log pi - min Q(s, a~pi)); only the policy steps.
-    pub fn update_actor(&mut self, loss: Tensor<2>) -> f64 {
-        let value = loss.clone().into_scalar::<f64>();
-        let grads = GradientsParams::from_grads(loss.backward(), &self.policy);
-        self.policy = self
-            .opt_policy
-            .step(self.cfg.lr, self.policy.clone(), grads);
-        value
-    }
-
     /// Step 4: Polyak averaging of the target net(s) by tau.
     pub fn soft_update(&mut self) {
         let tau = self.cfg.tau;
@@ -341,9 +301,16 @@ impl Agent {
 
     /// One full gradient update from a host minibatch.
     ///
-    /// Only the three losses that are back-propagated are built on the autodiff device; every
+    /// Only the losses that are back-propagated are built on the autodiff device; every
     /// target and statistic is computed on plain tensors (`inner`), so no graph node is left
     /// without a backward.
+    ///
+    /// The steps read the same (pre-update) parameters and touch disjoint networks, so they
+    /// run as parallel tasks on the current rayon pool: one side samples the policy and then
+    /// steps the actor and V, the other computes the critic target and steps Q1 and Q2.
+    /// Each network's ops and their order are those of a sequential update, and burn's
+    /// autodiff keeps one graph (with its own lock) per network, so the result is
+    /// bit-identical to running the steps one after the other; only the wall time changes.
     pub fn update(&mut self, b: &Batch) -> Losses {
         let n = b.len;
         let dev = self.device.clone();
@@ -357,61 +324,97 @@ impl Agent {
         } = BatchTensors::upload(b, &dev);
         let mut rng = rng_for(self.seed, 1, self.updates);
         let eps = tensor2(&normal(n * ACT, &mut rng), n, ACT, &dev);
+        // sac-v2 draws its next-state noise right after (same stream, same order as before).
+        let eps2 = (self.cfg.algo == SacAlgo::SacV2)
+            .then(|| tensor2(&normal(n * ACT, &mut rng), n, ACT, &plain));
         let alpha = self.alpha();
-        let gamma = self.cfg.gamma;
-
-        // The policy sample at s, with its graph (for the actor loss).
-        let (a_new, logp) = squashed_sample(self.policy.forward(obs.clone()), eps);
-        let anchor = (self.cfg.anchor_weight > 0.0).then(|| {
-            a_new
-                .clone()
-                .powi_scalar(2)
-                .mean()
-                .mul_scalar(self.cfg.anchor_weight)
-        });
+        let (gamma, lr, anchor_weight) = (self.cfg.gamma, self.cfg.lr, self.cfg.anchor_weight);
         // Constant copies: the actor loss differentiates through Q into the action but needs no
         // Q weight gradients (two wasted weight-gradient GEMMs per layer otherwise).
-        let x_new = Self::q_in(obs.clone(), a_new);
         let (fq1, fq2) = (self.q1.constant_copy(), self.q2.constant_copy());
-        let q_new = fq1.forward(x_new.clone()).min_pair(fq2.forward(x_new));
-        let mean_logp = logp.clone().inner().mean().into_scalar::<f64>();
-        let mut losses = Losses {
-            log_prob: mean_logp,
-            alpha,
-            ..Default::default()
-        };
-        let q_target = match self.cfg.algo {
-            SacAlgo::SacV1 => {
-                let v_target = q_new
+        let policy_plain = eps2.is_some().then(|| self.policy.valid());
+        let Agent {
+            policy,
+            q1,
+            q2,
+            v,
+            v_target,
+            q1_target,
+            q2_target,
+            opt_policy,
+            opt_q1,
+            opt_q2,
+            opt_v,
+            ..
+        } = self;
+        let (v_target, q1_target, q2_target) = (&*v_target, &*q1_target, &*q2_target);
+        let obs_ref = &obs;
+
+        let actor_side = || {
+            // The policy sample at s, with its graph (for the actor loss).
+            let (a_new, logp) = squashed_sample(policy.forward(obs_ref.clone()), eps);
+            let anchor = (anchor_weight > 0.0)
+                .then(|| a_new.clone().powi_scalar(2).mean().mul_scalar(anchor_weight));
+            let x_new = Self::q_in(obs_ref.clone(), a_new);
+            let q_new = fq1.forward(x_new.clone()).min_pair(fq2.forward(x_new));
+            let mean_logp = logp.clone().inner().mean().into_scalar::<f64>();
+            // sac-v1: V(s) towards min Q(s, a~pi) - alpha log pi (both detached).
+            let v_goal = v.is_some().then(|| {
+                q_new
                     .clone()
                     .inner()
-                    .sub(logp.clone().inner().mul_scalar(alpha));
-                losses.value = self.update_value(&obs, v_target.autodiff());
-                let v_next = self.v_target.as_ref().expect("v1 target").forward(next);
-                rew.add(not_done.mul(v_next).mul_scalar(gamma))
+                    .sub(logp.clone().inner().mul_scalar(alpha))
+                    .autodiff()
+            });
+            let mut actor_loss = logp.mul_scalar(alpha).sub(q_new).mean();
+            if let Some(p) = anchor {
+                actor_loss = actor_loss.add(p);
             }
-            SacAlgo::SacV2 => {
-                let eps2 = tensor2(&normal(n * ACT, &mut rng), n, ACT, &plain);
-                let (a2, logp2) = squashed_sample(self.policy.valid().forward(next.clone()), eps2);
-                let x2 = Self::q_in(next, a2);
-                let qt = self
-                    .q1_target
-                    .as_ref()
-                    .expect("v2 target")
-                    .forward(x2.clone())
-                    .min_pair(self.q2_target.as_ref().expect("v2 target").forward(x2));
-                let soft = qt.sub(logp2.mul_scalar(alpha));
-                rew.add(not_done.mul(soft).mul_scalar(gamma))
-            }
+            let actor_loss = actor_loss.reshape([1, 1]);
+            let (actor, value) = rayon::join(
+                || update_actor(policy, opt_policy, lr, actor_loss),
+                || match (opt_v.as_mut(), v_goal) {
+                    (Some(opt), Some(goal)) => update_value(v, opt, lr, obs_ref, goal),
+                    _ => 0.0,
+                },
+            );
+            (mean_logp, actor, value)
         };
-        losses.critic = self.update_critics(&obs, &act, q_target.autodiff());
-        let mut actor_loss = logp.mul_scalar(alpha).sub(q_new).mean();
-        if let Some(p) = anchor {
-            actor_loss = actor_loss.add(p);
-        }
-        let actor_loss = actor_loss.reshape([1, 1]);
-        losses.actor = self.update_actor(actor_loss);
+        let critic_side = || {
+            // Step 2 target (no graph): r + gamma (1 - done) V'(s') in sac-v1,
+            // r + gamma (1 - done) (min Q'(s', a'~pi) - alpha log pi(a'|s')) in sac-v2.
+            let soft_next = match (v_target, policy_plain, eps2) {
+                (Some(vt), _, _) => vt.forward(next),
+                (None, Some(p), Some(eps2)) => {
+                    let (a2, logp2) = squashed_sample(p.forward(next.clone()), eps2);
+                    let x2 = Self::q_in(next, a2);
+                    let t1 = q1_target.as_ref().expect("v2 target");
+                    let t2 = q2_target.as_ref().expect("v2 target");
+                    t1.forward(x2.clone())
+                        .min_pair(t2.forward(x2))
+                        .sub(logp2.mul_scalar(alpha))
+                }
+                _ => unreachable!("sac-v1 has V', sac-v2 has the policy noise"),
+            };
+            let target = rew.add(not_done.mul(soft_next).mul_scalar(gamma)).autodiff();
+            let x = Self::q_in(obs_ref.clone(), act);
+            let (l1, l2) = rayon::join(
+                || update_critic(q1, opt_q1, lr, x.clone(), target.clone()),
+                || update_critic(q2, opt_q2, lr, x.clone(), target.clone()),
+            );
+            // = ((l1 + l2) / 2) in f32, exactly (halving is exact).
+            (l1 + l2) as f64
+        };
+        let ((mean_logp, actor, value), critic) = rayon::join(actor_side, critic_side);
+        let mut losses = Losses {
+            value,
+            critic,
+            actor,
+            alpha,
+            log_prob: mean_logp,
+        };
         if self.cfg.algo == SacAlgo::SacV2 {
+            losses.alpha = alpha;
             self.update_alpha(mean_logp);
         }
         self.updates += 1;
@@ -420,4 +423,64 @@ impl Agent {
         }
         losses
     }
+}
+
+/// Step 1 (sac-v1): one Adam step of V towards `target` (detached); returns the loss.
+///
+/// V is moved into the optimiser (its tensors are unique, so Adam updates them in place);
+/// the other nets are stepped on a clone, as they always were (the in-place and copying
+/// kernels round differently, so changing this changes a seeded run's numbers).
+pub fn update_value(
+    v: &mut Option<Mlp>,
+    opt: &mut ModuleOptimizer,
+    lr: f64,
+    obs: &Tensor<2>,
+    target: Tensor<2>,
+) -> f64 {
+    let net = v.take().expect("sac-v1 has a value net");
+    let loss = net
+        .forward(obs.clone())
+        .sub(target)
+        .powi_scalar(2)
+        .mean()
+        .mul_scalar(0.5);
+    let value = loss.clone().into_scalar::<f64>();
+    let grads = GradientsParams::from_grads(loss.backward(), &net);
+    *v = Some(opt.step(lr, net, grads));
+    value
+}
+
+/// Step 2, one of the twin Q: one Adam step on half its squared error to `target`
+/// (= r + gamma (1 - done) V'(s'), detached); returns that half loss.
+pub fn update_critic(
+    q: &mut Mlp,
+    opt: &mut ModuleOptimizer,
+    lr: f64,
+    x: Tensor<2>,
+    target: Tensor<2>,
+) -> f32 {
+    let loss = q
+        .forward(x)
+        .sub(target)
+        .powi_scalar(2)
+        .mean()
+        .mul_scalar(0.5);
+    let value = loss.clone().into_scalar::<f32>();
+    let grads = GradientsParams::from_grads(loss.backward(), &*q);
+    *q = opt.step(lr, q.clone(), grads);
+    value
+}
+
+/// Step 3: one Adam step of the policy on mean(alpha log pi - min Q(s, a~pi)) (+ the anchor
+/// penalty); Q enters as constants, so only the policy steps. Returns the loss.
+pub fn update_actor(
+    policy: &mut Mlp,
+    opt: &mut ModuleOptimizer,
+    lr: f64,
+    loss: Tensor<2>,
+) -> f64 {
+    let value = loss.clone().into_scalar::<f64>();
+    let grads = GradientsParams::from_grads(loss.backward(), &*policy);
+    *policy = opt.step(lr, policy.clone(), grads);
+    value
 }

@@ -75,6 +75,19 @@ impl Mlp {
         }
     }
 
+    /// Initialise every (lazily initialised) parameter now, in forward order: per layer the
+    /// weight, then the bias. burn draws a parameter's initial values from the seeded device
+    /// RNG on first access, so the order of first accesses decides which net gets which
+    /// numbers; doing it here keeps that order fixed however the update schedules its steps.
+    pub fn touch_params(&self) {
+        for l in self.hidden.iter().chain(std::iter::once(&self.out)) {
+            let _ = l.weight.val();
+            if let Some(b) = &l.bias {
+                let _ = b.val();
+            }
+        }
+    }
+
     /// A copy whose weights are graph constants: gradients flow through it to its input but
     /// not into its weights (used for the actor loss through Q).
     pub fn constant_copy(&self) -> Mlp {

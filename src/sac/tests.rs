@@ -181,3 +181,40 @@ fn short_training_on_a_trivial_task_improves_the_return() {
         "return {before:.3} -> {after:.3}"
     );
 }
+
+#[test]
+fn parallel_update_is_bit_identical_to_a_one_thread_update() {
+    // The update runs its steps as parallel tasks; on a one-thread pool they run one after
+    // the other. Every parameter and loss must agree bit for bit, for both algorithms.
+    for algo in [SacAlgo::SacV1, SacAlgo::SacV2] {
+        let cfg = small(algo);
+        let replay = Replay::random(2000, &mut rng_for(1, 9, 0));
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut a = Agent::new(&cfg, 7);
+                let mut batch = Batch::default();
+                let mut losses = Vec::new();
+                for k in 0..4 {
+                    replay.sample(64, &mut rng_for(1, 4, k), &mut batch);
+                    let l = a.update(&batch);
+                    losses.push([l.value, l.critic, l.actor, l.log_prob].map(f64::to_bits));
+                }
+                let mut p = flat_params(&a.policy);
+                p.extend(flat_params(&a.q1));
+                p.extend(flat_params(&a.q2));
+                if let Some(v) = &a.v {
+                    p.extend(flat_params(v));
+                }
+                (losses, p.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), a.log_alpha)
+            })
+        };
+        let (one, two) = (run(1), run(2));
+        assert_eq!(one.0, two.0, "{algo:?} losses");
+        assert!(one.1 == two.1, "{algo:?} parameters differ");
+        assert_eq!(one.2.to_bits(), two.2.to_bits(), "{algo:?} log alpha");
+    }
+}
