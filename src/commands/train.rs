@@ -197,8 +197,12 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     plots(&dir, &rows, &name)?;
-    let final_eval = trainer.evaluate(cfg.train.eval_episodes.max(5), cfg.seed ^ 0xE7A1)?;
+    let shipped = trainer.shipped_policy().clone();
+    let final_eval = trainer
+        .evaluate_policy(&shipped, cfg.train.eval_episodes.max(5), cfg.seed ^ 0xE7A1)?
+        .success;
     let st = &trainer.st;
+    let selected = st.best.filter(|_| cfg.train.keep_best);
     let summary = serde_json::json!({
         "name": name,
         "path": args.path,
@@ -208,6 +212,11 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
         "updates": st.updates,
         "wall_s": st.wall_s,
         "final_eval_success": final_eval,
+        "selected": selected.map(|b| serde_json::json!({
+            "episode": b.episode,
+            "eval_success": b.success,
+            "eval_x4_abs_mean": b.x4_abs_mean,
+        })),
         "algo": cfg.sac.algo,
         "run_dir": dir,
     });
@@ -216,7 +225,17 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
     let model_dir = args.models_dir.join(&name);
-    checkpoint::save_model(&model_dir, &trainer.agent, &cfg, &summary)?;
+    let mut agent = trainer.agent.clone();
+    agent.policy = shipped;
+    checkpoint::save_model(&model_dir, &agent, &cfg, &summary)?;
+    if let Some(b) = selected {
+        eprintln!(
+            "train.keep_best: shipping the policy after episode {} (its evaluation on the training paths: {:.1}% success, mean |x4| {:.4})",
+            b.episode,
+            100.0 * b.success,
+            b.x4_abs_mean
+        );
+    }
     eprintln!(
         "trained {} episodes on {} in {:.0} s: final deterministic eval success {:.0}%; model in {}, run in {}",
         st.episode,

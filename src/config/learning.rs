@@ -149,6 +149,10 @@ pub struct TrainConfig {
     /// Record the periodic evaluation episodes as MCAP files in the run folder
     /// (`recordings/eval_<episode>.mcap`; see `sacpid replay`).
     pub record_eval: bool,
+    /// Model selection: ship the policy of the best periodic evaluation (on the training
+    /// paths only: highest success, then lowest mean |x4|; the untrained policy, evaluated
+    /// before episode 1, is a candidate) instead of the last one. Needs `eval_every` > 0.
+    pub keep_best: bool,
 }
 
 /// `auto`, `on` or `off`.
@@ -212,6 +216,7 @@ impl Default for TrainConfig {
             both_directions: Switch::Auto,
             randomize: DynamicsRandomize::default(),
             record_eval: false,
+            keep_best: false,
         }
     }
 }

@@ -161,6 +161,12 @@ impl Config {
         }
         pos("vision.ec_scale", self.vision.ec_scale);
         pos("sac.lr", self.sac.lr);
+        if self.train.keep_best && (self.train.eval_every == 0 || self.train.eval_episodes == 0) {
+            errs.push(
+                "train.keep_best selects among the periodic evaluations: it needs train.eval_every > 0 and train.eval_episodes > 0"
+                    .to_string(),
+            );
+        }
         if self.sim.substeps == 0 {
             errs.push("sim.substeps must be >= 1".into());
         }

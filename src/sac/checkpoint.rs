@@ -24,6 +24,29 @@ pub struct TrainState {
     pub alpha_adam: (f64, f64, u64),
     /// Wall time spent training so far, s.
     pub wall_s: f64,
+    /// `train.keep_best`: the best periodic evaluation so far (its policy is
+    /// `best_policy.bpk` in the checkpoint).
+    #[serde(default)]
+    pub best: Option<BestEval>,
+}
+
+/// A periodic evaluation that `train.keep_best` may ship.
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize, PartialEq)]
+pub struct BestEval {
+    /// Episodes trained when it was evaluated (0 = the untrained policy).
+    pub episode: u64,
+    /// Success rate over the evaluation episodes, 0..1.
+    pub success: f64,
+    /// Mean |x4| over the evaluation episodes.
+    pub x4_abs_mean: f64,
+}
+
+impl BestEval {
+    /// Higher success wins; at equal success the lower mean |x4|.
+    pub fn beats(&self, other: &BestEval) -> bool {
+        self.success > other.success
+            || (self.success == other.success && self.x4_abs_mean < other.x4_abs_mean)
+    }
 }
 
 /// Write a folder atomically: `fill` writes into a temp sibling, which then replaces `dir`.
@@ -131,11 +154,15 @@ pub fn save_checkpoint(
     dir: &Path,
     agent: &Agent,
     replay: Option<&Replay>,
+    best_policy: Option<&super::nets::Mlp>,
     state: &TrainState,
     cfg: &Config,
 ) -> Result<()> {
     write_dir_atomic(dir, |tmp| {
         save_net(&agent.policy, &tmp.join("policy.bpk"))?;
+        if let Some(b) = best_policy {
+            save_net(b, &tmp.join("best_policy.bpk"))?;
+        }
         save_net(&agent.q1, &tmp.join("q1.bpk"))?;
         save_net(&agent.q2, &tmp.join("q2.bpk"))?;
         let opt = |o: &burn::optim::ModuleOptimizer, name: &str| {
@@ -164,6 +191,12 @@ pub fn save_checkpoint(
         std::fs::write(tmp.join("state.json"), serde_json::to_string_pretty(state)?)?;
         Ok(())
     })
+}
+
+/// The best policy of a checkpoint with `state.best` (`train.keep_best`), shaped by `cfg`.
+pub fn load_best_policy(dir: &Path, cfg: &Config) -> Result<super::nets::Mlp> {
+    let a = Agent::new(&cfg.sac, cfg.seed);
+    load_net(a.policy, &dir.join("best_policy.bpk"))
 }
 
 /// Load a checkpoint written by [`save_checkpoint`] into a fresh agent built from `cfg`.

@@ -80,7 +80,7 @@ fn checkpoint_round_trip_is_bit_exact_and_resumes_identically() {
             alpha_adam: a.alpha_adam(),
             ..Default::default()
         };
-        checkpoint::save_checkpoint(&dir.path().join("ck"), &a, Some(&replay), &state, &cfg)
+        checkpoint::save_checkpoint(&dir.path().join("ck"), &a, Some(&replay), None, &state, &cfg)
             .unwrap();
         let (mut b, rb, sb) = checkpoint::load_checkpoint(&dir.path().join("ck"), &cfg).unwrap();
         assert_eq!(sb, state);
@@ -109,14 +109,14 @@ fn missing_or_corrupt_checkpoint_files_are_named_in_the_error() {
     let a = Agent::new(&cfg.sac, 5);
     let dir = tempfile::tempdir().unwrap();
     let ck = dir.path().join("ck");
-    checkpoint::save_checkpoint(&ck, &a, None, &checkpoint::TrainState::default(), &cfg).unwrap();
+    checkpoint::save_checkpoint(&ck, &a, None, None, &checkpoint::TrainState::default(), &cfg).unwrap();
     std::fs::write(ck.join("q1.bpk"), b"not a burnpack file").unwrap();
     let msg = format!(
         "{:#}",
         checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
     );
     assert!(msg.contains("q1.bpk"), "{msg}");
-    checkpoint::save_checkpoint(&ck, &a, None, &checkpoint::TrainState::default(), &cfg).unwrap();
+    checkpoint::save_checkpoint(&ck, &a, None, None, &checkpoint::TrainState::default(), &cfg).unwrap();
     std::fs::remove_file(ck.join("v.bpk")).unwrap();
     let msg = format!(
         "{:#}",

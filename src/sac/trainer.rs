@@ -15,7 +15,8 @@
 //! and the checkpoint holds that state, so `--resume` replays the dropped episode exactly.
 
 use super::agent::{Agent, Losses, policy_out, rng_for, squash};
-use super::checkpoint::{self, TrainState};
+use super::checkpoint::{self, BestEval, TrainState};
+use super::nets::Mlp;
 use super::controller::{SacPid, gains_from_action};
 use super::replay::{ACT, Batch, OBS, Replay};
 use crate::config::{Config, Exploration, RobotModel};
@@ -75,6 +76,8 @@ pub struct Trainer {
     pub agent: Agent,
     pub replay: Replay,
     pub st: TrainState,
+    /// `train.keep_best`: the policy of `st.best`.
+    pub best_policy: Option<Mlp>,
     lanes: Vec<Lane>,
     tracks: Vec<Arc<Track>>,
     random_start: bool,
@@ -106,6 +109,7 @@ impl Trainer {
                 });
             }
         }
+        let mut best_policy = None;
         let (agent, replay, st) = if resume {
             let (a, r, s) = checkpoint::load_checkpoint(ckpt_dir, cfg)?;
             let r = r.ok_or_else(|| {
@@ -114,6 +118,9 @@ impl Trainer {
                     ckpt_dir.display()
                 ))
             })?;
+            if s.best.is_some() {
+                best_policy = Some(checkpoint::load_best_policy(ckpt_dir, cfg)?);
+            }
             (a, r, s)
         } else {
             (
@@ -127,6 +134,7 @@ impl Trainer {
             agent,
             replay,
             st,
+            best_policy,
             lanes,
             tracks: tracks.to_vec(),
             random_start: cfg.train.random_start.resolve(many),
@@ -320,11 +328,17 @@ impl Trainer {
     }
 
     /// Deterministic evaluation of the current policy: `episodes` jittered episodes from the
-    /// start of every training path, forward, default robot (no learning).
+    /// start of every training path, forward, default robot (no learning). Returns the
+    /// success rate.
     pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<f64> {
+        Ok(self.evaluate_policy(&self.agent.policy, episodes, seed)?.success)
+    }
+
+    /// [`Trainer::evaluate`] of any policy net, with the mean |x4| over all steps.
+    pub fn evaluate_policy(&self, policy: &Mlp, episodes: usize, seed: u64) -> Result<BestEval> {
         let mut cfg = self.cfg.clone();
         cfg.sim.start_jitter.enabled = true;
-        let mut ctrl = SacPid::new("eval".into(), &self.agent.policy, &cfg.sac, &cfg.control);
+        let mut ctrl = SacPid::new("eval".into(), policy, &cfg.sac, &cfg.control);
         let mut rec = match (cfg.train.record_eval, self.ckpt_dir.parent()) {
             (true, Some(run)) => {
                 let path = run
@@ -338,7 +352,7 @@ impl Trainer {
             }
             _ => None,
         };
-        let mut ok = 0usize;
+        let (mut ok, mut x4_sum, mut steps) = (0usize, 0.0, 0usize);
         for t in &self.tracks {
             let mut env = Env::new(&cfg, t.clone());
             for i in 0..episodes {
@@ -350,18 +364,51 @@ impl Trainer {
                     rec.as_mut().map(|r| r as &mut dyn episode::Observer),
                 );
                 ok += m.success as usize;
+                x4_sum += m.x4_abs_mean * m.steps as f64;
+                steps += m.steps;
             }
         }
         if let Some(r) = rec {
             r.finish()?;
         }
-        Ok(ok as f64 / (episodes * self.tracks.len()).max(1) as f64)
+        Ok(BestEval {
+            episode: self.st.episode,
+            success: ok as f64 / (episodes * self.tracks.len()).max(1) as f64,
+            x4_abs_mean: x4_sum / steps.max(1) as f64,
+        })
+    }
+
+    /// `train.keep_best`: evaluate the current policy and keep it if it beats the best so far.
+    /// Returns the evaluation's success rate.
+    fn evaluate_and_select(&mut self) -> Result<f64> {
+        let seed = self.cfg.seed ^ self.st.episode;
+        let e = self.evaluate_policy(&self.agent.policy, self.cfg.train.eval_episodes, seed)?;
+        if self.cfg.train.keep_best && self.st.best.is_none_or(|b| e.beats(&b)) {
+            self.st.best = Some(e);
+            self.best_policy = Some(self.agent.policy.valid());
+        }
+        Ok(e.success)
+    }
+
+    /// The policy to ship: the selected one with `train.keep_best`, else the current one.
+    pub fn shipped_policy(&self) -> &Mlp {
+        match (&self.best_policy, self.cfg.train.keep_best) {
+            (Some(p), true) => p,
+            _ => &self.agent.policy,
+        }
     }
 
     /// Step 3: write every network, optimiser, the replay buffer and the counters.
     pub fn checkpoint(&self) -> Result<()> {
         let r = self.cfg.train.save_buffer.then_some(&self.replay);
-        checkpoint::save_checkpoint(&self.ckpt_dir, &self.agent, r, &self.st, &self.cfg)
+        checkpoint::save_checkpoint(
+            &self.ckpt_dir,
+            &self.agent,
+            r,
+            self.best_policy.as_ref(),
+            &self.st,
+            &self.cfg,
+        )
     }
 
     /// Train until `total` episodes: collect, evaluate when due, report, checkpoint when due.
@@ -372,20 +419,21 @@ impl Trainer {
         stop: &AtomicBool,
         mut report: impl FnMut(&Trainer, &EpisodeStats, Option<f64>) -> Result<()>,
     ) -> Result<RunEnd> {
+        if self.cfg.train.keep_best && self.st.best.is_none() {
+            // The untrained policy is a candidate (before episode 1; a resumed run has it).
+            self.evaluate_and_select()?;
+        }
         while self.st.episode < total {
             let Some(stats) = self.collect_episode(stop)? else {
                 self.checkpoint()?;
                 return Ok(RunEnd::Interrupted);
             };
             let every = self.cfg.train.eval_every as u64;
-            let eval = (every > 0 && self.st.episode % every == 0)
-                .then(|| {
-                    self.evaluate(
-                        self.cfg.train.eval_episodes,
-                        self.cfg.seed ^ self.st.episode,
-                    )
-                })
-                .transpose()?;
+            let eval = if every > 0 && self.st.episode % every == 0 {
+                Some(self.evaluate_and_select()?)
+            } else {
+                None
+            };
             report(self, &stats, eval)?;
             let interrupted = stop.load(Ordering::SeqCst);
             let every = self.cfg.train.checkpoint_every as u64;
