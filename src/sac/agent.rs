@@ -22,6 +22,26 @@ use rand::rngs::StdRng;
 use rand_distr::{Distribution, StandardNormal};
 
 const LOG_STD_MIN: f64 = -20.0;
+
+/// Hidden width from which [`Agent::update`] runs its steps as parallel tasks. Measured on the
+/// 2-core Xeon (`sacpid bench train`, interleaved against `RAYON_NUM_THREADS=1`): 2x512 at
+/// batch 512 26-31 ms parallel against 46 ms one after the other; 2x64 at batch 128 1.06-1.11
+/// ms against 0.95 ms (the tasks are too small to pay for the hand-off between threads).
+pub const PARALLEL_MIN_HIDDEN: usize = 256;
+
+/// `rayon::join` when `par`, else the two closures in order (the same results either way).
+fn join<RA: Send, RB: Send>(
+    par: bool,
+    a: impl FnOnce() -> RA + Send,
+    b: impl FnOnce() -> RB + Send,
+) -> (RA, RB) {
+    if par {
+        rayon::join(a, b)
+    } else {
+        let ra = a();
+        (ra, b())
+    }
+}
 const LOG_STD_MAX: f64 = 2.0;
 
 /// Losses and statistics of one gradient update.
@@ -305,8 +325,8 @@ impl Agent {
     /// target and statistic is computed on plain tensors (`inner`), so no graph node is left
     /// without a backward.
     ///
-    /// The steps read the same (pre-update) parameters and touch disjoint networks, so they
-    /// run as parallel tasks on the current rayon pool: one side samples the policy and then
+    /// The steps read the same (pre-update) parameters and touch disjoint networks, so (from
+    /// [`PARALLEL_MIN_HIDDEN`] units) they run as parallel tasks on the current rayon pool: one side samples the policy and then
     /// steps the actor and V, the other computes the critic target and steps Q1 and Q2.
     /// Each network's ops and their order are those of a sequential update, and burn's
     /// autodiff keeps one graph (with its own lock) per network, so the result is
@@ -328,6 +348,7 @@ impl Agent {
         let eps2 = (self.cfg.algo == SacAlgo::SacV2)
             .then(|| tensor2(&normal(n * ACT, &mut rng), n, ACT, &plain));
         let alpha = self.alpha();
+        let par = self.cfg.hidden_units >= PARALLEL_MIN_HIDDEN;
         let (gamma, lr, anchor_weight) = (self.cfg.gamma, self.cfg.lr, self.cfg.anchor_weight);
         // Constant copies: the actor loss differentiates through Q into the action but needs no
         // Q weight gradients (two wasted weight-gradient GEMMs per layer otherwise).
@@ -371,7 +392,7 @@ impl Agent {
                 actor_loss = actor_loss.add(p);
             }
             let actor_loss = actor_loss.reshape([1, 1]);
-            let (actor, value) = rayon::join(
+            let (actor, value) = join(par, 
                 || update_actor(policy, opt_policy, lr, actor_loss),
                 || match (opt_v.as_mut(), v_goal) {
                     (Some(opt), Some(goal)) => update_value(v, opt, lr, obs_ref, goal),
@@ -398,14 +419,14 @@ impl Agent {
             };
             let target = rew.add(not_done.mul(soft_next).mul_scalar(gamma)).autodiff();
             let x = Self::q_in(obs_ref.clone(), act);
-            let (l1, l2) = rayon::join(
+            let (l1, l2) = join(par, 
                 || update_critic(q1, opt_q1, lr, x.clone(), target.clone()),
                 || update_critic(q2, opt_q2, lr, x.clone(), target.clone()),
             );
             // = ((l1 + l2) / 2) in f32, exactly (halving is exact).
             (l1 + l2) as f64
         };
-        let ((mean_logp, actor, value), critic) = rayon::join(actor_side, critic_side);
+        let ((mean_logp, actor, value), critic) = join(par, actor_side, critic_side);
         let mut losses = Losses {
             value,
             critic,

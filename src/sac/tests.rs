@@ -187,7 +187,10 @@ fn parallel_update_is_bit_identical_to_a_one_thread_update() {
     // The update runs its steps as parallel tasks; on a one-thread pool they run one after
     // the other. Every parameter and loss must agree bit for bit, for both algorithms.
     for algo in [SacAlgo::SacV1, SacAlgo::SacV2] {
-        let cfg = small(algo);
+        let cfg = SacConfig {
+            hidden_units: super::agent::PARALLEL_MIN_HIDDEN,
+            ..small(algo)
+        };
         let replay = Replay::random(2000, &mut rng_for(1, 9, 0));
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new()
