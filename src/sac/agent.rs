@@ -15,7 +15,7 @@ use super::nets::{Mlp, MlpConfig};
 use super::replay::{ACT, Batch, OBS};
 use crate::config::{SacAlgo, SacConfig};
 use burn::module::Module;
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use super::adam::Adam;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -73,18 +73,19 @@ pub struct Agent {
     /// log alpha (learned in sac-v2, fixed in sac-v1).
     pub log_alpha: f64,
     alpha_adam: (f64, f64, u64),
-    pub opt_policy: ModuleOptimizer,
-    pub opt_q1: ModuleOptimizer,
-    pub opt_q2: ModuleOptimizer,
-    pub opt_v: Option<ModuleOptimizer>,
+    pub opt_policy: Adam,
+    pub opt_q1: Adam,
+    pub opt_q2: Adam,
+    pub opt_v: Option<Adam>,
     /// Gradient updates done so far.
     pub updates: u64,
     seed: u64,
 }
 
-fn adam() -> ModuleOptimizer {
-    // PyTorch's epsilon, so the optimiser matches the reference implementations.
-    AdamConfig::new().with_epsilon(1e-8).init()
+/// A fresh optimiser: [`Adam`] (burn's Adam arithmetic, fused; PyTorch's epsilon, so it
+/// matches the reference implementations).
+fn adam() -> Adam {
+    Adam::default()
 }
 
 /// Upload a row-major host buffer as a [rows, cols] tensor.
@@ -448,12 +449,9 @@ impl Agent {
 
 /// Step 1 (sac-v1): one Adam step of V towards `target` (detached); returns the loss.
 ///
-/// V is moved into the optimiser (its tensors are unique, so Adam updates them in place);
-/// the other nets are stepped on a clone, as they always were (the in-place and copying
-/// kernels round differently, so changing this changes a seeded run's numbers).
 pub fn update_value(
     v: &mut Option<Mlp>,
-    opt: &mut ModuleOptimizer,
+    opt: &mut Adam,
     lr: f64,
     obs: &Tensor<2>,
     target: Tensor<2>,
@@ -466,8 +464,10 @@ pub fn update_value(
         .mean()
         .mul_scalar(0.5);
     let value = loss.clone().into_scalar::<f64>();
-    let grads = GradientsParams::from_grads(loss.backward(), &net);
-    *v = Some(opt.step(lr, net, grads));
+    let grads = loss.backward();
+    let mut net = net;
+    opt.step(lr, &mut net, &grads);
+    *v = Some(net);
     value
 }
 
@@ -475,7 +475,7 @@ pub fn update_value(
 /// (= r + gamma (1 - done) V'(s'), detached); returns that half loss.
 pub fn update_critic(
     q: &mut Mlp,
-    opt: &mut ModuleOptimizer,
+    opt: &mut Adam,
     lr: f64,
     x: Tensor<2>,
     target: Tensor<2>,
@@ -487,8 +487,7 @@ pub fn update_critic(
         .mean()
         .mul_scalar(0.5);
     let value = loss.clone().into_scalar::<f32>();
-    let grads = GradientsParams::from_grads(loss.backward(), &*q);
-    *q = opt.step(lr, q.clone(), grads);
+    opt.step(lr, q, &loss.backward());
     value
 }
 
@@ -496,12 +495,11 @@ pub fn update_critic(
 /// penalty); Q enters as constants, so only the policy steps. Returns the loss.
 pub fn update_actor(
     policy: &mut Mlp,
-    opt: &mut ModuleOptimizer,
+    opt: &mut Adam,
     lr: f64,
     loss: Tensor<2>,
 ) -> f64 {
     let value = loss.clone().into_scalar::<f64>();
-    let grads = GradientsParams::from_grads(loss.backward(), &*policy);
-    *policy = opt.step(lr, policy.clone(), grads);
+    opt.step(lr, policy, &loss.backward());
     value
 }

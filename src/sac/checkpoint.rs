@@ -165,17 +165,17 @@ pub fn save_checkpoint(
         }
         save_net(&agent.q1, &tmp.join("q1.bpk"))?;
         save_net(&agent.q2, &tmp.join("q2.bpk"))?;
-        let opt = |o: &burn::optim::ModuleOptimizer, name: &str| {
-            o.save(tmp.join(name))
-                .map_err(|e| anyhow::anyhow!("saving optimiser {name}: {e}"))
+        let opt = |o: &super::adam::Adam, name: &str| {
+            o.save(&tmp.join(name))
+                .with_context(|| format!("saving optimiser {name}"))
         };
-        opt(&agent.opt_policy, "opt_policy.bpk")?;
-        opt(&agent.opt_q1, "opt_q1.bpk")?;
-        opt(&agent.opt_q2, "opt_q2.bpk")?;
+        opt(&agent.opt_policy, "adam_policy.bin")?;
+        opt(&agent.opt_q1, "adam_q1.bin")?;
+        opt(&agent.opt_q2, "adam_q2.bin")?;
         if let (Some(v), Some(t), Some(o)) = (&agent.v, &agent.v_target, &agent.opt_v) {
             save_net(v, &tmp.join("v.bpk"))?;
             save_net(t, &tmp.join("v_target.bpk"))?;
-            opt(o, "opt_v.bpk")?;
+            opt(o, "adam_v.bin")?;
         }
         if let (Some(t1), Some(t2)) = (&agent.q1_target, &agent.q2_target) {
             save_net(t1, &tmp.join("q1_target.bpk"))?;
@@ -214,16 +214,18 @@ pub fn load_checkpoint(dir: &Path, cfg: &Config) -> Result<(Agent, Option<Replay
     a.policy = load_net(a.policy, &dir.join("policy.bpk"))?;
     a.q1 = load_net(a.q1, &dir.join("q1.bpk"))?;
     a.q2 = load_net(a.q2, &dir.join("q2.bpk"))?;
-    let opt = |o: burn::optim::ModuleOptimizer,
-               name: &str|
-     -> Result<burn::optim::ModuleOptimizer> {
-        let p = dir.join(name);
-        o.load(&p)
-            .map_err(|e| InputError(format!("corrupt optimiser state {}: {e}", p.display())).into())
-    };
-    a.opt_policy = opt(a.opt_policy, "opt_policy.bpk")?;
-    a.opt_q1 = opt(a.opt_q1, "opt_q1.bpk")?;
-    a.opt_q2 = opt(a.opt_q2, "opt_q2.bpk")?;
+    if !dir.join("adam_policy.bin").is_file() && dir.join("opt_policy.bpk").is_file() {
+        return Err(InputError(format!(
+            "checkpoint {} was written by an older sacpid (burn optimiser records): its optimiser \
+             state cannot be read, so it cannot resume exactly; start a new run",
+            dir.display()
+        ))
+        .into());
+    }
+    let opt = |name: &str| super::adam::Adam::load(&dir.join(name));
+    a.opt_policy = opt("adam_policy.bin")?;
+    a.opt_q1 = opt("adam_q1.bin")?;
+    a.opt_q2 = opt("adam_q2.bin")?;
     match cfg.sac.algo {
         SacAlgo::SacV1 => {
             a.v = Some(load_net(a.v.take().expect("v1"), &dir.join("v.bpk"))?);
@@ -231,7 +233,7 @@ pub fn load_checkpoint(dir: &Path, cfg: &Config) -> Result<(Agent, Option<Replay
                 a.v_target.take().expect("v1"),
                 &dir.join("v_target.bpk"),
             )?);
-            a.opt_v = Some(opt(a.opt_v.take().expect("v1"), "opt_v.bpk")?);
+            a.opt_v = Some(opt("adam_v.bin")?);
         }
         SacAlgo::SacV2 => {
             a.q1_target = Some(load_net(

@@ -3,6 +3,7 @@
 //! [`checkpoint`] saves models and resumable checkpoints; [`controller`] wraps a trained
 //! policy as a [`crate::control::Controller`]. [`trainer`] is the training loop.
 
+pub mod adam;
 pub mod agent;
 pub mod backend;
 pub mod checkpoint;
