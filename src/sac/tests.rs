@@ -123,6 +123,15 @@ fn missing_or_corrupt_checkpoint_files_are_named_in_the_error() {
         checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
     );
     assert!(msg.contains("missing") && msg.contains("v.bpk"), "{msg}");
+    // Optimiser state: a truncated file, and a checkpoint of an older sacpid (burn records).
+    checkpoint::save_checkpoint(&ck, &a, None, None, &checkpoint::TrainState::default(), &cfg).unwrap();
+    std::fs::write(ck.join("adam_q2.bin"), b"SPADAM01\x01").unwrap();
+    let msg = format!("{:#}", checkpoint::load_checkpoint(&ck, &cfg).err().unwrap());
+    assert!(msg.contains("adam_q2.bin") && msg.contains("corrupt"), "{msg}");
+    std::fs::remove_file(ck.join("adam_policy.bin")).unwrap();
+    std::fs::write(ck.join("opt_policy.bpk"), b"old").unwrap();
+    let msg = format!("{:#}", checkpoint::load_checkpoint(&ck, &cfg).err().unwrap());
+    assert!(msg.contains("older sacpid") && msg.contains("cannot resume"), "{msg}");
 }
 
 /// One-step task: reward = -mean((a - target)^2); every transition is terminal.
