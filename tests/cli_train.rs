@@ -384,14 +384,20 @@ fn keep_best_ships_the_best_evaluated_policy_and_resumes_exactly() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let kb = ["--set", "train.keep_best=true"];
-    let full = train_tiny(d, &[&kb[..], &["--out", "full", "--models-dir", "mf"]].concat());
+    let full = train_tiny(
+        d,
+        &[&kb[..], &["--out", "full", "--models-dir", "mf"]].concat(),
+    );
     assert!(full.status.success(), "{}", stderr(&full));
     let summary = |p: &str| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(d.join(p)).unwrap()).unwrap()
     };
     let s = summary("mf/model-path1/summary.json");
     let sel = &s["selected"];
-    let (ep, best) = (sel["episode"].as_u64().unwrap(), sel["eval_success"].as_f64().unwrap());
+    let (ep, best) = (
+        sel["episode"].as_u64().unwrap(),
+        sel["eval_success"].as_f64().unwrap(),
+    );
     assert!(ep <= 4 && ep % 2 == 0, "selected after episode {ep}");
     // The selected evaluation is at least as good as every periodic evaluation of the run.
     let rows = metrics(&d.join("full"));
@@ -402,18 +408,37 @@ fn keep_best_ships_the_best_evaluated_policy_and_resumes_exactly() {
     assert_eq!(evals.len(), 2, "{rows:?}");
     assert!(evals.iter().all(|e| *e <= best), "{evals:?} vs {best}");
     if ep > 0 {
-        let at = rows[ep as usize].split(',').nth(21).unwrap().parse::<f64>().unwrap();
+        let at = rows[ep as usize]
+            .split(',')
+            .nth(21)
+            .unwrap()
+            .parse::<f64>()
+            .unwrap();
         assert_eq!(at, best, "the metrics row of the selected episode");
     }
     // Stopped after 2 episodes and resumed: same metrics, same selection, same shipped policy.
     let a = train_tiny(
         d,
-        &[&kb[..], &["--episodes", "2", "--out", "part", "--models-dir", "mp"]].concat(),
+        &[
+            &kb[..],
+            &["--episodes", "2", "--out", "part", "--models-dir", "mp"],
+        ]
+        .concat(),
     );
     assert!(a.status.success(), "{}", stderr(&a));
     let b = sacpid(
         d,
-        &["train", "--path", "path1", "--resume", "part", "--episodes", "4", "--models-dir", "mp"],
+        &[
+            "train",
+            "--path",
+            "path1",
+            "--resume",
+            "part",
+            "--episodes",
+            "4",
+            "--models-dir",
+            "mp",
+        ],
     );
     assert!(b.status.success(), "{}", stderr(&b));
     assert_eq!(metrics(&d.join("full")), metrics(&d.join("part")));
@@ -421,7 +446,18 @@ fn keep_best_ships_the_best_evaluated_policy_and_resumes_exactly() {
     let x4 = |model: &str, out: &str| {
         let o = sacpid(
             d,
-            &["eval", "--model", model, "--path", "path1", "--episodes", "1", "--json", "--out", out],
+            &[
+                "eval",
+                "--model",
+                model,
+                "--path",
+                "path1",
+                "--episodes",
+                "1",
+                "--json",
+                "--out",
+                out,
+            ],
         );
         assert!(o.status.success(), "{}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -429,7 +465,10 @@ fn keep_best_ships_the_best_evaluated_policy_and_resumes_exactly() {
     };
     assert_eq!(x4("mf/model-path1", "e1"), x4("mp/model-path1", "e2"));
     // Selection needs periodic evaluations.
-    let o = train_tiny(d, &[&kb[..], &["--set", "train.eval_every=0", "--out", "bad"]].concat());
+    let o = train_tiny(
+        d,
+        &[&kb[..], &["--set", "train.eval_every=0", "--out", "bad"]].concat(),
+    );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("train.keep_best"), "{}", stderr(&o));
 }

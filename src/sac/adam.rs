@@ -183,7 +183,9 @@ mod tests {
     use burn::optim::{AdamConfig, GradientsParams};
 
     fn loss(net: &Mlp, dev: &burn::tensor::Device, k: usize) -> Tensor<1> {
-        let x: Vec<f32> = (0..8 * 5).map(|i| ((i * 7 + k * 3) % 11) as f32 / 5.0 - 1.0).collect();
+        let x: Vec<f32> = (0..8 * 5)
+            .map(|i| ((i * 7 + k * 3) % 11) as f32 / 5.0 - 1.0)
+            .collect();
         let x = Tensor::<2>::from_data(TensorData::new(x, [8, 5]), dev);
         net.forward(x).powi_scalar(2).mean()
     }
@@ -216,7 +218,22 @@ mod tests {
             );
             let nd = ba.iter().zip(&bb).filter(|(x, y)| x != y).count();
             let first = ba.iter().zip(&bb).position(|(x, y)| x != y);
-            if let Some(i) = first { let idx: Vec<usize> = ba.iter().zip(&bb).enumerate().filter(|(_, (x, y))| x != y).map(|(j, _)| j).collect(); eprintln!("step {k}: {nd} of {} differ, e.g. {} vs {} at {:?}", ba.len(), pa[i], pb[i], idx); }
+            if let Some(i) = first {
+                let idx: Vec<usize> = ba
+                    .iter()
+                    .zip(&bb)
+                    .enumerate()
+                    .filter(|(_, (x, y))| x != y)
+                    .map(|(j, _)| j)
+                    .collect();
+                eprintln!(
+                    "step {k}: {nd} of {} differ, e.g. {} vs {} at {:?}",
+                    ba.len(),
+                    pa[i],
+                    pb[i],
+                    idx
+                );
+            }
             assert!(ba == bb, "step {k}: parameters differ");
         }
     }

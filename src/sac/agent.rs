@@ -10,12 +10,13 @@
 //! All randomness (exploration and reparameterisation noise) is drawn on the host from RNGs
 //! seeded by (seed, counter), so a resumed run redraws exactly what an uninterrupted one would.
 
+use super::adam::Adam;
 use super::backend;
 use super::nets::{Mlp, MlpConfig};
 use super::replay::{ACT, Batch, OBS};
+use super::steps::{update_actor, update_critic, update_value};
 use crate::config::{SacAlgo, SacConfig};
 use burn::module::Module;
-use super::adam::Adam;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -375,8 +376,13 @@ impl Agent {
         let actor_side = || {
             // The policy sample at s, with its graph (for the actor loss).
             let (a_new, logp) = squashed_sample(policy.forward(obs_ref.clone()), eps);
-            let anchor = (anchor_weight > 0.0)
-                .then(|| a_new.clone().powi_scalar(2).mean().mul_scalar(anchor_weight));
+            let anchor = (anchor_weight > 0.0).then(|| {
+                a_new
+                    .clone()
+                    .powi_scalar(2)
+                    .mean()
+                    .mul_scalar(anchor_weight)
+            });
             let x_new = Self::q_in(obs_ref.clone(), a_new);
             let q_new = fq1.forward(x_new.clone()).min_pair(fq2.forward(x_new));
             let mean_logp = logp.clone().inner().mean().into_scalar::<f64>();
@@ -393,7 +399,8 @@ impl Agent {
                 actor_loss = actor_loss.add(p);
             }
             let actor_loss = actor_loss.reshape([1, 1]);
-            let (actor, value) = join(par, 
+            let (actor, value) = join(
+                par,
                 || update_actor(policy, opt_policy, lr, actor_loss),
                 || match (opt_v.as_mut(), v_goal) {
                     (Some(opt), Some(goal)) => update_value(v, opt, lr, obs_ref, goal),
@@ -418,9 +425,12 @@ impl Agent {
                 }
                 _ => unreachable!("sac-v1 has V', sac-v2 has the policy noise"),
             };
-            let target = rew.add(not_done.mul(soft_next).mul_scalar(gamma)).autodiff();
+            let target = rew
+                .add(not_done.mul(soft_next).mul_scalar(gamma))
+                .autodiff();
             let x = Self::q_in(obs_ref.clone(), act);
-            let (l1, l2) = join(par, 
+            let (l1, l2) = join(
+                par,
                 || update_critic(q1, opt_q1, lr, x.clone(), target.clone()),
                 || update_critic(q2, opt_q2, lr, x.clone(), target.clone()),
             );
@@ -445,61 +455,4 @@ impl Agent {
         }
         losses
     }
-}
-
-/// Step 1 (sac-v1): one Adam step of V towards `target` (detached); returns the loss.
-///
-pub fn update_value(
-    v: &mut Option<Mlp>,
-    opt: &mut Adam,
-    lr: f64,
-    obs: &Tensor<2>,
-    target: Tensor<2>,
-) -> f64 {
-    let net = v.take().expect("sac-v1 has a value net");
-    let loss = net
-        .forward(obs.clone())
-        .sub(target)
-        .powi_scalar(2)
-        .mean()
-        .mul_scalar(0.5);
-    let value = loss.clone().into_scalar::<f64>();
-    let grads = loss.backward();
-    let mut net = net;
-    opt.step(lr, &mut net, &grads);
-    *v = Some(net);
-    value
-}
-
-/// Step 2, one of the twin Q: one Adam step on half its squared error to `target`
-/// (= r + gamma (1 - done) V'(s'), detached); returns that half loss.
-pub fn update_critic(
-    q: &mut Mlp,
-    opt: &mut Adam,
-    lr: f64,
-    x: Tensor<2>,
-    target: Tensor<2>,
-) -> f32 {
-    let loss = q
-        .forward(x)
-        .sub(target)
-        .powi_scalar(2)
-        .mean()
-        .mul_scalar(0.5);
-    let value = loss.clone().into_scalar::<f32>();
-    opt.step(lr, q, &loss.backward());
-    value
-}
-
-/// Step 3: one Adam step of the policy on mean(alpha log pi - min Q(s, a~pi)) (+ the anchor
-/// penalty); Q enters as constants, so only the policy steps. Returns the loss.
-pub fn update_actor(
-    policy: &mut Mlp,
-    opt: &mut Adam,
-    lr: f64,
-    loss: Tensor<2>,
-) -> f64 {
-    let value = loss.clone().into_scalar::<f64>();
-    opt.step(lr, policy, &loss.backward());
-    value
 }

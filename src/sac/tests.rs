@@ -80,8 +80,15 @@ fn checkpoint_round_trip_is_bit_exact_and_resumes_identically() {
             alpha_adam: a.alpha_adam(),
             ..Default::default()
         };
-        checkpoint::save_checkpoint(&dir.path().join("ck"), &a, Some(&replay), None, &state, &cfg)
-            .unwrap();
+        checkpoint::save_checkpoint(
+            &dir.path().join("ck"),
+            &a,
+            Some(&replay),
+            None,
+            &state,
+            &cfg,
+        )
+        .unwrap();
         let (mut b, rb, sb) = checkpoint::load_checkpoint(&dir.path().join("ck"), &cfg).unwrap();
         assert_eq!(sb, state);
         assert_eq!(flat_params(&a.policy), flat_params(&b.policy));
@@ -109,14 +116,30 @@ fn missing_or_corrupt_checkpoint_files_are_named_in_the_error() {
     let a = Agent::new(&cfg.sac, 5);
     let dir = tempfile::tempdir().unwrap();
     let ck = dir.path().join("ck");
-    checkpoint::save_checkpoint(&ck, &a, None, None, &checkpoint::TrainState::default(), &cfg).unwrap();
+    checkpoint::save_checkpoint(
+        &ck,
+        &a,
+        None,
+        None,
+        &checkpoint::TrainState::default(),
+        &cfg,
+    )
+    .unwrap();
     std::fs::write(ck.join("q1.bpk"), b"not a burnpack file").unwrap();
     let msg = format!(
         "{:#}",
         checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
     );
     assert!(msg.contains("q1.bpk"), "{msg}");
-    checkpoint::save_checkpoint(&ck, &a, None, None, &checkpoint::TrainState::default(), &cfg).unwrap();
+    checkpoint::save_checkpoint(
+        &ck,
+        &a,
+        None,
+        None,
+        &checkpoint::TrainState::default(),
+        &cfg,
+    )
+    .unwrap();
     std::fs::remove_file(ck.join("v.bpk")).unwrap();
     let msg = format!(
         "{:#}",
@@ -124,14 +147,34 @@ fn missing_or_corrupt_checkpoint_files_are_named_in_the_error() {
     );
     assert!(msg.contains("missing") && msg.contains("v.bpk"), "{msg}");
     // Optimiser state: a truncated file, and a checkpoint of an older sacpid (burn records).
-    checkpoint::save_checkpoint(&ck, &a, None, None, &checkpoint::TrainState::default(), &cfg).unwrap();
+    checkpoint::save_checkpoint(
+        &ck,
+        &a,
+        None,
+        None,
+        &checkpoint::TrainState::default(),
+        &cfg,
+    )
+    .unwrap();
     std::fs::write(ck.join("adam_q2.bin"), b"SPADAM01\x01").unwrap();
-    let msg = format!("{:#}", checkpoint::load_checkpoint(&ck, &cfg).err().unwrap());
-    assert!(msg.contains("adam_q2.bin") && msg.contains("corrupt"), "{msg}");
+    let msg = format!(
+        "{:#}",
+        checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
+    );
+    assert!(
+        msg.contains("adam_q2.bin") && msg.contains("corrupt"),
+        "{msg}"
+    );
     std::fs::remove_file(ck.join("adam_policy.bin")).unwrap();
     std::fs::write(ck.join("opt_policy.bpk"), b"old").unwrap();
-    let msg = format!("{:#}", checkpoint::load_checkpoint(&ck, &cfg).err().unwrap());
-    assert!(msg.contains("older sacpid") && msg.contains("cannot resume"), "{msg}");
+    let msg = format!(
+        "{:#}",
+        checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
+    );
+    assert!(
+        msg.contains("older sacpid") && msg.contains("cannot resume"),
+        "{msg}"
+    );
 }
 
 /// One-step task: reward = -mean((a - target)^2); every transition is terminal.
@@ -221,7 +264,11 @@ fn parallel_update_is_bit_identical_to_a_one_thread_update() {
                 if let Some(v) = &a.v {
                     p.extend(flat_params(v));
                 }
-                (losses, p.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), a.log_alpha)
+                (
+                    losses,
+                    p.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    a.log_alpha,
+                )
             })
         };
         let (one, two) = (run(1), run(2));

@@ -16,8 +16,8 @@
 
 use super::agent::{Agent, Losses, policy_out, rng_for, squash};
 use super::checkpoint::{self, BestEval, TrainState};
-use super::nets::Mlp;
 use super::controller::{SacPid, gains_from_action};
+use super::nets::Mlp;
 use super::replay::{ACT, Batch, OBS, Replay};
 use crate::config::{Config, Exploration, RobotModel};
 use crate::control::DualPid;
@@ -331,7 +331,9 @@ impl Trainer {
     /// start of every training path, forward, default robot (no learning). Returns the
     /// success rate.
     pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<f64> {
-        Ok(self.evaluate_policy(&self.agent.policy, episodes, seed)?.success)
+        Ok(self
+            .evaluate_policy(&self.agent.policy, episodes, seed)?
+            .success)
     }
 
     /// [`Trainer::evaluate`] of any policy net, with the mean |x4| over all steps.
