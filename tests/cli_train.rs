@@ -19,6 +19,27 @@ fn train_tiny(d: &Path, extra: &[&str]) -> std::process::Output {
     sacpid(d, &args)
 }
 
+/// `sacpid eval --model model --path path1 --episodes n --json --out out` in `d`: its row.
+fn eval_row(d: &Path, model: &str, episodes: usize, out: &str) -> serde_json::Value {
+    let n = episodes.to_string();
+    let args = [
+        "eval",
+        "--model",
+        model,
+        "--path",
+        "path1",
+        "--episodes",
+        &n,
+        "--json",
+        "--out",
+        out,
+    ];
+    let o = sacpid(d, &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    v["rows"][0].clone()
+}
+
 /// metrics.csv without the wall-time column.
 fn metrics(run: &Path) -> Vec<String> {
     std::fs::read_to_string(run.join("metrics.csv"))
@@ -61,26 +82,7 @@ fn train_writes_a_run_folder_and_a_model_that_eval_loads() {
         "{rows:?}"
     );
     // Two deterministic episodes of a model; its JSON row.
-    let eval = |model: &str, out: &str| {
-        let o = sacpid(
-            d,
-            &[
-                "eval",
-                "--model",
-                model,
-                "--path",
-                "path1",
-                "--episodes",
-                "2",
-                "--json",
-                "--out",
-                out,
-            ],
-        );
-        assert!(o.status.success(), "{}", stderr(&o));
-        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        v["rows"][0].clone()
-    };
+    let eval = |model: &str, out: &str| eval_row(d, model, 2, out);
     let row = eval("m1", "ev");
     assert_eq!(row["model"], "m1");
     assert_eq!(row["controller"], "sac-pid");
@@ -443,26 +445,7 @@ fn keep_best_ships_the_best_evaluated_policy_and_resumes_exactly() {
     assert!(b.status.success(), "{}", stderr(&b));
     assert_eq!(metrics(&d.join("full")), metrics(&d.join("part")));
     assert_eq!(summary("mp/model-path1/summary.json")["selected"], *sel);
-    let x4 = |model: &str, out: &str| {
-        let o = sacpid(
-            d,
-            &[
-                "eval",
-                "--model",
-                model,
-                "--path",
-                "path1",
-                "--episodes",
-                "1",
-                "--json",
-                "--out",
-                out,
-            ],
-        );
-        assert!(o.status.success(), "{}", stderr(&o));
-        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        v["rows"][0]["x4_abs_mean"].clone()
-    };
+    let x4 = |model: &str, out: &str| eval_row(d, model, 1, out)["x4_abs_mean"].clone();
     assert_eq!(x4("mf/model-path1", "e1"), x4("mp/model-path1", "e2"));
     // Selection needs periodic evaluations.
     let o = train_tiny(

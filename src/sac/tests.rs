@@ -116,61 +116,30 @@ fn missing_or_corrupt_checkpoint_files_are_named_in_the_error() {
     let a = Agent::new(&cfg.sac, 5);
     let dir = tempfile::tempdir().unwrap();
     let ck = dir.path().join("ck");
-    checkpoint::save_checkpoint(
-        &ck,
-        &a,
-        None,
-        None,
-        &checkpoint::TrainState::default(),
-        &cfg,
-    )
-    .unwrap();
-    std::fs::write(ck.join("q1.bpk"), b"not a burnpack file").unwrap();
-    let msg = format!(
-        "{:#}",
-        checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
-    );
+    // A fresh checkpoint, damaged by `damage`: the load error's text.
+    let load_error = |damage: &dyn Fn(&std::path::Path)| -> String {
+        let state = checkpoint::TrainState::default();
+        checkpoint::save_checkpoint(&ck, &a, None, None, &state, &cfg).unwrap();
+        damage(&ck);
+        format!(
+            "{:#}",
+            checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
+        )
+    };
+    let msg = load_error(&|ck| std::fs::write(ck.join("q1.bpk"), b"not a burnpack file").unwrap());
     assert!(msg.contains("q1.bpk"), "{msg}");
-    checkpoint::save_checkpoint(
-        &ck,
-        &a,
-        None,
-        None,
-        &checkpoint::TrainState::default(),
-        &cfg,
-    )
-    .unwrap();
-    std::fs::remove_file(ck.join("v.bpk")).unwrap();
-    let msg = format!(
-        "{:#}",
-        checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
-    );
+    let msg = load_error(&|ck| std::fs::remove_file(ck.join("v.bpk")).unwrap());
     assert!(msg.contains("missing") && msg.contains("v.bpk"), "{msg}");
     // Optimiser state: a truncated file, and a checkpoint of an older sacpid (burn records).
-    checkpoint::save_checkpoint(
-        &ck,
-        &a,
-        None,
-        None,
-        &checkpoint::TrainState::default(),
-        &cfg,
-    )
-    .unwrap();
-    std::fs::write(ck.join("adam_q2.bin"), b"SPADAM01\x01").unwrap();
-    let msg = format!(
-        "{:#}",
-        checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
-    );
+    let msg = load_error(&|ck| std::fs::write(ck.join("adam_q2.bin"), b"SPADAM01\x01").unwrap());
     assert!(
         msg.contains("adam_q2.bin") && msg.contains("corrupt"),
         "{msg}"
     );
-    std::fs::remove_file(ck.join("adam_policy.bin")).unwrap();
-    std::fs::write(ck.join("opt_policy.bpk"), b"old").unwrap();
-    let msg = format!(
-        "{:#}",
-        checkpoint::load_checkpoint(&ck, &cfg).err().unwrap()
-    );
+    let msg = load_error(&|ck| {
+        std::fs::remove_file(ck.join("adam_policy.bin")).unwrap();
+        std::fs::write(ck.join("opt_policy.bpk"), b"old").unwrap();
+    });
     assert!(
         msg.contains("older sacpid") && msg.contains("cannot resume"),
         "{msg}"
