@@ -40,6 +40,23 @@ fn eval_row(d: &Path, model: &str, episodes: usize, out: &str) -> serde_json::Va
     v["rows"][0].clone()
 }
 
+/// `sacpid train --path path1 --resume run --episodes n --models-dir models` in `d`.
+fn resume_tiny(d: &Path, run: &str, episodes: u32, models: &str) -> std::process::Output {
+    let n = episodes.to_string();
+    let args = [
+        "train",
+        "--path",
+        "path1",
+        "--resume",
+        run,
+        "--episodes",
+        &n,
+        "--models-dir",
+        models,
+    ];
+    sacpid(d, &args)
+}
+
 /// metrics.csv without the wall-time column.
 fn metrics(run: &Path) -> Vec<String> {
     std::fs::read_to_string(run.join("metrics.csv"))
@@ -111,20 +128,7 @@ fn resumed_run_equals_the_uninterrupted_run() {
         &["--episodes", "2", "--out", "part", "--models-dir", "m"],
     );
     assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
-    let b = sacpid(
-        d,
-        &[
-            "train",
-            "--path",
-            "path1",
-            "--resume",
-            "part",
-            "--episodes",
-            "4",
-            "--models-dir",
-            "m",
-        ],
-    );
+    let b = resume_tiny(d, "part", 4, "m");
     assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
     assert_eq!(metrics(&d.join("full")), metrics(&d.join("part")));
 }
@@ -428,20 +432,7 @@ fn keep_best_ships_the_best_evaluated_policy_and_resumes_exactly() {
         .concat(),
     );
     assert!(a.status.success(), "{}", stderr(&a));
-    let b = sacpid(
-        d,
-        &[
-            "train",
-            "--path",
-            "path1",
-            "--resume",
-            "part",
-            "--episodes",
-            "4",
-            "--models-dir",
-            "mp",
-        ],
-    );
+    let b = resume_tiny(d, "part", 4, "mp");
     assert!(b.status.success(), "{}", stderr(&b));
     assert_eq!(metrics(&d.join("full")), metrics(&d.join("part")));
     assert_eq!(summary("mp/model-path1/summary.json")["selected"], *sel);
