@@ -202,7 +202,7 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
         .evaluate_policy(&shipped, cfg.train.eval_episodes.max(5), cfg.seed ^ 0xE7A1)?
         .success;
     let st = &trainer.st;
-    let selected = st.best.filter(|_| cfg.train.keep_best);
+    let selected = st.best; // set only with train.keep_best
     let summary = serde_json::json!({
         "name": name,
         "path": args.path,

@@ -51,7 +51,7 @@ fn fused(p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], lr: f32, k: f32
     }
 }
 
-fn host(t: Tensor<2>) -> Vec<f32> {
+fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.into_data().try_into_vec::<f32>().expect("f32 parameters")
 }
 
@@ -94,8 +94,7 @@ impl Adam {
             if let Some(b) = &mut l.bias {
                 let bv = b.val();
                 let n = bv.dims()[0];
-                let host1 = |t: Tensor<1>| t.into_data().try_into_vec::<f32>().expect("f32 bias");
-                if let Some(p) = update(host1(bv.clone().inner()), bv.grad(grads).map(host1)) {
+                if let Some(p) = update(host(bv.clone().inner()), bv.grad(grads).map(host)) {
                     let t = Tensor::<1>::from_data(TensorData::new(p, [n]), &dev).require_grad();
                     *b = Param::initialized(b.id, t);
                 }
@@ -216,25 +215,8 @@ mod tests {
                 pa.iter().map(|x| x.to_bits()).collect(),
                 pb.iter().map(|x| x.to_bits()).collect(),
             );
-            let nd = ba.iter().zip(&bb).filter(|(x, y)| x != y).count();
-            let first = ba.iter().zip(&bb).position(|(x, y)| x != y);
-            if let Some(i) = first {
-                let idx: Vec<usize> = ba
-                    .iter()
-                    .zip(&bb)
-                    .enumerate()
-                    .filter(|(_, (x, y))| x != y)
-                    .map(|(j, _)| j)
-                    .collect();
-                eprintln!(
-                    "step {k}: {nd} of {} differ, e.g. {} vs {} at {:?}",
-                    ba.len(),
-                    pa[i],
-                    pb[i],
-                    idx
-                );
-            }
-            assert!(ba == bb, "step {k}: parameters differ");
+            let differ: Vec<usize> = (0..ba.len()).filter(|&j| ba[j] != bb[j]).collect();
+            assert!(differ.is_empty(), "step {k}: parameters {differ:?} differ");
         }
     }
 

@@ -438,7 +438,7 @@ impl Agent {
             (l1 + l2) as f64
         };
         let ((mean_logp, actor, value), critic) = join(par, actor_side, critic_side);
-        let mut losses = Losses {
+        let losses = Losses {
             value,
             critic,
             actor,
@@ -446,7 +446,6 @@ impl Agent {
             log_prob: mean_logp,
         };
         if self.cfg.algo == SacAlgo::SacV2 {
-            losses.alpha = alpha;
             self.update_alpha(mean_logp);
         }
         self.updates += 1;

@@ -144,8 +144,13 @@ pub fn read_model_config(name_or_dir: &str) -> Result<(Config, PathBuf)> {
 
 /// An agent shaped by `cfg.sac` with the policy weights of model folder `dir`.
 pub fn load_policy(dir: &Path, cfg: &Config) -> Result<Agent> {
+    load_policy_file(&dir.join("policy.bpk"), cfg)
+}
+
+/// An agent shaped by `cfg.sac` with the policy weights of the file `path`.
+fn load_policy_file(path: &Path, cfg: &Config) -> Result<Agent> {
     let mut agent = Agent::new(&cfg.sac, cfg.seed);
-    agent.policy = load_net(agent.policy, &dir.join("policy.bpk"))?;
+    agent.policy = load_net(agent.policy, path)?;
     Ok(agent)
 }
 
@@ -195,8 +200,7 @@ pub fn save_checkpoint(
 
 /// The best policy of a checkpoint with `state.best` (`train.keep_best`), shaped by `cfg`.
 pub fn load_best_policy(dir: &Path, cfg: &Config) -> Result<super::nets::Mlp> {
-    let a = Agent::new(&cfg.sac, cfg.seed);
-    load_net(a.policy, &dir.join("best_policy.bpk"))
+    Ok(load_policy_file(&dir.join("best_policy.bpk"), cfg)?.policy)
 }
 
 /// Load a checkpoint written by [`save_checkpoint`] into a fresh agent built from `cfg`.

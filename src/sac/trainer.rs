@@ -1,6 +1,6 @@
 //! The SAC-PID training loop (paper Algorithm 1) as named steps: [`Trainer::collect_episode`]
 //! (act, step the environment, store, [`Trainer::update`] after every step),
-//! [`Trainer::evaluate`] (deterministic episodes on every training path) and
+//! [`Trainer::evaluate_policy`] (deterministic episodes on every training path) and
 //! [`Trainer::checkpoint`]. [`Trainer::run`] strings them together and hands each finished
 //! episode to the caller (the command writes metrics and progress).
 //!
@@ -327,16 +327,8 @@ impl Trainer {
         }))
     }
 
-    /// Deterministic evaluation of the current policy: `episodes` jittered episodes from the
-    /// start of every training path, forward, default robot (no learning). Returns the
-    /// success rate.
-    pub fn evaluate(&self, episodes: usize, seed: u64) -> Result<f64> {
-        Ok(self
-            .evaluate_policy(&self.agent.policy, episodes, seed)?
-            .success)
-    }
-
-    /// [`Trainer::evaluate`] of any policy net, with the mean |x4| over all steps.
+    /// Deterministic evaluation of `policy`: `episodes` jittered episodes from the start of
+    /// every training path, forward, default robot (no learning): success rate and mean |x4|.
     pub fn evaluate_policy(&self, policy: &Mlp, episodes: usize, seed: u64) -> Result<BestEval> {
         let mut cfg = self.cfg.clone();
         cfg.sim.start_jitter.enabled = true;
@@ -392,12 +384,10 @@ impl Trainer {
         Ok(e.success)
     }
 
-    /// The policy to ship: the selected one with `train.keep_best`, else the current one.
+    /// The policy to ship: the selected one with `train.keep_best` (the only case with a
+    /// best policy), else the current one.
     pub fn shipped_policy(&self) -> &Mlp {
-        match (&self.best_policy, self.cfg.train.keep_best) {
-            (Some(p), true) => p,
-            _ => &self.agent.policy,
-        }
+        self.best_policy.as_ref().unwrap_or(&self.agent.policy)
     }
 
     /// Step 3: write every network, optimiser, the replay buffer and the counters.
