@@ -446,3 +446,44 @@ fn keep_best_ships_the_best_evaluated_policy_and_resumes_exactly() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("train.keep_best"), "{}", stderr(&o));
 }
+
+#[test]
+fn failure_weighted_path_sampling_counts_every_lane_and_resumes_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let paths = format!("path1,{}", fixture("straight.toml"));
+    let run = |out: &str, episodes: &str, resume: bool| {
+        let mut args = vec!["train", "--path", &paths, "--episodes", episodes];
+        let tiny = tiny();
+        if resume {
+            args.extend_from_slice(&["--resume", out]);
+        } else {
+            args.extend_from_slice(&["--config", &tiny, "--out", out]);
+            args.extend_from_slice(&["--set", "train.path_sampling=failures"]);
+        }
+        args.extend_from_slice(&["--models-dir", "m"]);
+        let o = sacpid(d, &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    run("full", "6", false);
+    run("part", "3", false);
+    run("part", "6", true);
+    assert_eq!(metrics(&d.join("full")), metrics(&d.join("part")));
+    // (episodes, failures) per lane (two paths, both directions): every episode counted once,
+    // and as many failures as metrics.csv shows.
+    let state: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(d.join("full/checkpoint/state.json")).unwrap(),
+    )
+    .unwrap();
+    let lanes = state["lane_stats"].as_array().unwrap();
+    let count = |k: usize| -> u64 { lanes.iter().map(|l| l[k].as_u64().unwrap()).sum() };
+    assert_eq!(count(0), 6);
+    let rows = metrics(&d.join("full"));
+    let header: Vec<&str> = rows[0].split(',').collect();
+    let status = header.iter().position(|c| *c == "status").unwrap();
+    let failed = rows[1..]
+        .iter()
+        .filter(|r| r.split(',').nth(status) == Some("OffLine"))
+        .count() as u64;
+    assert_eq!(count(1), failed);
+}

@@ -153,6 +153,19 @@ pub struct TrainConfig {
     /// paths only: highest success, then lowest mean |x4|; the untrained policy, evaluated
     /// before episode 1, is a candidate) instead of the last one. Needs `eval_every` > 0.
     pub keep_best: bool,
+    /// How each episode draws its path (and direction) with several: `uniform`, or
+    /// `failures` (half the draws uniform, half in proportion to each one's failure rate in
+    /// training so far, Laplace-smoothed: the rare places where episodes fail come up more
+    /// often, and no path drops below half its uniform share).
+    pub path_sampling: PathSampling,
+}
+
+/// See [`TrainConfig::path_sampling`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PathSampling {
+    Uniform,
+    Failures,
 }
 
 /// `auto`, `on` or `off`.
@@ -217,6 +230,7 @@ impl Default for TrainConfig {
             randomize: DynamicsRandomize::default(),
             record_eval: false,
             keep_best: false,
+            path_sampling: PathSampling::Uniform,
         }
     }
 }

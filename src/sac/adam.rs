@@ -55,10 +55,37 @@ fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.into_data().try_into_vec::<f32>().expect("f32 parameters")
 }
 
+/// The stepped parameter: `param` taken out (an empty placeholder left behind), its
+/// gradient removed from `grads`, `update` applied on the host. Without a gradient the
+/// parameter comes back unchanged.
+fn step_param<const D: usize>(
+    param: &mut Param<Tensor<D>>,
+    grads: &mut burn::tensor::Gradients,
+    update: &mut impl FnMut(&mut [f32], &[f32]),
+) -> Param<Tensor<D>> {
+    let id = param.id;
+    let dev = param.val().device();
+    let placeholder = Param::initialized(id, Tensor::<D>::empty([0; D], &dev));
+    let (id, w, _) = std::mem::replace(param, placeholder).consume();
+    let Some(g) = w.grad_remove(grads) else {
+        return Param::initialized(id, w);
+    };
+    let dims = w.dims();
+    let g = host(g);
+    let mut p = host(w.inner());
+    update(&mut p, &g);
+    let t = Tensor::<D>::from_data(TensorData::new(p, dims), &dev).require_grad();
+    Param::initialized(id, t)
+}
+
 impl Adam {
     /// One step of every parameter of `net` from the gradients of `grads` (a backward of a
     /// loss that depends on `net`); parameters without a gradient are left as they are.
-    pub fn step(&mut self, lr: f64, net: &mut Mlp, grads: &burn::tensor::Gradients) {
+    ///
+    /// The gradients are taken out of `grads` and each parameter out of its `Param`, so a
+    /// tensor that nothing else holds moves to the host and back without a copy (a parameter
+    /// still shared, e.g. with the Q copies of the actor loss, is copied, as it must be).
+    pub fn step(&mut self, lr: f64, net: &mut Mlp, grads: &mut burn::tensor::Gradients) {
         self.t += 1;
         let t = self.t as i32;
         let c2 = (1.0 - BETA2.powi(t)).sqrt();
@@ -66,13 +93,10 @@ impl Adam {
         let (lr, e) = (lr as f32, EPSILON * c2);
         let mut idx = 0usize;
         let moments = &mut self.moments;
-        // Parameter i (forward order) stepped on the host: the new values, or None without a
-        // gradient.
-        let mut update = |p: Vec<f32>, g: Option<Vec<f32>>| -> Option<Vec<f32>> {
+        // Parameter i (forward order) stepped on the host in place.
+        let mut update = |p: &mut [f32], g: &[f32]| {
             let i = idx;
             idx += 1;
-            let g = g?;
-            let mut p = p;
             if moments.len() <= i {
                 moments.resize_with(i + 1, Default::default);
             }
@@ -81,23 +105,12 @@ impl Adam {
                 *m = vec![0.0; p.len()];
                 *v = vec![0.0; p.len()];
             }
-            fused(&mut p, &g, m, v, lr, k, e);
-            Some(p)
+            fused(p, g, m, v, lr, k, e);
         };
         let mut layer = |l: &mut Linear| {
-            let w = l.weight.val();
-            let (dims, dev) = (w.dims(), w.device());
-            if let Some(p) = update(host(w.clone().inner()), w.grad(grads).map(host)) {
-                let t = Tensor::<2>::from_data(TensorData::new(p, dims), &dev).require_grad();
-                l.weight = Param::initialized(l.weight.id, t);
-            }
+            l.weight = step_param(&mut l.weight, grads, &mut update);
             if let Some(b) = &mut l.bias {
-                let bv = b.val();
-                let n = bv.dims()[0];
-                if let Some(p) = update(host(bv.clone().inner()), bv.grad(grads).map(host)) {
-                    let t = Tensor::<1>::from_data(TensorData::new(p, [n]), &dev).require_grad();
-                    *b = Param::initialized(b.id, t);
-                }
+                *b = step_param(b, grads, &mut update);
             }
         };
         for l in net.hidden.iter_mut() {
@@ -178,7 +191,6 @@ mod tests {
     use super::*;
     use crate::sac::backend;
     use crate::sac::nets::{MlpConfig, flat_params};
-    use burn::module::Module;
     use burn::optim::{AdamConfig, GradientsParams};
 
     fn loss(net: &Mlp, dev: &burn::tensor::Device, k: usize) -> Tensor<1> {
@@ -192,6 +204,7 @@ mod tests {
     #[test]
     fn fused_adam_is_bit_identical_to_burns_adam() {
         let dev = backend::device();
+        let init = crate::sac::nets::init_lock();
         dev.seed(3);
         let cfg = MlpConfig {
             input: 5,
@@ -201,6 +214,7 @@ mod tests {
         };
         let net = cfg.init(&dev);
         net.touch_params();
+        drop(init);
         let (mut a, mut b) = (net.clone(), net);
         let mut burn_opt = AdamConfig::new().with_epsilon(1e-8).init();
         let mut ours = Adam::default();
@@ -208,8 +222,8 @@ mod tests {
             let g = loss(&a, &dev, k).backward();
             let ga = GradientsParams::from_grads(g, &a);
             a = burn_opt.step(1e-2, a.clone(), ga);
-            let g = loss(&b, &dev, k).backward();
-            ours.step(1e-2, &mut b, &g);
+            let mut g = loss(&b, &dev, k).backward();
+            ours.step(1e-2, &mut b, &mut g);
             let (pa, pb) = (flat_params(&a), flat_params(&b));
             let (ba, bb): (Vec<u32>, Vec<u32>) = (
                 pa.iter().map(|x| x.to_bits()).collect(),
@@ -223,17 +237,19 @@ mod tests {
     #[test]
     fn adam_state_round_trips_and_bad_files_are_named() {
         let dev = backend::device();
-        let net = MlpConfig {
+        let init = crate::sac::nets::init_lock();
+        let mut net = MlpConfig {
             input: 3,
             hidden: 4,
             layers: 1,
             output: 2,
         }
         .init(&dev);
-        let mut net = net;
+        net.touch_params();
+        drop(init);
         let mut opt = Adam::default();
-        let g = loss_small(&net, &dev).backward();
-        opt.step(1e-3, &mut net, &g);
+        let mut g = loss_small(&net, &dev).backward();
+        opt.step(1e-3, &mut net, &mut g);
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("adam.bin");
         opt.save(&p).unwrap();

@@ -12,7 +12,7 @@
 
 use super::adam::Adam;
 use super::backend;
-use super::nets::{Mlp, MlpConfig};
+use super::nets::{Mlp, MlpConfig, init_lock};
 use super::replay::{ACT, Batch, OBS};
 use super::steps::{update_actor, update_critic, update_value};
 use crate::config::{SacAlgo, SacConfig};
@@ -210,6 +210,7 @@ pub fn policy_action(
 impl Agent {
     pub fn new(cfg: &SacConfig, seed: u64) -> Self {
         let device = backend::device();
+        let init = init_lock();
         device.seed(seed);
         let net = |input, output| MlpConfig {
             input,
@@ -250,6 +251,7 @@ impl Agent {
         policy.touch_params();
         q1.touch_params();
         q2.touch_params();
+        drop(init);
         Self {
             cfg: cfg.clone(),
             device,
@@ -328,8 +330,10 @@ impl Agent {
     /// without a backward.
     ///
     /// The steps read the same (pre-update) parameters and touch disjoint networks, so (from
-    /// [`PARALLEL_MIN_HIDDEN`] units) they run as parallel tasks on the current rayon pool: one side samples the policy and then
-    /// steps the actor and V, the other computes the critic target and steps Q1 and Q2.
+    /// [`PARALLEL_MIN_HIDDEN`] units) they run as parallel tasks on the current rayon pool:
+    /// one side samples the policy and then steps the actor and V (the two Q copies of the
+    /// actor loss run as two more tasks), the other computes the critic target and steps Q1
+    /// and Q2.
     /// Each network's ops and their order are those of a sequential update, and burn's
     /// autodiff keeps one graph (with its own lock) per network, so the result is
     /// bit-identical to running the steps one after the other; only the wall time changes.
@@ -384,7 +388,13 @@ impl Agent {
                     .mul_scalar(anchor_weight)
             });
             let x_new = Self::q_in(obs_ref.clone(), a_new);
-            let q_new = fq1.forward(x_new.clone()).min_pair(fq2.forward(x_new));
+            // The two Q copies in parallel as well: this side is the longer one.
+            let (qa, qb) = join(
+                par,
+                || fq1.forward(x_new.clone()),
+                || fq2.forward(x_new.clone()),
+            );
+            let q_new = qa.min_pair(qb);
             let mean_logp = logp.clone().inner().mean().into_scalar::<f64>();
             // sac-v1: V(s) towards min Q(s, a~pi) - alpha log pi (both detached).
             let v_goal = v.is_some().then(|| {

@@ -28,6 +28,10 @@ pub struct TrainState {
     /// `best_policy.bpk` in the checkpoint).
     #[serde(default)]
     pub best: Option<BestEval>,
+    /// (episodes, failures) per training lane (path and direction) so far, for
+    /// `train.path_sampling = "failures"`.
+    #[serde(default)]
+    pub lane_stats: Vec<(u64, u64)>,
 }
 
 /// A periodic evaluation that `train.keep_best` may ship.

@@ -10,6 +10,7 @@ pub mod checkpoint;
 pub mod controller;
 pub mod nets;
 pub mod replay;
+pub mod sampling;
 pub mod steps;
 pub mod trainer;
 

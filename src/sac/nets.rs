@@ -6,6 +6,14 @@ use burn::nn::{Linear, LinearConfig};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor, TensorData};
 
+/// burn draws initial parameters from one device RNG per process. Seeding it and drawing a
+/// net's parameters hold this lock, so that initialisations on several threads (parallel
+/// tests, several agents) cannot interleave their draws and a seed always gives the same nets.
+pub fn init_lock() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// Shape of an MLP.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct MlpConfig {

@@ -25,9 +25,9 @@ pub fn update_value(
         .mean()
         .mul_scalar(0.5);
     let value = loss.clone().into_scalar::<f64>();
-    let grads = loss.backward();
+    let mut grads = loss.backward();
     let mut net = net;
-    opt.step(lr, &mut net, &grads);
+    opt.step(lr, &mut net, &mut grads);
     *v = Some(net);
     value
 }
@@ -42,7 +42,7 @@ pub fn update_critic(q: &mut Mlp, opt: &mut Adam, lr: f64, x: Tensor<2>, target:
         .mean()
         .mul_scalar(0.5);
     let value = loss.clone().into_scalar::<f32>();
-    opt.step(lr, q, &loss.backward());
+    opt.step(lr, q, &mut loss.backward());
     value
 }
 
@@ -50,6 +50,6 @@ pub fn update_critic(q: &mut Mlp, opt: &mut Adam, lr: f64, x: Tensor<2>, target:
 /// penalty); Q enters as constants, so only the policy steps. Returns the loss.
 pub fn update_actor(policy: &mut Mlp, opt: &mut Adam, lr: f64, loss: Tensor<2>) -> f64 {
     let value = loss.clone().into_scalar::<f64>();
-    opt.step(lr, policy, &loss.backward());
+    opt.step(lr, policy, &mut loss.backward());
     value
 }

@@ -19,7 +19,7 @@ use super::checkpoint::{self, BestEval, TrainState};
 use super::controller::{SacPid, gains_from_action};
 use super::nets::Mlp;
 use super::replay::{ACT, Batch, OBS, Replay};
-use crate::config::{Config, Exploration, RobotModel};
+use crate::config::{Config, Exploration, PathSampling, RobotModel};
 use crate::control::DualPid;
 use crate::env::Env;
 use crate::episode;
@@ -150,7 +150,13 @@ impl Trainer {
     /// Step 0: the episode's lane, start point and robot, drawn from (seed, episode).
     fn setup_episode(&mut self, ep: u64) -> (usize, f64) {
         let mut rng = rng_for(self.cfg.seed, 5, ep);
-        let lane = rng.random_range(0..self.lanes.len());
+        let lane = match self.cfg.train.path_sampling {
+            PathSampling::Uniform => rng.random_range(0..self.lanes.len()),
+            PathSampling::Failures => {
+                let w = super::sampling::failure_weights(&self.st.lane_stats, self.lanes.len());
+                super::sampling::pick_weighted(&w, rng.random::<f64>())
+            }
+        };
         let len = self.lanes[lane].env.track().main.length;
         let start_s = if self.random_start {
             rng.random_range(0.0..len)
@@ -295,6 +301,12 @@ impl Trainer {
             }
         };
         self.st.episode += 1;
+        if self.st.lane_stats.len() < self.lanes.len() {
+            self.st.lane_stats.resize(self.lanes.len(), (0, 0));
+        }
+        let ls = &mut self.st.lane_stats[lane];
+        ls.0 += 1;
+        ls.1 += u64::from(info.status != Status::Goal && info.status != Status::Timeout);
         self.st.wall_s = self.wall0 + self.started.elapsed().as_secs_f64();
         self.st.log_alpha = self.agent.log_alpha;
         self.st.alpha_adam = self.agent.alpha_adam();
@@ -440,3 +452,4 @@ impl Trainer {
         Ok(RunEnd::Done)
     }
 }
+
