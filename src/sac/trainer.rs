@@ -452,4 +452,3 @@ impl Trainer {
         Ok(RunEnd::Done)
     }
 }
-
