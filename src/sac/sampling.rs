@@ -15,12 +15,12 @@ pub fn failure_weights(stats: &[(u64, u64)], n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The index whose cumulative weight first exceeds `u` in [0, 1) (the last one at rounding).
+/// The index whose cumulative weight first exceeds `u` in [0, 1), for weights that sum to 1
+/// (the last one at rounding).
 pub fn pick_weighted(w: &[f64], u: f64) -> usize {
-    let total: f64 = w.iter().sum();
     let mut acc = 0.0;
     for (i, wi) in w.iter().enumerate() {
-        acc += wi / total;
+        acc += wi;
         if u < acc {
             return i;
         }

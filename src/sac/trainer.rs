@@ -19,6 +19,7 @@ use super::checkpoint::{self, BestEval, TrainState};
 use super::controller::{SacPid, gains_from_action};
 use super::nets::Mlp;
 use super::replay::{ACT, Batch, OBS, Replay};
+use super::sampling::{failure_weights, pick_weighted};
 use crate::config::{Config, Exploration, PathSampling, RobotModel};
 use crate::control::DualPid;
 use crate::env::Env;
@@ -110,7 +111,7 @@ impl Trainer {
             }
         }
         let mut best_policy = None;
-        let (agent, replay, st) = if resume {
+        let (agent, replay, mut st) = if resume {
             let (a, r, s) = checkpoint::load_checkpoint(ckpt_dir, cfg)?;
             let r = r.ok_or_else(|| {
                 crate::error::InputError(format!(
@@ -129,6 +130,8 @@ impl Trainer {
                 TrainState::default(),
             )
         };
+        // One (episodes, failures) count per lane; a checkpoint from before the counts has none.
+        st.lane_stats.resize(lanes.len(), (0, 0));
         let wall0 = st.wall_s;
         Ok(Self {
             agent,
@@ -153,8 +156,8 @@ impl Trainer {
         let lane = match self.cfg.train.path_sampling {
             PathSampling::Uniform => rng.random_range(0..self.lanes.len()),
             PathSampling::Failures => {
-                let w = super::sampling::failure_weights(&self.st.lane_stats, self.lanes.len());
-                super::sampling::pick_weighted(&w, rng.random::<f64>())
+                let w = failure_weights(&self.st.lane_stats, self.lanes.len());
+                pick_weighted(&w, rng.random::<f64>())
             }
         };
         let len = self.lanes[lane].env.track().main.length;
@@ -301,12 +304,9 @@ impl Trainer {
             }
         };
         self.st.episode += 1;
-        if self.st.lane_stats.len() < self.lanes.len() {
-            self.st.lane_stats.resize(self.lanes.len(), (0, 0));
-        }
         let ls = &mut self.st.lane_stats[lane];
         ls.0 += 1;
-        ls.1 += u64::from(info.status != Status::Goal && info.status != Status::Timeout);
+        ls.1 += u64::from(info.status == Status::OffLine);
         self.st.wall_s = self.wall0 + self.started.elapsed().as_secs_f64();
         self.st.log_alpha = self.agent.log_alpha;
         self.st.alpha_adam = self.agent.alpha_adam();
