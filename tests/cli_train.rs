@@ -487,3 +487,35 @@ fn failure_weighted_path_sampling_counts_every_lane_and_resumes_exactly() {
         .count() as u64;
     assert_eq!(count(1), failed);
 }
+
+#[test]
+fn observation_history_trains_resumes_exactly_and_saves_a_model_that_evaluates() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let hist = ["--set", "sac.obs_history=true"];
+    let full = train_tiny(d, &[&hist[..], &["--out", "full", "--name", "h"]].concat());
+    assert!(full.status.success(), "{}", stderr(&full));
+    let part = train_tiny(
+        d,
+        &[
+            &hist[..],
+            &["--episodes", "2", "--out", "part", "--models-dir", "m"],
+        ]
+        .concat(),
+    );
+    assert!(part.status.success(), "{}", stderr(&part));
+    let resumed = resume_tiny(d, "part", 4, "m");
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+    // The replay buffer of 26-value observations survives the checkpoint bit for bit.
+    assert_eq!(metrics(&d.join("full")), metrics(&d.join("part")));
+    let cfg = std::fs::read_to_string(d.join("models/h/config.toml")).unwrap();
+    assert!(cfg.contains("obs_history = true"), "{cfg}");
+    let row = eval_row(d, "h", 2, "ev");
+    assert_eq!(row["controller"], "sac-pid");
+    assert_eq!(row["episodes"], 2);
+    // The 13-input paper model differs: the same seed gives another policy, so the stored
+    // flag is what eval used (a 26-input policy cannot run on 13 values).
+    let paper = train_tiny(d, &["--out", "paper", "--name", "p"]);
+    assert!(paper.status.success(), "{}", stderr(&paper));
+    assert_ne!(metrics(&d.join("paper")), metrics(&d.join("full")));
+}

@@ -74,6 +74,18 @@ pub struct SacConfig {
     /// output layer, whose weights start at 1 % of their usual scale so that an untrained
     /// policy outputs about a = 0 (the anchor) with this spread.
     pub log_std_init: f64,
+    /// The policy's and the critics' input: the 13-dim state s_t (false, the paper), or s_t
+    /// followed by the previous frame's state s_{t-1} (true, 26 inputs; s_t again on an
+    /// episode's first frame), so that jumps of e_c and x4 between frames (a fork bending
+    /// the fitted centreline, an oscillating yaw rate) are visible to the policy.
+    pub obs_history: bool,
+}
+
+impl SacConfig {
+    /// Inputs of the policy and V (Q adds the 6 actions).
+    pub fn obs_dim(&self) -> usize {
+        if self.obs_history { 26 } else { 13 }
+    }
 }
 
 /// Squashed action -> gains (see [`SacConfig::action_map`]).
@@ -121,6 +133,7 @@ impl Default for SacConfig {
             noise_correlation: 0.9,
             anchor_weight: 10.0,
             log_std_init: -1.5,
+            obs_history: false,
         }
     }
 }

@@ -13,7 +13,7 @@
 use super::adam::Adam;
 use super::backend;
 use super::nets::{Mlp, MlpConfig, init_lock};
-use super::replay::{ACT, Batch, OBS};
+use super::replay::{ACT, Batch};
 use super::steps::{update_actor, update_critic, update_value};
 use crate::config::{SacAlgo, SacConfig};
 use burn::module::Module;
@@ -106,15 +106,17 @@ pub struct BatchTensors {
 
 impl BatchTensors {
     /// # Shapes
-    /// - obs, next: `[len, OBS]`; act: `[len, ACT]`; rew, not_done: `[len, 1]`
+    /// - obs, next: `[len, obs]` (obs = 13, or 26 with `sac.obs_history`); act: `[len, ACT]`;
+    ///   rew, not_done: `[len, 1]`
     pub fn upload(b: &Batch, dev: &Device) -> Self {
         let n = b.len;
+        let obs = b.obs.len() / n.max(1);
         let plain = dev.clone().inner();
         Self {
-            obs: tensor2(&b.obs, n, OBS, dev),
+            obs: tensor2(&b.obs, n, obs, dev),
             act: tensor2(&b.act, n, ACT, dev),
             rew: tensor2(&b.rew, n, 1, &plain),
-            next: tensor2(&b.next, n, OBS, &plain),
+            next: tensor2(&b.next, n, obs, &plain),
             not_done: tensor2(
                 &b.done.iter().map(|d| 1.0 - d).collect::<Vec<_>>(),
                 n,
@@ -172,8 +174,8 @@ pub fn squashed_sample(out: Tensor<2>, eps: Tensor<2>) -> (Tensor<2>, Tensor<2>)
 
 /// Mean and clamped log std (pre-squash) of a policy net without autodiff (`policy.valid()`)
 /// for one state.
-pub fn policy_out(policy: &Mlp, obs: &[f32; OBS]) -> ([f64; ACT], [f64; ACT]) {
-    let x = tensor2(obs, 1, OBS, &backend::device().inner());
+pub fn policy_out(policy: &Mlp, obs: &[f32]) -> ([f64; ACT], [f64; ACT]) {
+    let x = tensor2(obs, 1, obs.len(), &backend::device().inner());
     let out = policy
         .forward(x)
         .into_data()
@@ -194,7 +196,7 @@ pub fn squash(mean: &[f64; ACT], log_std: &[f64; ACT], eps: &[f64; ACT]) -> [f32
 /// (deterministic) or a sample, squashed to (-1, 1)^6.
 pub fn policy_action(
     policy: &Mlp,
-    obs: &[f32; OBS],
+    obs: &[f32],
     deterministic: bool,
     rng: &mut StdRng,
 ) -> [f32; ACT] {
@@ -210,6 +212,7 @@ pub fn policy_action(
 impl Agent {
     pub fn new(cfg: &SacConfig, seed: u64) -> Self {
         let device = backend::device();
+        let obs = cfg.obs_dim();
         let init = init_lock();
         device.seed(seed);
         let net = |input, output| MlpConfig {
@@ -229,17 +232,17 @@ impl Agent {
                 }
             })
             .collect();
-        let policy = net(OBS, 2 * ACT)
+        let policy = net(obs, 2 * ACT)
             .init(&device)
             .with_output_init(0.01, &bias);
-        let q1 = net(OBS + ACT, 1).init(&device);
-        let q2 = net(OBS + ACT, 1).init(&device);
+        let q1 = net(obs + ACT, 1).init(&device);
+        let q2 = net(obs + ACT, 1).init(&device);
         let (v, v_target, q1_target, q2_target, opt_v) = match cfg.algo {
             // Target nets live off the autodiff graph (`valid()`): they are only read and
             // Polyak-averaged, and ops on tracked tensors that never see a backward would pile
             // up as orphaned graph entries.
             SacAlgo::SacV1 => {
-                let v = net(OBS, 1).init(&device);
+                let v = net(obs, 1).init(&device);
                 let t = v.valid();
                 (Some(v), Some(t), None, None, Some(adam()))
             }
@@ -286,7 +289,7 @@ impl Agent {
     }
 
     /// Action for one state from the current policy (see [`policy_action`]).
-    pub fn act(&self, obs: &[f32; OBS], deterministic: bool, rng: &mut StdRng) -> [f32; ACT] {
+    pub fn act(&self, obs: &[f32], deterministic: bool, rng: &mut StdRng) -> [f32; ACT] {
         policy_action(&self.policy.valid(), obs, deterministic, rng)
     }
 

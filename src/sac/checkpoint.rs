@@ -261,7 +261,7 @@ pub fn load_checkpoint(dir: &Path, cfg: &Config) -> Result<(Agent, Option<Replay
     let replay = if rp.is_file() {
         let mut f = std::io::BufReader::new(std::fs::File::open(&rp)?);
         Some(
-            Replay::read_from(&mut f, cfg.sac.buffer_size)
+            Replay::read_from(&mut f, cfg.sac.buffer_size, cfg.sac.obs_dim())
                 .map_err(|e| InputError(format!("corrupt replay buffer {}: {e}", rp.display())))?,
         )
     } else {

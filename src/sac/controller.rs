@@ -1,9 +1,11 @@
-//! SAC-PID as a [`Controller`]: the policy maps the 13-dim state to squashed actions, the
+//! SAC-PID as a [`Controller`]: the policy maps the 13-dim state (with `sac.obs_history` also
+//! the previous frame's) to squashed actions, the
 //! actions map into the gain box `sac.gain_ranges` (anchored or linear, `sac.action_map`),
 //! the dual PID does the rest.
 
 use super::agent::policy_action;
 use super::nets::Mlp;
+use super::obs::ObsHistory;
 use super::replay::ACT;
 use crate::config::{ActionMap, ControlConfig, SacConfig};
 use crate::control::{Controller, DualPid, Gains, Output};
@@ -41,6 +43,7 @@ pub struct SacPid {
     sac: SacConfig,
     pid: DualPid,
     last: Gains,
+    hist: ObsHistory,
     rng: StdRng,
 }
 
@@ -52,6 +55,7 @@ impl SacPid {
             sac: sac.clone(),
             pid: DualPid::new(control),
             last: [0.0; 6],
+            hist: ObsHistory::new(sac.obs_history),
             // Unused by the deterministic action; policy_action takes an RNG for sampling.
             rng: StdRng::seed_from_u64(0),
         }
@@ -64,12 +68,15 @@ impl Controller for SacPid {
     }
     fn reset(&mut self) {
         self.pid.reset();
+        self.hist.reset();
     }
     fn step(&mut self, state: Option<&State>) -> Output {
         let Some(s) = state else {
             return self.pid.hold(&self.last);
         };
-        let a = policy_action(&self.policy, &s.0, true, &mut self.rng);
+        let o = self.hist.obs(s);
+        self.hist.push(s);
+        let a = policy_action(&self.policy, &o, true, &mut self.rng);
         self.last = gains_from_action(&a, &self.sac);
         self.pid.step(s.x4(), s.ec(), &self.last)
     }

@@ -9,6 +9,7 @@ pub mod backend;
 pub mod checkpoint;
 pub mod controller;
 pub mod nets;
+pub mod obs;
 pub mod replay;
 pub mod sampling;
 pub mod steps;

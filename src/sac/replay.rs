@@ -2,17 +2,21 @@
 //!
 //! One transition (s, a, r, s', done) is 13 + 6 + 1 + 13 + 1 = 34 f32 = 136 bytes, so the
 //! paper's 2e6 buffer takes 272 MB (allocated zeroed up front, pages touched as it fills);
-//! `configs/fast.toml`'s 2e5 takes 27 MB.
+//! `configs/fast.toml`'s 2e5 takes 27 MB. With `sac.obs_history` an observation is 26 f32
+//! (60 f32 = 240 bytes per transition).
 
 use rand::Rng;
 use std::io::{Read, Write};
 
+/// The paper's observation: the 13-dim state.
 pub const OBS: usize = 13;
 pub const ACT: usize = 6;
-/// f32 values per transition.
-pub const STRIDE: usize = OBS + ACT + 1 + OBS + 1;
-/// Bytes per transition.
-pub const BYTES_PER_TRANSITION: usize = STRIDE * 4;
+/// f32 values per transition with `obs` observation values.
+pub const fn stride(obs: usize) -> usize {
+    obs + ACT + 1 + obs + 1
+}
+/// Bytes per transition of the paper's observation.
+pub const BYTES_PER_TRANSITION: usize = stride(OBS) * 4;
 
 /// A minibatch in row-major host buffers, ready to upload as tensors.
 #[derive(Debug, Clone, Default)]
@@ -29,12 +33,14 @@ pub struct Batch {
 
 /// What [`Replay::undo`] restores: (len, head) at [`Replay::begin_undo`], and each row
 /// overwritten since (index, old contents).
-type UndoLog = (usize, usize, Vec<(usize, [f32; STRIDE])>);
+type UndoLog = (usize, usize, Vec<(usize, Vec<f32>)>);
 
 /// Ring buffer of transitions.
 #[derive(Debug, Clone)]
 pub struct Replay {
     data: Vec<f32>,
+    /// Observation values per state (13, or 26 with `sac.obs_history`).
+    obs: usize,
     capacity: usize,
     len: usize,
     head: usize,
@@ -43,9 +49,11 @@ pub struct Replay {
 }
 
 impl Replay {
-    pub fn new(capacity: usize) -> Self {
+    /// An empty buffer of `capacity` transitions with `obs`-value observations.
+    pub fn new(capacity: usize, obs: usize) -> Self {
         Self {
-            data: vec![0.0; capacity * STRIDE],
+            data: vec![0.0; capacity * stride(obs)],
+            obs,
             capacity,
             len: 0,
             head: 0,
@@ -61,9 +69,10 @@ impl Replay {
 
     /// Restore the state of the last [`Replay::begin_undo`] (no-op without one).
     pub fn undo(&mut self) {
+        let st = stride(self.obs);
         if let Some((len, head, rows)) = self.undo.take() {
             for (i, row) in rows.into_iter().rev() {
-                self.data[i * STRIDE..(i + 1) * STRIDE].copy_from_slice(&row);
+                self.data[i * st..(i + 1) * st].copy_from_slice(&row);
             }
             self.len = len;
             self.head = head;
@@ -79,27 +88,27 @@ impl Replay {
     pub fn capacity(&self) -> usize {
         self.capacity
     }
+    /// Observation values per state.
+    pub fn obs_dim(&self) -> usize {
+        self.obs
+    }
 
-    /// Insert one transition, overwriting the oldest when full.
-    pub fn push(
-        &mut self,
-        obs: &[f32; OBS],
-        act: &[f32; ACT],
-        rew: f32,
-        next: &[f32; OBS],
-        done: bool,
-    ) {
-        let row = &mut self.data[self.head * STRIDE..(self.head + 1) * STRIDE];
+    /// Insert one transition, overwriting the oldest when full. `obs` and `next` have
+    /// [`Replay::obs_dim`] values (panics otherwise: a programming error).
+    pub fn push(&mut self, obs: &[f32], act: &[f32; ACT], rew: f32, next: &[f32], done: bool) {
+        let (o, st) = (self.obs, stride(self.obs));
+        assert!(obs.len() == o && next.len() == o, "observation width");
+        let row = &mut self.data[self.head * st..(self.head + 1) * st];
         if let Some((_, _, log)) = &mut self.undo
             && self.len == self.capacity
         {
-            log.push((self.head, row.try_into().expect("one row")));
+            log.push((self.head, row.to_vec()));
         }
-        row[..OBS].copy_from_slice(obs);
-        row[OBS..OBS + ACT].copy_from_slice(act);
-        row[OBS + ACT] = rew;
-        row[OBS + ACT + 1..OBS + ACT + 1 + OBS].copy_from_slice(next);
-        row[STRIDE - 1] = done as u8 as f32;
+        row[..o].copy_from_slice(obs);
+        row[o..o + ACT].copy_from_slice(act);
+        row[o + ACT] = rew;
+        row[o + ACT + 1..o + ACT + 1 + o].copy_from_slice(next);
+        row[st - 1] = done as u8 as f32;
         self.head = (self.head + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
     }
@@ -112,15 +121,16 @@ impl Replay {
         out.rew.clear();
         out.next.clear();
         out.done.clear();
+        let (o, st) = (self.obs, stride(self.obs));
         for _ in 0..n {
             let i = rng.random_range(0..self.len);
-            let row = &self.data[i * STRIDE..(i + 1) * STRIDE];
-            out.obs.extend_from_slice(&row[..OBS]);
-            out.act.extend_from_slice(&row[OBS..OBS + ACT]);
-            out.rew.push(row[OBS + ACT]);
+            let row = &self.data[i * st..(i + 1) * st];
+            out.obs.extend_from_slice(&row[..o]);
+            out.act.extend_from_slice(&row[o..o + ACT]);
+            out.rew.push(row[o + ACT]);
             out.next
-                .extend_from_slice(&row[OBS + ACT + 1..OBS + ACT + 1 + OBS]);
-            out.done.push(row[STRIDE - 1]);
+                .extend_from_slice(&row[o + ACT + 1..o + ACT + 1 + o]);
+            out.done.push(row[st - 1]);
         }
         out.len = n;
     }
@@ -128,7 +138,7 @@ impl Replay {
     /// A full buffer of synthetic transitions (uniform states and actions in [-1, 1], rewards
     /// in [0, 1), 5 % terminal) for benches and tests of the update, seeded.
     pub fn random(capacity: usize, rng: &mut impl Rng) -> Self {
-        let mut r = Self::new(capacity);
+        let mut r = Self::new(capacity, OBS);
         for _ in 0..capacity {
             let o: [f32; OBS] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
             let a: [f32; ACT] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
@@ -148,7 +158,7 @@ impl Replay {
         for v in [self.capacity as u64, self.len as u64, self.head as u64] {
             w.write_all(&v.to_le_bytes())?;
         }
-        let used = &self.data[..self.len * STRIDE];
+        let used = &self.data[..self.len * stride(self.obs)];
         let mut buf = Vec::with_capacity(used.len() * 4);
         for v in used {
             buf.extend_from_slice(&v.to_le_bytes());
@@ -156,8 +166,9 @@ impl Replay {
         w.write_all(&buf)
     }
 
-    /// Read what [`Replay::write_to`] wrote; the capacity must match the configured one.
-    pub fn read_from(r: &mut impl Read, capacity: usize) -> std::io::Result<Self> {
+    /// Read what [`Replay::write_to`] wrote; the capacity must match the configured one, and
+    /// the file's size the observation width `obs`.
+    pub fn read_from(r: &mut impl Read, capacity: usize, obs: usize) -> std::io::Result<Self> {
         let mut h = [0u8; 8];
         let mut next = || -> std::io::Result<u64> {
             r.read_exact(&mut h)?;
@@ -172,9 +183,15 @@ impl Replay {
                 ),
             ));
         }
-        let mut out = Self::new(capacity);
-        let mut bytes = vec![0u8; len * STRIDE * 4];
+        let mut out = Self::new(capacity, obs);
+        let mut bytes = vec![0u8; len * stride(obs) * 4];
         r.read_exact(&mut bytes)?;
+        if r.read(&mut [0u8; 1])? != 0 {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("replay buffer longer than {len} transitions of {obs}-value states"),
+            ));
+        }
         for (d, c) in out.data.iter_mut().zip(bytes.chunks_exact(4)) {
             *d = f32::from_le_bytes([c[0], c[1], c[2], c[3]]);
         }
@@ -191,7 +208,7 @@ mod tests {
 
     #[test]
     fn ring_overwrites_the_oldest_and_sampling_is_seeded() {
-        let mut r = Replay::new(3);
+        let mut r = Replay::new(3, OBS);
         for k in 0..5 {
             let o = [k as f32; OBS];
             r.push(&o, &[0.0; ACT], k as f32, &o, k == 4);
@@ -219,14 +236,14 @@ mod tests {
                 r.push(&[k as f32; OBS], &[0.0; ACT], k as f32, &[0.0; OBS], false);
             }
         };
-        let mut r = Replay::new(4);
+        let mut r = Replay::new(4, OBS);
         fill(&mut r, 0, 3);
         let before = r.clone();
         r.begin_undo();
         fill(&mut r, 3, 9); // fills, then wraps and overwrites everything
         r.undo();
         assert_eq!((r.len, r.head), (before.len, before.head));
-        assert_eq!(r.data[..3 * STRIDE], before.data[..3 * STRIDE]);
+        assert_eq!(r.data[..3 * stride(OBS)], before.data[..3 * stride(OBS)]);
         let mut buf = (Vec::new(), Vec::new());
         r.write_to(&mut buf.0).unwrap();
         before.write_to(&mut buf.1).unwrap();
@@ -244,7 +261,7 @@ mod tests {
 
     #[test]
     fn serialisation_round_trips_exactly() {
-        let mut r = Replay::new(10);
+        let mut r = Replay::new(10, OBS);
         for k in 0..7 {
             r.push(
                 &[k as f32 * 0.1; OBS],
@@ -256,16 +273,20 @@ mod tests {
         }
         let mut buf = Vec::new();
         r.write_to(&mut buf).unwrap();
-        let back = Replay::read_from(&mut buf.as_slice(), 10).unwrap();
+        let back = Replay::read_from(&mut buf.as_slice(), 10, OBS).unwrap();
         assert_eq!(back.data, r.data);
         assert_eq!((back.len, back.head), (r.len, r.head));
         assert!(
-            Replay::read_from(&mut &buf[..buf.len() - 3], 10).is_err(),
+            Replay::read_from(&mut &buf[..buf.len() - 3], 10, OBS).is_err(),
             "truncated file"
         );
         assert!(
-            Replay::read_from(&mut buf.as_slice(), 11).is_err(),
+            Replay::read_from(&mut buf.as_slice(), 11, OBS).is_err(),
             "capacity mismatch"
+        );
+        assert!(
+            Replay::read_from(&mut buf.as_slice(), 10, 26).is_err(),
+            "a 13-value buffer read as 26-value (obs_history) states"
         );
     }
 }

@@ -174,7 +174,7 @@ fn short_training_on_a_trivial_task_improves_the_return() {
     };
     let mut agent = Agent::new(&cfg, 11);
     let before = bandit_return(&agent, &target, 200);
-    let mut replay = Replay::new(20_000);
+    let mut replay = Replay::new(20_000, OBS);
     let mut rng = rng_for(11, 6, 0);
     let mut batch = Batch::default();
     for step in 0..1500u64 {

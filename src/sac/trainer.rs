@@ -18,7 +18,8 @@ use super::agent::{Agent, Losses, policy_out, rng_for, squash};
 use super::checkpoint::{self, BestEval, TrainState};
 use super::controller::{SacPid, gains_from_action};
 use super::nets::Mlp;
-use super::replay::{ACT, Batch, OBS, Replay};
+use super::obs::ObsHistory;
+use super::replay::{ACT, Batch, Replay};
 use super::sampling::{failure_weights, pick_weighted};
 use crate::config::{Config, Exploration, PathSampling, RobotModel};
 use crate::control::DualPid;
@@ -126,7 +127,7 @@ impl Trainer {
         } else {
             (
                 Agent::new(&cfg.sac, cfg.seed),
-                Replay::new(cfg.sac.buffer_size),
+                Replay::new(cfg.sac.buffer_size, cfg.sac.obs_dim()),
                 TrainState::default(),
             )
         };
@@ -184,7 +185,7 @@ impl Trainer {
 
     /// Step 1: the action for `obs`: uniform during warm-up, else the policy's sample with
     /// the exploration noise `eps` (advanced here for `smooth` exploration).
-    fn act(&self, obs: &[f32; OBS], eps: &mut [f64; ACT], rng: &mut impl Rng) -> [f32; ACT] {
+    fn act(&self, obs: &[f32], eps: &mut [f64; ACT], rng: &mut impl Rng) -> [f32; ACT] {
         if self.st.env_steps < self.cfg.sac.warmup_steps as u64 {
             return std::array::from_fn(|_| rng.random_range(-1.0..=1.0));
         }
@@ -242,7 +243,8 @@ impl Trainer {
         let (steps0, upd0) = (self.st.env_steps, self.st.updates);
         self.pid.reset();
         let mut state = self.lanes[lane].env.reset_from(ep_seed, start_s);
-        let mut last_obs: Option<[f32; OBS]> = state.map(|s| s.0);
+        let mut hist = ObsHistory::new(self.cfg.sac.obs_history);
+        let mut last_obs: Option<Vec<f32>> = state.map(|s| hist.obs(&s));
         let (mut ret, mut steps, mut sum_x4) = (0.0, 0usize, 0.0);
         let (mut loss_sum, mut n_loss, mut gain_sum) = (Losses::default(), 0usize, [0.0; 6]);
         let info = loop {
@@ -253,7 +255,12 @@ impl Trainer {
                 return Ok(None);
             }
             let (obs, action) = match state {
-                Some(s) => (Some(s.0), self.act(&s.0, &mut eps, &mut act_rng)),
+                Some(s) => {
+                    let o = hist.obs(&s);
+                    hist.push(&s);
+                    let a = self.act(&o, &mut eps, &mut act_rng);
+                    (Some(o), a)
+                }
                 None => (None, [0.0; ACT]),
             };
             let gains = gains_from_action(&action, &self.cfg.sac);
@@ -273,18 +280,20 @@ impl Trainer {
             }
             // Store (s, a, r, s', done): s' falls back to the last seen state when the line is
             // lost on a terminal step (its value is masked by done).
-            if let Some(o) = obs {
-                let next = step
-                    .state
-                    .map(|s| s.0)
-                    .or(if step.done { last_obs } else { None });
+            // With history, s' is built after s was pushed, so it is the observation the next
+            // step acts on.
+            let next_obs = step.state.map(|s| hist.obs(&s));
+            if let Some(o) = &obs {
+                let next = next_obs
+                    .as_ref()
+                    .or(if step.done { last_obs.as_ref() } else { None });
                 if let Some(n) = next {
                     self.replay
-                        .push(&o, &action, step.reward as f32, &n, step.done);
+                        .push(o, &action, step.reward as f32, n, step.done);
                 }
             }
-            if step.state.is_some() {
-                last_obs = step.state.map(|s| s.0);
+            if next_obs.is_some() {
+                last_obs = next_obs;
             }
             if self.st.env_steps >= self.cfg.sac.warmup_steps as u64
                 && self.replay.len() >= self.cfg.sac.batch_size
