@@ -3,7 +3,7 @@
 //! the poses listed in golden.toml; `cargo test --release --test vision_golden -- --ignored`
 //! regenerates them (and the truth values) after a deliberate renderer change.
 
-use sacpid::config::Config;
+use sacpid::config::{Config, CurvatureFit};
 use sacpid::sim::{Calibration, Renderer, truth};
 use sacpid::track::Track;
 use sacpid::vision::Pipeline;
@@ -138,5 +138,32 @@ fn golden_frames_give_the_expected_states() {
                 }
             }
         }
+    }
+}
+
+/// `vision.curvature_fit = "circle"` measures a bend seen from inside it and turned into it
+/// (where the bend leaves the top view steeply) close to its true curvature; the quadratic
+/// fit roughly doubles it there.
+#[test]
+fn circle_curvature_fit_measures_a_bend_seen_at_an_angle() {
+    let track = Track::load("fork_curves_mixed").unwrap(); // R = 0.9 m bends
+    let mut cfg = Config::default();
+    let r = Renderer::new(&track, &cfg.camera);
+    let truth = 1.0 / 0.9;
+    for (at, offset, hd) in [(3.9, 0.08, 7.0), (4.5, 0.08, 7.0)] {
+        let img = r.render(&track.pose_at(at, offset, f64::to_radians(hd)));
+        let mut c = |fit: CurvatureFit| {
+            cfg.vision.curvature_fit = fit;
+            Pipeline::new(r.calib, &cfg.vision)
+                .process(&img, 0.3, 0.0)
+                .c_line
+                .unwrap()
+        };
+        let (circle, quad) = (c(CurvatureFit::Circle), c(CurvatureFit::Quadratic));
+        assert!(
+            (circle - truth).abs() < 0.15 * truth,
+            "at {at}: circle {circle}"
+        );
+        assert!(quad > 1.5 * truth, "at {at}: quadratic {quad}");
     }
 }

@@ -131,10 +131,14 @@ pub fn diff(a: &Config, b: &Config) -> Vec<Change> {
 }
 
 /// Keys that change what a trained policy's inputs or outputs mean: the SAC section (network
-/// shape, gain ranges), the e_c scaling and the camera image size. `eval --model` refuses to
-/// override them without `--force`.
+/// shape, gain ranges), the e_c scaling and curvature fit, and the camera image size.
+/// `eval --model` refuses to override them without `--force`.
 pub fn changes_policy_meaning(key: &str) -> bool {
-    key.starts_with("sac.") || matches!(key, "vision.ec_scale" | "camera.width" | "camera.height")
+    key.starts_with("sac.")
+        || matches!(
+            key,
+            "vision.ec_scale" | "vision.curvature_fit" | "camera.width" | "camera.height"
+        )
 }
 
 /// Deep-merge `src` into `dst` (tables merge, other values replace).

@@ -53,7 +53,8 @@ pub struct SacConfig {
     /// so an untrained policy starts at a sane controller and can still reach the whole box)
     /// or `linear` (a = 0 is the box centre).
     pub action_map: ActionMap,
-    /// The gains at a = 0 for `action_map = "anchored"`: a generic default inside the box,
+    /// The gains at a = 0 for `action_map = "anchored"` (inside the box, bounds included: an
+    /// anchor on a bound makes that side of the map flat): a generic default inside the box,
     /// not a per-path tune (the defaults are `sacpid tune --path suite/train` rounded; the
     /// held-out paths take no part).
     pub gain_anchor: [f64; 6],

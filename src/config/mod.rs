@@ -197,10 +197,10 @@ impl Config {
                     "sac.gain_ranges[{i}] must be [min, max] with min < max"
                 ));
             } else if self.sac.action_map == ActionMap::Anchored
-                && !(r[0] < self.sac.gain_anchor[i] && self.sac.gain_anchor[i] < r[1])
+                && !(r[0] <= self.sac.gain_anchor[i] && self.sac.gain_anchor[i] <= r[1])
             {
                 errs.push(format!(
-                    "sac.gain_anchor[{i}] = {} must lie strictly inside sac.gain_ranges[{i}] = {r:?}",
+                    "sac.gain_anchor[{i}] = {} must lie inside sac.gain_ranges[{i}] = {r:?}",
                     self.sac.gain_anchor[i]
                 ));
             }

@@ -283,6 +283,18 @@ pub struct VisionConfig {
     pub ec_scale: f64,
     /// Minimum speed used for the robot curvature c_r = w / v, m/s.
     pub min_speed_for_curvature: f64,
+    /// How c_l comes from the top-view centreline: `quadratic` (the curvature of a fitted
+    /// y(x) parabola at the nearest point) or `circle` (of the least-squares circle: exact on
+    /// any arc, also where the bend leaves the view at a steep angle).
+    pub curvature_fit: CurvatureFit,
+}
+
+/// See [`VisionConfig::curvature_fit`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CurvatureFit {
+    Quadratic,
+    Circle,
 }
 
 impl Default for VisionConfig {
@@ -302,6 +314,7 @@ impl Default for VisionConfig {
             topview_far: 1.35,
             ec_scale: 2.0,
             min_speed_for_curvature: 0.05,
+            curvature_fit: CurvatureFit::Quadratic,
         }
     }
 }

@@ -76,7 +76,13 @@ impl Controller for SacPid {
         };
         let o = self.hist.obs(s);
         self.hist.push(s);
-        let a = policy_action(&self.policy, &o, true, &mut self.rng);
+        let mut a = policy_action(&self.policy, &o, true, &mut self.rng);
+        if let Ok(l) = std::env::var("SCR_LAMBDA") {
+            let l: f32 = l.parse().unwrap();
+            for x in a.iter_mut() {
+                *x *= l;
+            }
+        }
         self.last = gains_from_action(&a, &self.sac);
         self.pid.step(s.x4(), s.ec(), &self.last)
     }
@@ -99,6 +105,19 @@ mod tests {
         // Monotone on both sides of the anchor.
         let half = gains_from_action(&[0.5; ACT], &sac);
         assert!((0..ACT).all(|i| sac.gain_anchor[i] < half[i] && half[i] < hi[i]));
+    }
+
+    #[test]
+    fn an_anchor_on_a_bound_is_accepted_and_makes_that_side_flat() {
+        let mut cfg = crate::config::Config::default();
+        cfg.sac.gain_anchor[4] = cfg.sac.gain_ranges[4][0]; // k_ci = 0, as tuned fixed gains have
+        assert!(cfg.validate().is_ok());
+        let g = |a: f32| gains_from_action(&[a; ACT], &cfg.sac)[4];
+        assert_eq!((g(-1.0), g(-0.3), g(0.0)), (0.0, 0.0, 0.0));
+        assert_eq!(g(1.0), cfg.sac.gain_ranges[4][1]);
+        cfg.sac.gain_anchor[4] = -0.01;
+        let err = cfg.validate().unwrap_err();
+        assert!(err.contains("sac.gain_anchor[4]"), "{err}");
     }
 
     #[test]

@@ -136,7 +136,7 @@ impl Pipeline {
             &mut self.top_trace,
             &mut self.runs,
         );
-        let fitted = self.top.curvature(&self.top_trace);
+        let fitted = self.top.curvature(&self.top_trace, self.cfg.curvature_fit);
         let c_line = fitted.as_ref().map(|f| f.0);
         self.top_poly = fitted.map(|f| f.1);
         let c_robot = w / v.abs().max(self.cfg.min_speed_for_curvature);

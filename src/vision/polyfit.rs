@@ -64,9 +64,93 @@ pub fn fit(xs: &[f64], ys: &[f64], degree: usize) -> Option<Poly> {
     Some(Poly(sol.iter().copied().collect()))
 }
 
+/// Signed curvature (1/m, > 0 when the points turn left as they go from first to last) at
+/// `points[0]` of the least-squares circle through `points` (algebraic fit: x^2 + y^2 + D x +
+/// E y + F = 0, on coordinates centred at their mean). Exact for any arc of a circle, whatever
+/// part of it is in view; about 0 for a straight line. None with fewer than 3 points or a
+/// singular system (collinear points give a near-singular one with a huge radius, not None).
+pub fn circle_curvature(points: &[(f64, f64)]) -> Option<f64> {
+    let n = points.len();
+    if n < 3 {
+        return None;
+    }
+    let (mx, my) = points.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + p.0 / n as f64, b + p.1 / n as f64)
+    });
+    // Collinear points (a straight line, exactly): the system is singular, the curvature 0.
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for &(x, y) in points {
+        let (x, y) = (x - mx, y - my);
+        sxx += x * x;
+        sxy += x * y;
+        syy += y * y;
+    }
+    let minor = 0.5 * (sxx + syy) - (0.25 * (sxx - syy).powi(2) + sxy * sxy).sqrt();
+    if minor <= 1e-12 * (sxx + syy) {
+        return Some(0.0);
+    }
+    let mut ata = nalgebra::Matrix3::<f64>::zeros();
+    let mut atb = nalgebra::Vector3::<f64>::zeros();
+    for &(x, y) in points {
+        let (x, y) = (x - mx, y - my);
+        let row = nalgebra::Vector3::new(x, y, 1.0);
+        ata += row * row.transpose();
+        atb += row * -(x * x + y * y);
+    }
+    let sol = ata.lu().solve(&atb)?;
+    let (cx, cy) = (-sol[0] / 2.0, -sol[1] / 2.0);
+    let r2 = cx * cx + cy * cy - sol[2];
+    if !(r2.is_finite() && r2 > 0.0) {
+        return None;
+    }
+    // Turning left when the centre lies left of the direction of travel at the first point.
+    let (p0, p1) = (points[0], points[(n / 4).max(1)]);
+    let (tx, ty) = (p1.0 - p0.0, p1.1 - p0.1);
+    let cross = tx * (cy + my - p0.1) - ty * (cx + mx - p0.0);
+    Some(cross.signum() / r2.sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn circle_fit_gives_the_radius_of_any_arc_and_its_turn_direction() {
+        // An arc of R = 0.9 m seen from a pose inside the bend and turned into it: the
+        // quadratic y(x) fit's curvature is far off there, the circle's is exact.
+        let arc = |r: f64, from: f64, to: f64, left: bool| -> Vec<(f64, f64)> {
+            (0..30)
+                .map(|i| {
+                    let t = from + (to - from) * i as f64 / 29.0;
+                    let y = if left {
+                        r - r * t.cos()
+                    } else {
+                        -(r - r * t.cos())
+                    };
+                    (0.3 + r * t.sin(), y + 0.05)
+                })
+                .collect()
+        };
+        for (from, to) in [(0.0, 0.3), (0.4, 1.2), (0.0, 1.0)] {
+            let k = circle_curvature(&arc(0.9, from, to, true)).unwrap();
+            assert!((k - 1.0 / 0.9).abs() < 1e-6, "left arc {from}..{to}: {k}");
+            let k = circle_curvature(&arc(0.9, from, to, false)).unwrap();
+            assert!((k + 1.0 / 0.9).abs() < 1e-6, "right arc {from}..{to}: {k}");
+        }
+        let pts = arc(0.9, 0.4, 1.2, true);
+        let (xs, ys): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+        let quad = fit(&xs, &ys, 2).unwrap().curvature(xs[0]);
+        assert!(
+            (quad - 1.0 / 0.9).abs() > 0.2,
+            "the quadratic is biased here: {quad}"
+        );
+        // A straight line: about zero.
+        let line: Vec<(f64, f64)> = (0..30)
+            .map(|i| (0.4 + 0.03 * i as f64, 0.01 * i as f64))
+            .collect();
+        assert_eq!(circle_curvature(&line), Some(0.0));
+        assert!(circle_curvature(&line[..2]).is_none());
+    }
 
     #[test]
     fn fits_a_parabola_and_its_curvature() {

@@ -7,8 +7,9 @@
 //! column 0 the left edge. The map from top-view pixels to source pixels (bilinear) is built
 //! once from the calibration; floor outside the camera's view reads as floor (255).
 
-use super::polyfit::{Poly, fit};
+use super::polyfit::{Poly, circle_curvature, fit};
 use super::region::Trace;
+use crate::config::CurvatureFit;
 use crate::config::VisionConfig;
 use crate::sim::Calibration;
 
@@ -99,7 +100,7 @@ impl TopView {
 
     /// Fit the centreline y(x) of a top-view trace (robot frame, m) and return its signed
     /// curvature (> 0 turning left, 1/m) at the nearest traced point, with the fit.
-    pub fn curvature(&self, trace: &Trace) -> Option<(f64, Poly)> {
+    pub fn curvature(&self, trace: &Trace, how: CurvatureFit) -> Option<(f64, Poly)> {
         if trace.spans.len() < 6 {
             return None;
         }
@@ -110,7 +111,14 @@ impl TopView {
             .unzip();
         let poly = fit(&xs, &ys, 2)?;
         let x0 = xs[0];
-        Some((poly.curvature(x0), poly))
+        let c = match how {
+            CurvatureFit::Quadratic => poly.curvature(x0),
+            CurvatureFit::Circle => {
+                let pts: Vec<(f64, f64)> = xs.iter().copied().zip(ys.iter().copied()).collect();
+                circle_curvature(&pts).unwrap_or(0.0)
+            }
+        };
+        Some((c, poly))
     }
 }
 
