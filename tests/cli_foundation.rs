@@ -268,3 +268,27 @@ fn show_draws_every_path_of_a_group() {
         assert!(dir.path().join(format!("h_{name}.png")).is_file(), "{name}");
     }
 }
+
+#[test]
+fn vision_eval_reports_the_curvature_error_and_the_circle_fit_lowers_it_on_the_suite_bends() {
+    let dir = tempfile::tempdir().unwrap();
+    let cl_err = |extra: &[&str]| -> Vec<f64> {
+        let mut args = vec!["vision-eval", "--path", "hairpin_oval,fork_curve_in"];
+        args.extend_from_slice(&["--samples", "200", "--seed", "1", "--json"]);
+        args.extend_from_slice(extra);
+        let o = sacpid(dir.path(), &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["paths"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["c_line_err_median"].as_f64().unwrap())
+            .collect()
+    };
+    let quad = cl_err(&[]);
+    let circle = cl_err(&["--set", "vision.curvature_fit=circle"]);
+    for (q, c) in quad.iter().zip(&circle) {
+        assert!(*c < 0.25 && *c < 0.5 * q, "circle {c} 1/m against quadratic {q} 1/m");
+    }
+}

@@ -41,8 +41,19 @@ pub struct PathRow {
     pub fork_capture_rate: f64,
     pub curve_samples: usize,
     pub ec_sign_agreement: f64,
+    /// Median |c_l - true curvature| on the curve samples, 1/m (the truth: the main loop's
+    /// mean curvature over the top view's range ahead).
+    pub c_line_err_median: f64,
     pub line_lost_false: usize,
     pub randomize: bool,
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v[v.len() / 2]
 }
 
 fn p95(v: &mut [f64]) -> f64 {
@@ -70,6 +81,7 @@ pub fn eval_path(
     let (near, far) = (cfg.vision.topview_near, cfg.vision.topview_far);
     let mut frame = renderer.blank();
     let (mut errs, mut fork_errs) = (Vec::new(), Vec::new());
+    let mut cl_errs: Vec<f64> = Vec::new();
     let (mut curve_n, mut curve_ok, mut lost_false, mut captured) =
         (0usize, 0usize, 0usize, 0usize);
     for i in 0..samples {
@@ -118,6 +130,9 @@ pub fn eval_path(
         if truth::is_curve(track, s, near, far, 0.4) {
             let k = truth::curvature_ahead(track, s, near, far);
             curve_n += 1;
+            if let Some(c) = p.c_line {
+                cl_errs.push((c - k).abs());
+            }
             if (state.ec() < 0.0) == (k > 0.0) && state.ec() != 0.0 {
                 curve_ok += 1;
             }
@@ -146,6 +161,7 @@ pub fn eval_path(
         } else {
             curve_ok as f64 / curve_n as f64
         },
+        c_line_err_median: median(&mut cl_errs),
         line_lost_false: lost_false,
         randomize,
     })
@@ -169,7 +185,7 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
     }
     let pw = rows.iter().map(|r| r.path.len()).max().unwrap_or(0).max(7);
     println!(
-        "{:<pw$} {:>7} {:>8} {:>8} {:>6} {:>9} {:>8} {:>6} {:>8} {:>5}",
+        "{:<pw$} {:>7} {:>8} {:>8} {:>6} {:>9} {:>8} {:>6} {:>8} {:>7} {:>5}",
         "path",
         "samples",
         "x4_mean",
@@ -179,11 +195,12 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
         "capture",
         "curves",
         "ec_sign",
+        "cl_err",
         "lost"
     );
     for r in &rows {
         println!(
-            "{:<pw$} {:>7} {:>8.4} {:>8.4} {:>6} {:>9.4} {:>7.1}% {:>6} {:>7.1}% {:>5}",
+            "{:<pw$} {:>7} {:>8.4} {:>8.4} {:>6} {:>9.4} {:>7.1}% {:>6} {:>7.1}% {:>7.3} {:>5}",
             r.path,
             r.samples,
             r.x4_err_mean,
@@ -193,6 +210,7 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
             100.0 * r.fork_capture_rate,
             r.curve_samples,
             100.0 * r.ec_sign_agreement,
+            r.c_line_err_median,
             r.line_lost_false
         );
     }
