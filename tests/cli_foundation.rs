@@ -289,6 +289,9 @@ fn vision_eval_reports_the_curvature_error_and_the_circle_fit_lowers_it_on_the_s
     let quad = cl_err(&[]);
     let circle = cl_err(&["--set", "vision.curvature_fit=circle"]);
     for (q, c) in quad.iter().zip(&circle) {
-        assert!(*c < 0.25 && *c < 0.5 * q, "circle {c} 1/m against quadratic {q} 1/m");
+        assert!(
+            *c < 0.25 && *c < 0.5 * q,
+            "circle {c} 1/m against quadratic {q} 1/m"
+        );
     }
 }
