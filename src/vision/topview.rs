@@ -9,8 +9,7 @@
 
 use super::polyfit::{Poly, circle_curvature, fit};
 use super::region::Trace;
-use crate::config::CurvatureFit;
-use crate::config::VisionConfig;
+use crate::config::{CurvatureFit, VisionConfig};
 use crate::sim::Calibration;
 
 /// Precomputed inverse perspective map.
@@ -99,7 +98,9 @@ impl TopView {
     }
 
     /// Fit the centreline y(x) of a top-view trace (robot frame, m) and return its signed
-    /// curvature (> 0 turning left, 1/m) at the nearest traced point, with the fit.
+    /// curvature (> 0 turning left, 1/m) at the nearest traced point, with the fit: the
+    /// parabola's (`Quadratic`) or the least-squares circle's (`Circle`; the parabola is still
+    /// returned, for the debug picture).
     pub fn curvature(&self, trace: &Trace, how: CurvatureFit) -> Option<(f64, Poly)> {
         if trace.spans.len() < 6 {
             return None;
