@@ -1,7 +1,6 @@
 //! SAC-PID as a [`Controller`]: the policy maps the 13-dim state (with `sac.obs_history` also
-//! the previous frame's) to squashed actions, the
-//! actions map into the gain box `sac.gain_ranges` (anchored or linear, `sac.action_map`),
-//! the dual PID does the rest.
+//! the previous frame's) to squashed actions, the actions map into the gain box
+//! `sac.gain_ranges` (anchored or linear, `sac.action_map`), the dual PID does the rest.
 
 use super::agent::policy_action;
 use super::nets::Mlp;
@@ -76,13 +75,7 @@ impl Controller for SacPid {
         };
         let o = self.hist.obs(s);
         self.hist.push(s);
-        let mut a = policy_action(&self.policy, &o, true, &mut self.rng);
-        if let Ok(l) = std::env::var("SCR_LAMBDA") {
-            let l: f32 = l.parse().unwrap();
-            for x in a.iter_mut() {
-                *x *= l;
-            }
-        }
+        let a = policy_action(&self.policy, &o, true, &mut self.rng);
         self.last = gains_from_action(&a, &self.sac);
         self.pid.step(s.x4(), s.ec(), &self.last)
     }

@@ -88,13 +88,9 @@ impl Replay {
     pub fn capacity(&self) -> usize {
         self.capacity
     }
-    /// Observation values per state.
-    pub fn obs_dim(&self) -> usize {
-        self.obs
-    }
 
-    /// Insert one transition, overwriting the oldest when full. `obs` and `next` have
-    /// [`Replay::obs_dim`] values (panics otherwise: a programming error).
+    /// Insert one transition, overwriting the oldest when full. `obs` and `next` have the
+    /// buffer's observation width (panics otherwise: a programming error).
     pub fn push(&mut self, obs: &[f32], act: &[f32; ACT], rew: f32, next: &[f32], done: bool) {
         let (o, st) = (self.obs, stride(self.obs));
         assert!(obs.len() == o && next.len() == o, "observation width");

@@ -64,23 +64,22 @@ pub fn fit(xs: &[f64], ys: &[f64], degree: usize) -> Option<Poly> {
     Some(Poly(sol.iter().copied().collect()))
 }
 
-/// Signed curvature (1/m, > 0 when the points turn left as they go from first to last) at
-/// `points[0]` of the least-squares circle through `points` (algebraic fit: x^2 + y^2 + D x +
-/// E y + F = 0, on coordinates centred at their mean). Exact for any arc of a circle, whatever
-/// part of it is in view; about 0 for a straight line. None with fewer than 3 points or a
-/// singular system (collinear points give a near-singular one with a huge radius, not None).
-pub fn circle_curvature(points: &[(f64, f64)]) -> Option<f64> {
-    let n = points.len();
-    if n < 3 {
+/// Signed curvature (1/m, > 0 when the points turn left as they go from first to last) of the
+/// least-squares circle through the points (`xs[i]`, `ys[i]`) (algebraic fit: x^2 + y^2 + D x
+/// + E y + F = 0, on coordinates centred at their mean). Exact for any arc of a circle,
+/// whatever part of it is in view; 0 for collinear points. None with fewer than 3 points or a
+/// singular system.
+pub fn circle_curvature(xs: &[f64], ys: &[f64]) -> Option<f64> {
+    let n = xs.len();
+    if n < 3 || ys.len() != n {
         return None;
     }
-    let (mx, my) = points.iter().fold((0.0, 0.0), |(a, b), p| {
-        (a + p.0 / n as f64, b + p.1 / n as f64)
-    });
+    let mx = xs.iter().fold(0.0, |a, x| a + x / n as f64);
+    let my = ys.iter().fold(0.0, |a, y| a + y / n as f64);
+    let centred = || xs.iter().zip(ys).map(|(x, y)| (x - mx, y - my));
     // Collinear points (a straight line, exactly): the system is singular, the curvature 0.
     let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-    for &(x, y) in points {
-        let (x, y) = (x - mx, y - my);
+    for (x, y) in centred() {
         sxx += x * x;
         sxy += x * y;
         syy += y * y;
@@ -91,8 +90,7 @@ pub fn circle_curvature(points: &[(f64, f64)]) -> Option<f64> {
     }
     let mut ata = nalgebra::Matrix3::<f64>::zeros();
     let mut atb = nalgebra::Vector3::<f64>::zeros();
-    for &(x, y) in points {
-        let (x, y) = (x - mx, y - my);
+    for (x, y) in centred() {
         let row = nalgebra::Vector3::new(x, y, 1.0);
         ata += row * row.transpose();
         atb += row * -(x * x + y * y);
@@ -104,15 +102,20 @@ pub fn circle_curvature(points: &[(f64, f64)]) -> Option<f64> {
         return None;
     }
     // Turning left when the centre lies left of the direction of travel at the first point.
-    let (p0, p1) = (points[0], points[(n / 4).max(1)]);
-    let (tx, ty) = (p1.0 - p0.0, p1.1 - p0.1);
-    let cross = tx * (cy + my - p0.1) - ty * (cx + mx - p0.0);
+    let k = (n / 4).max(1);
+    let (tx, ty) = (xs[k] - xs[0], ys[k] - ys[0]);
+    let cross = tx * (cy + my - ys[0]) - ty * (cx + mx - xs[0]);
     Some(cross.signum() / r2.sqrt())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn circle_curvature_of(points: &[(f64, f64)]) -> Option<f64> {
+        let (xs, ys): (Vec<f64>, Vec<f64>) = points.iter().copied().unzip();
+        circle_curvature(&xs, &ys)
+    }
 
     #[test]
     fn circle_fit_gives_the_radius_of_any_arc_and_its_turn_direction() {
@@ -132,9 +135,9 @@ mod tests {
                 .collect()
         };
         for (from, to) in [(0.0, 0.3), (0.4, 1.2), (0.0, 1.0)] {
-            let k = circle_curvature(&arc(0.9, from, to, true)).unwrap();
+            let k = circle_curvature_of(&arc(0.9, from, to, true)).unwrap();
             assert!((k - 1.0 / 0.9).abs() < 1e-6, "left arc {from}..{to}: {k}");
-            let k = circle_curvature(&arc(0.9, from, to, false)).unwrap();
+            let k = circle_curvature_of(&arc(0.9, from, to, false)).unwrap();
             assert!((k + 1.0 / 0.9).abs() < 1e-6, "right arc {from}..{to}: {k}");
         }
         let pts = arc(0.9, 0.4, 1.2, true);
@@ -148,8 +151,8 @@ mod tests {
         let line: Vec<(f64, f64)> = (0..30)
             .map(|i| (0.4 + 0.03 * i as f64, 0.01 * i as f64))
             .collect();
-        assert_eq!(circle_curvature(&line), Some(0.0));
-        assert!(circle_curvature(&line[..2]).is_none());
+        assert_eq!(circle_curvature_of(&line), Some(0.0));
+        assert!(circle_curvature_of(&line[..2]).is_none());
     }
 
     #[test]

@@ -114,10 +114,7 @@ impl TopView {
         let x0 = xs[0];
         let c = match how {
             CurvatureFit::Quadratic => poly.curvature(x0),
-            CurvatureFit::Circle => {
-                let pts: Vec<(f64, f64)> = xs.iter().copied().zip(ys.iter().copied()).collect();
-                circle_curvature(&pts).unwrap_or(0.0)
-            }
+            CurvatureFit::Circle => circle_curvature(&xs, &ys).unwrap_or(0.0),
         };
         Some((c, poly))
     }
