@@ -122,6 +122,7 @@ impl Env {
         };
         let pose = self.track.pose_at(s0, off, hd);
         self.world.reset(&self.track, pose);
+        self.pipe.reset();
         self.lost = 0;
         self.x4_hist = [0.0; 3];
         self.observe().0

@@ -44,6 +44,9 @@ pub struct PathRow {
     /// Median |c_l - true curvature| on the curve samples, 1/m (the truth: the main loop's
     /// mean curvature over the top view's range ahead).
     pub c_line_err_median: f64,
+    /// Median |c_l| on samples where the main loop is straight over the top view's range
+    /// ahead (every vertex curvature below 0.05 1/m), 1/m: a straight must not read as a bend.
+    pub c_line_straight_median: f64,
     pub line_lost_false: usize,
     pub randomize: bool,
 }
@@ -82,6 +85,7 @@ pub fn eval_path(
     let mut frame = renderer.blank();
     let (mut errs, mut fork_errs) = (Vec::new(), Vec::new());
     let mut cl_errs: Vec<f64> = Vec::new();
+    let mut cl_straight: Vec<f64> = Vec::new();
     let (mut curve_n, mut curve_ok, mut lost_false, mut captured) =
         (0usize, 0usize, 0usize, 0usize);
     for i in 0..samples {
@@ -103,6 +107,7 @@ pub fn eval_path(
         let s = track.main.wrap_s(s);
         let pose = track.pose_at(s, off, hd);
         renderer.render_random(&pose, &mut frame, &mut rng);
+        pipe.reset();
         let p = pipe.process(&frame, 0.3, 0.0);
         let Some(state) = p.state else {
             // A false alarm only if the loop really crosses the bottom third of the frame.
@@ -126,6 +131,11 @@ pub fn eval_path(
             if err > 0.2 {
                 captured += 1;
             }
+        }
+        if truth::is_straight(track, s, near, far, 0.05)
+            && let Some(c) = p.c_line
+        {
+            cl_straight.push(c.abs());
         }
         if truth::is_curve(track, s, near, far, 0.4) {
             let k = truth::curvature_ahead(track, s, near, far);
@@ -162,6 +172,7 @@ pub fn eval_path(
             curve_ok as f64 / curve_n as f64
         },
         c_line_err_median: median(&mut cl_errs),
+        c_line_straight_median: median(&mut cl_straight),
         line_lost_false: lost_false,
         randomize,
     })
@@ -185,7 +196,7 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
     }
     let pw = rows.iter().map(|r| r.path.len()).max().unwrap_or(0).max(7);
     println!(
-        "{:<pw$} {:>7} {:>8} {:>8} {:>6} {:>9} {:>8} {:>6} {:>8} {:>7} {:>5}",
+        "{:<pw$} {:>7} {:>8} {:>8} {:>6} {:>9} {:>8} {:>6} {:>8} {:>7} {:>7} {:>5}",
         "path",
         "samples",
         "x4_mean",
@@ -196,11 +207,12 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
         "curves",
         "ec_sign",
         "cl_err",
+        "cl_str",
         "lost"
     );
     for r in &rows {
         println!(
-            "{:<pw$} {:>7} {:>8.4} {:>8.4} {:>6} {:>9.4} {:>7.1}% {:>6} {:>7.1}% {:>7.3} {:>5}",
+            "{:<pw$} {:>7} {:>8.4} {:>8.4} {:>6} {:>9.4} {:>7.1}% {:>6} {:>7.1}% {:>7.3} {:>7.3} {:>5}",
             r.path,
             r.samples,
             r.x4_err_mean,
@@ -211,6 +223,7 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
             r.curve_samples,
             100.0 * r.ec_sign_agreement,
             r.c_line_err_median,
+            r.c_line_straight_median,
             r.line_lost_false
         );
     }

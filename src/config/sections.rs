@@ -287,6 +287,13 @@ pub struct VisionConfig {
     /// y(x) parabola at the nearest point) or `circle` (of the least-squares circle: exact on
     /// any arc, also where the bend leaves the view at a steep angle).
     pub curvature_fit: CurvatureFit,
+    /// The heading rule at junctions (see `vision/junction.rs`), px per degree: where several
+    /// runs could be the line (at the bottom row, where the tape splits, where a bridge over a
+    /// fork ends), each scores its distance (px) + `heading_weight` x |its heading on the
+    /// floor - the heading the line is expected to have| (degrees). 0: the paper's rule (the
+    /// run nearest the image centre or the prediction, the narrowest). 0.5 was the best of
+    /// 0.3-1 on the training suite (README).
+    pub heading_weight: f64,
 }
 
 /// See [`VisionConfig::curvature_fit`].
@@ -315,6 +322,7 @@ impl Default for VisionConfig {
             ec_scale: 2.0,
             min_speed_for_curvature: 0.05,
             curvature_fit: CurvatureFit::Quadratic,
+            heading_weight: 0.0,
         }
     }
 }

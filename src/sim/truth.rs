@@ -66,6 +66,16 @@ pub fn is_curve(track: &Track, s: f64, near: f64, far: f64, min_k: f64) -> bool 
     (0..=count).all(|d| m.curvature[(i0 + d) % n] * k.signum() > 0.0)
 }
 
+/// Whether the main loop over [s + near, s + far] is straight: every vertex curvature is
+/// below `max_k` (1/m) in magnitude.
+pub fn is_straight(track: &Track, s: f64, near: f64, far: f64, max_k: f64) -> bool {
+    let m = &track.main;
+    let (i0, i1) = (m.index_at(s + near), m.index_at(s + far));
+    let n = m.pts.len();
+    let count = (i1 + n - i0) % n;
+    (0..=count).all(|d| m.curvature[(i0 + d) % n].abs() < max_k)
+}
+
 /// Arc length of the nearest junction (fork or crossing) ahead of `s` within `range` m.
 pub fn junction_ahead(track: &Track, s: f64, range: f64) -> Option<f64> {
     let l = track.main.length;

@@ -10,6 +10,7 @@
 
 pub mod binarize;
 pub mod fork;
+pub mod junction;
 pub mod polyfit;
 pub mod region;
 pub mod topview;
@@ -77,6 +78,11 @@ pub struct Pipeline {
     top_poly: Option<polyfit::Poly>,
     runs: Vec<(usize, usize)>,
     resized: Option<RgbImage>,
+    /// c_l of the previous frame, 1/m (0 after [`Pipeline::reset`] or a frame without it):
+    /// how the line is expected to turn, for the start rule.
+    last_c_line: f64,
+    /// The camera-image trace's centres on the floor (robot frame, m).
+    trace_floor: Vec<[f64; 2]>,
 }
 
 impl Pipeline {
@@ -94,7 +100,15 @@ impl Pipeline {
             top_poly: None,
             runs: Vec::new(),
             resized: None,
+            last_c_line: 0.0,
+            trace_floor: Vec::new(),
         }
+    }
+
+    /// Forget the previous frame (call at the start of an episode, or between unrelated frames).
+    pub fn reset(&mut self) {
+        self.last_c_line = 0.0;
+        self.trace_floor.clear();
     }
 
     pub fn calibration(&self) -> &Calibration {
@@ -114,7 +128,30 @@ impl Pipeline {
         let (wd, ht) = (cw as usize, ch as usize);
         binarize::grey_from_rgb(rgb, &mut self.grey);
         binarize::binarize(&mut self.grey, wd, ht, &self.cfg, &mut self.mask);
-        region::grow(&self.mask, &self.cfg, &mut self.trace, &mut self.runs);
+        let calib = self.calib;
+        let image_floor = move |u: f64, v: f64| calib.unproject(u, v).map(|p| (p[0], p[1]));
+        let heading_rule = self.cfg.heading_weight > 0.0;
+        let junctions = |floor, column| junction::Junctions {
+            floor,
+            curvature: self.last_c_line,
+            column,
+            weight: self.cfg.heading_weight,
+        };
+        region::grow(
+            &self.mask,
+            &self.cfg,
+            &mut self.trace,
+            &mut self.runs,
+            heading_rule.then(|| junctions(&image_floor, None)).as_ref(),
+        );
+        // The traced line on the floor (x ahead increasing), for the top view's start.
+        self.trace_floor.clear();
+        self.trace_floor.extend(
+            self.trace
+                .spans
+                .iter()
+                .filter_map(|s| calib.unproject(s.centre() + 0.5, s.row as f64 + 0.5)),
+        );
 
         // Top view, binarised with the main frame's threshold.
         let n = self.top.size;
@@ -130,15 +167,23 @@ impl Pipeline {
                 .extend(self.top_grey.iter().map(|&g| (g < t) as u8)),
             None => self.top_mask.data.resize(n * n, 0),
         }
+        let top = &self.top;
+        let top_floor = |u: f64, v: f64| Some(top.floor_point(u, v));
+        let traced = &self.trace_floor;
+        let top_column = |row: usize| top.column_of(traced, row);
         region::grow(
             &self.top_mask,
             &self.cfg,
             &mut self.top_trace,
             &mut self.runs,
+            heading_rule
+                .then(|| junctions(&top_floor, Some(&top_column)))
+                .as_ref(),
         );
         let fitted = self.top.curvature(&self.top_trace, self.cfg.curvature_fit);
         let c_line = fitted.as_ref().map(|f| f.0);
         self.top_poly = fitted.map(|f| f.1);
+        self.last_c_line = c_line.filter(|c| c.is_finite()).unwrap_or(0.0);
         let c_robot = w / v.abs().max(self.cfg.min_speed_for_curvature);
 
         let spans = &self.trace.spans;

@@ -65,47 +65,75 @@ pub fn fit(xs: &[f64], ys: &[f64], degree: usize) -> Option<Poly> {
 }
 
 /// Signed curvature (1/m, > 0 when the points turn left as they go from first to last) of the
-/// least-squares circle through the points (`xs[i]`, `ys[i]`) (algebraic fit: x^2 + y^2 + D x
-/// + E y + F = 0, on coordinates centred at their mean). Exact for any arc of a circle,
-/// whatever part of it is in view; 0 for collinear points. None with fewer than 3 points or a
-/// singular system.
+/// circle fitted to the points (`xs[i]`, `ys[i]`) by Taubin's algebraic fit (G. Taubin 1991,
+/// solved by Newton's method as in N. Chernov, "Circular and linear regression", 2010), on
+/// coordinates centred at their mean. Exact for any arc of a circle, whatever part of it is
+/// in view, and near 0 on a straight line even when its points are quantised to pixels:
+/// the simpler Kasa fit (x^2 + y^2 + D x + E y + F = 0 by least squares) is biased towards
+/// small circles there, and gave |c| of 2-5 1/m on a straight tape 3 degrees off the view
+/// axis. 0 for collinear points. None with fewer than 3 points or a degenerate fit.
 pub fn circle_curvature(xs: &[f64], ys: &[f64]) -> Option<f64> {
     let n = xs.len();
     if n < 3 || ys.len() != n {
         return None;
     }
-    let mx = xs.iter().fold(0.0, |a, x| a + x / n as f64);
-    let my = ys.iter().fold(0.0, |a, y| a + y / n as f64);
-    let centred = || xs.iter().zip(ys).map(|(x, y)| (x - mx, y - my));
-    // Collinear points (a straight line, exactly): the system is singular, the curvature 0.
-    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-    for (x, y) in centred() {
-        sxx += x * x;
-        sxy += x * y;
-        syy += y * y;
+    let nf = n as f64;
+    let mx = xs.iter().sum::<f64>() / nf;
+    let my = ys.iter().sum::<f64>() / nf;
+    // Moments of the centred points, z = x^2 + y^2.
+    let (mut mxx, mut myy, mut mxy, mut mxz, mut myz, mut mzz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for (x, y) in xs.iter().zip(ys) {
+        let (x, y) = (x - mx, y - my);
+        let z = x * x + y * y;
+        mxx += x * x;
+        myy += y * y;
+        mxy += x * y;
+        mxz += x * z;
+        myz += y * z;
+        mzz += z * z;
     }
-    let minor = 0.5 * (sxx + syy) - (0.25 * (sxx - syy).powi(2) + sxy * sxy).sqrt();
-    if minor <= 1e-12 * (sxx + syy) {
+    let (mxx, myy, mxy, mxz, myz, mzz) =
+        (mxx / nf, myy / nf, mxy / nf, mxz / nf, myz / nf, mzz / nf);
+    let mz = mxx + myy;
+    let cov_xy = mxx * myy - mxy * mxy;
+    // Collinear points (a straight line, exactly): the curvature is 0.
+    if mz <= 0.0 || cov_xy <= 1e-12 * mz * mz {
         return Some(0.0);
     }
-    let mut ata = nalgebra::Matrix3::<f64>::zeros();
-    let mut atb = nalgebra::Vector3::<f64>::zeros();
-    for (x, y) in centred() {
-        let row = nalgebra::Vector3::new(x, y, 1.0);
-        ata += row * row.transpose();
-        atb += row * -(x * x + y * y);
+    let var_z = mzz - mz * mz;
+    // Taubin's characteristic polynomial; its smallest non-negative root from 0 by Newton.
+    let a3 = 4.0 * mz;
+    let a2 = -3.0 * mz * mz - mzz;
+    let a1 = var_z * mz + 4.0 * cov_xy * mz - mxz * mxz - myz * myz;
+    let a0 = mxz * (mxz * myy - myz * mxy) + myz * (myz * mxx - mxz * mxy) - var_z * cov_xy;
+    let (mut x, mut y) = (0.0f64, a0);
+    for _ in 0..100 {
+        let dy = a1 + x * (2.0 * a2 + 3.0 * a3 * x);
+        let xn = x - y / dy;
+        if xn == x || !xn.is_finite() {
+            break;
+        }
+        let yn = a0 + xn * (a1 + xn * (a2 + xn * a3));
+        if yn.abs() >= y.abs() {
+            break;
+        }
+        (x, y) = (xn, yn);
     }
-    let sol = ata.lu().solve(&atb)?;
-    let (cx, cy) = (-sol[0] / 2.0, -sol[1] / 2.0);
-    let r2 = cx * cx + cy * cy - sol[2];
-    if !(r2.is_finite() && r2 > 0.0) {
+    let det = x * x - x * mz + cov_xy;
+    if det == 0.0 || !det.is_finite() {
+        return Some(0.0);
+    }
+    let cx = (mxz * (myy - x) - myz * mxy) / det / 2.0;
+    let cy = (myz * (mxx - x) - mxz * mxy) / det / 2.0;
+    let r = (cx * cx + cy * cy + mz).sqrt();
+    if !(r.is_finite() && r > 0.0) {
         return None;
     }
     // Turning left when the centre lies left of the direction of travel at the first point.
     let k = (n / 4).max(1);
     let (tx, ty) = (xs[k] - xs[0], ys[k] - ys[0]);
     let cross = tx * (cy + my - ys[0]) - ty * (cx + mx - xs[0]);
-    Some(cross.signum() / r2.sqrt())
+    Some(cross.signum() / r)
 }
 
 #[cfg(test)]
@@ -153,6 +181,36 @@ mod tests {
             .collect();
         assert_eq!(circle_curvature_of(&line), Some(0.0));
         assert!(circle_curvature_of(&line[..2]).is_none());
+    }
+
+    #[test]
+    fn circle_fit_stays_near_zero_on_pixel_quantised_straights_and_near_the_truth_on_bends() {
+        // A top-view centreline is quantised to its pixels (4-12 mm on the floor). On a
+        // straight seen a few degrees off the view axis the Kasa fit read 2-5 1/m here.
+        let xs: Vec<f64> = (0..60).map(|i| 0.6 + 0.6 * i as f64 / 59.0).collect();
+        for px in [0.004, 0.008, 0.012] {
+            for deg in [1.0f64, 3.0, 6.0, -3.0] {
+                let ys: Vec<f64> = xs
+                    .iter()
+                    .map(|x| (x * deg.to_radians().tan() / px).round() * px)
+                    .collect();
+                let k = circle_curvature(&xs, &ys).unwrap();
+                assert!(k.abs() < 0.2, "straight at {deg} deg, {px} m px: {k}");
+            }
+        }
+        for r in [0.4, 0.55, 0.9, 2.0] {
+            for (a, b) in [(0.0, 0.5), (0.4, 1.0)] {
+                let (xs, ys): (Vec<f64>, Vec<f64>) = (0..40)
+                    .map(|i| {
+                        let t = a + (b - a) * i as f64 / 39.0;
+                        let y = r - r * f64::cos(t);
+                        (0.3 + r * t.sin(), (y / 0.008).round() * 0.008)
+                    })
+                    .unzip();
+                let k = circle_curvature(&xs, &ys).unwrap();
+                assert!((k * r - 1.0).abs() < 0.06, "R = {r} m, arc {a}..{b}: {k}");
+            }
+        }
     }
 
     #[test]

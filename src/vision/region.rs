@@ -10,6 +10,7 @@
 
 use super::binarize::Mask;
 use super::fork::{BoundaryKind, classify};
+use super::junction::{Junctions, MIN_LINE_BELOW};
 use super::polyfit::fit;
 use crate::config::VisionConfig;
 
@@ -81,11 +82,19 @@ enum Mode {
     },
 }
 
-/// Grow the tape region of `mask` into `trace`; `scratch` is a reusable run buffer.
-pub fn grow(mask: &Mask, cfg: &VisionConfig, trace: &mut Trace, scratch: &mut Vec<(usize, usize)>) {
+/// Grow the tape region of `mask` into `trace`; `scratch` is a reusable run buffer. With
+/// `junctions`, the heading rule of [`super::junction`] picks the line where several runs
+/// could be it; without, the paper's rule (nearest the centre, narrowest).
+pub fn grow(
+    mask: &Mask,
+    cfg: &VisionConfig,
+    trace: &mut Trace,
+    scratch: &mut Vec<(usize, usize)>,
+    junctions: Option<&Junctions>,
+) {
     let mut suppressed: Vec<usize> = Vec::new();
     for _ in 0..4 {
-        match grow_once(mask, cfg, trace, scratch, &suppressed) {
+        match grow_once(mask, cfg, trace, scratch, &suppressed, junctions) {
             None => return,
             Some(failed_row) => suppressed.push(failed_row),
         }
@@ -99,6 +108,7 @@ fn grow_once(
     trace: &mut Trace,
     rs: &mut Vec<(usize, usize)>,
     suppressed: &[usize],
+    junctions: Option<&Junctions>,
 ) -> Option<usize> {
     trace.spans.clear();
     trace.forks.clear();
@@ -113,16 +123,17 @@ fn grow_once(
     while y > h - h / 3 {
         y -= 1;
         runs(mask, y, rs);
-        if let Some(&run) = rs
-            .iter()
-            .filter(|r| !(r.0 == 0 && r.1 == w - 1))
-            .min_by(|a, b| {
+        let cands = rs.iter().filter(|r| !(r.0 == 0 && r.1 == w - 1));
+        let run = match junctions {
+            Some(j) => j.start(mask, y, &cands.copied().collect::<Vec<_>>()),
+            None => cands.copied().min_by(|a, b| {
                 let ca = (a.0 + a.1) as f64 / 2.0 - centre;
                 let cb = (b.0 + b.1) as f64 / 2.0 - centre;
-                ca.abs().partial_cmp(&cb.abs()).unwrap()
-            })
-        {
-            start = Some(run);
+                ca.abs().total_cmp(&cb.abs())
+            }),
+        };
+        if run.is_some() {
+            start = run;
             break;
         }
     }
@@ -133,6 +144,7 @@ fn grow_once(
         right: r0 as f64,
         fitted: false,
     });
+    let expected_column = |row: usize| junctions.and_then(|j| j.column(row));
     let mut mode = Mode::Tracking;
     while y > 0 {
         y -= 1;
@@ -147,21 +159,53 @@ fn grow_once(
                     0.0
                 };
                 let pred = prev.centre() + slope;
+                let mut chosen = None;
                 let overlaps = |(l, r): &&(usize, usize)| {
                     (*l as f64) <= prev.right + 1.0 && (*r as f64) >= prev.left - 1.0
                 };
                 let split = rs.iter().filter(overlaps).count() > 1;
-                let cand = rs.iter().filter(overlaps).min_by(|a, b| {
-                    // Where the tape splits, prefer the continuation nearest the
-                    // prediction and, of those, the narrowest run: the tape that runs most
-                    // nearly along the view, not a branch or crossing leaving sideways.
-                    let score = |r: &(usize, usize)| {
-                        ((r.0 + r.1) as f64 / 2.0 - pred).abs()
-                            + WIDTH_WEIGHT * (r.1 - r.0 + 1) as f64
+                let expected = expected_column(y);
+                if let Some(j) = junctions.filter(|_| split) {
+                    let cands: Vec<(usize, usize)> = rs.iter().filter(overlaps).copied().collect();
+                    // A split this close to the start: the start was a junction that has
+                    // passed under the camera (both lines merged in the bottom rows). The line
+                    // restarts here, from the run that best starts a line.
+                    if n < MIN_LINE_BELOW && !suppressed.contains(&y) {
+                        if let Some((l, r)) = j.start(mask, y, &cands) {
+                            trace.spans.clear();
+                            trace.spans.push(Span {
+                                row: y,
+                                left: l as f64,
+                                right: r as f64,
+                                fitted: false,
+                            });
+                            continue;
+                        }
+                    }
+                    chosen = if expected.is_none() {
+                        j.split(mask, y, &cands, &trace.spans, pred)
+                    } else {
+                        None
                     };
-                    score(a).partial_cmp(&score(b)).unwrap()
+                }
+                let cand = chosen.or_else(|| {
+                    rs.iter().filter(overlaps).copied().min_by(|a, b| {
+                        // Where the tape splits, prefer the continuation nearest the
+                        // prediction and, of those, the narrowest run: the tape that runs
+                        // most nearly along the view, not a branch or crossing leaving
+                        // sideways. Where the line's column is known (the top view), the run
+                        // nearest it.
+                        let score = |r: &(usize, usize)| match expected {
+                            Some(c) => ((r.0 + r.1) as f64 / 2.0 - c).abs(),
+                            None => {
+                                ((r.0 + r.1) as f64 / 2.0 - pred).abs()
+                                    + WIDTH_WEIGHT * (r.1 - r.0 + 1) as f64
+                            }
+                        };
+                        score(a).total_cmp(&score(b))
+                    })
                 });
-                let Some(&(l, r)) = cand else { break };
+                let Some((l, r)) = cand else { break };
                 let width = (r - l + 1) as f64;
                 let left_fork = !boundary_normal(mask, l as isize - 1, y, cfg);
                 let right_fork = !boundary_normal(mask, r as isize + 1, y, cfg);
@@ -242,13 +286,31 @@ fn grow_once(
                 }
                 let wp = (rp - lp + 1.0).max(1.0);
                 let tol = (0.4 * wp).max(1.5);
-                let hit = rs.iter().find(|(l, r)| {
-                    (*l as f64 - lp).abs() <= tol
-                        && (*r as f64 - rp).abs() <= tol
-                        && boundary_normal(mask, *l as isize - 1, y, cfg)
+                // Where the line's column is known (the top view), the run there with normal
+                // boundaries ends the bridge, whatever the fit predicted.
+                let expected = expected_column(y);
+                let matches = |(l, r): &&(usize, usize)| {
+                    let near = match expected {
+                        Some(c) => {
+                            ((*l + *r) as f64 / 2.0 - c).abs()
+                                <= (0.5 * (*r - *l + 1) as f64).max(2.0)
+                        }
+                        None => (*l as f64 - lp).abs() <= tol && (*r as f64 - rp).abs() <= tol,
+                    };
+                    near && boundary_normal(mask, *l as isize - 1, y, cfg)
                         && boundary_normal(mask, *r as isize + 1, y, cfg)
-                });
-                if let Some(&(l, r)) = hit
+                };
+                // Several runs end the bridge: the heading rule picks (not in the top view,
+                // where the expected column already decides).
+                let hit = match junctions {
+                    Some(j) if expected.is_none() && rs.iter().filter(matches).count() > 1 => {
+                        let cands: Vec<(usize, usize)> =
+                            rs.iter().filter(matches).copied().collect();
+                        j.restart(mask, y, &cands, &trace.spans[..*start])
+                    }
+                    _ => rs.iter().find(matches).copied(),
+                };
+                if let Some((l, r)) = hit
                     && bridged >= 1
                 {
                     trace.restarts.push((l, y));
@@ -310,7 +372,7 @@ mod tests {
     fn straight_tape_is_traced_to_the_top() {
         let m = mask_from(40, 30, |x, _| (18..=21).contains(&x));
         let mut t = Trace::default();
-        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new());
+        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new(), None);
         assert_eq!(t.spans.len(), 30);
         assert!(
             t.spans
@@ -327,7 +389,7 @@ mod tests {
             (18..=21).contains(&x) || (10..=12).contains(&y)
         });
         let mut t = Trace::default();
-        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new());
+        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new(), None);
         assert_eq!(t.spans.len(), 30, "{:?}", t.spans);
         assert!(!t.forks.is_empty() && !t.restarts.is_empty());
         for s in &t.spans {
@@ -339,7 +401,7 @@ mod tests {
     fn no_tape_gives_an_empty_trace() {
         let m = mask_from(40, 30, |_, _| false);
         let mut t = Trace::default();
-        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new());
+        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new(), None);
         assert!(t.spans.is_empty());
     }
 }

@@ -75,6 +75,15 @@ impl TopView {
         (far - v * res, (size as f64 / 2.0 - u) * res)
     }
 
+    /// Column (px) where the floor polyline `pts` (robot frame, m, in order of distance
+    /// ahead) crosses top-view row `row`, by linear interpolation; `None` if it does not reach
+    /// that row's distance.
+    pub fn column_of(&self, pts: &[[f64; 2]], row: usize) -> Option<f64> {
+        let x = self.far - (row as f64 + 0.5) * self.res;
+        let lateral = super::junction::lateral_at(pts, x)?;
+        Some(self.size as f64 / 2.0 - lateral / self.res - 0.5)
+    }
+
     /// Floor point of a top-view pixel position (px, pixel centres at +0.5).
     pub fn floor_point(&self, u: f64, v: f64) -> (f64, f64) {
         Self::floor_of(self.size, self.res, self.far, u, v)

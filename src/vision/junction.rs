@@ -1,0 +1,240 @@
+//! Which tape is the line at a junction: the heading rule of `vision.heading_weight`.
+//!
+//! The paper's region growing starts from the run nearest the image centre and, where the
+//! tape splits, keeps the narrowest run nearest the prediction (the tape most nearly along the
+//! view). Both pick the wrong tape in two places the suite has: a fork or crossing that has
+//! passed under the camera (both lines start at the bottom row, and the branch can be nearer
+//! the centre), and a fork leaving a bend (the branch runs straighter than the bending line).
+//! The heading rule adds what the camera calibration gives: each candidate's heading on the
+//! floor, followed over its first 8 rows, against the heading the line is expected to have
+//! there. A candidate's score is its distance (px) plus `weight` x its heading error
+//! (degrees).
+//!
+//! - Start (several runs in the lowest row), and a split within [`MIN_LINE_BELOW`] rows of
+//!   it (a junction merged in the bottom rows): expected is the arc of the previous frame's
+//!   c_l from the robot; distance from the image centre.
+//! - A split further up, and a bridge that several runs could end: expected is the line
+//!   below (its floor heading over its last 8 spans), bent on by the previous frame's c_l.
+//! - The top view follows the line the camera image traced: its distances are measured from
+//!   where that line crosses the row ([`Junctions::column`]).
+
+use super::binarize::Mask;
+use super::region::Span;
+
+/// Maps an image position (px, pixel centres at +0.5) to the floor in the robot frame
+/// (m, x forward, y left); `None` where the pixel sees no floor.
+pub type FloorMap<'a> = &'a dyn Fn(f64, f64) -> Option<(f64, f64)>;
+
+/// Maps an image row to the column (px) where the line is expected to cross it, if known.
+pub type ColumnMap<'a> = &'a dyn Fn(usize) -> Option<f64>;
+
+/// A split with fewer tracked rows below it than this is a junction merged in the bottom
+/// rows: the line restarts there by the start rule (the rows below mix both tapes).
+pub const MIN_LINE_BELOW: usize = 5;
+
+/// Rows a candidate is followed to measure its heading.
+const HEADING_ROWS: usize = 8;
+
+/// Expected curvature is capped at this, 1/m (a hairpin of R = 0.33 m).
+const MAX_CURVATURE: f64 = 3.0;
+
+/// What the heading rule knows beyond the mask.
+#[derive(Clone, Copy)]
+pub struct Junctions<'a> {
+    /// The mask's pixels on the floor.
+    pub floor: FloorMap<'a>,
+    /// The curvature the line is expected to have, 1/m (the previous frame's c_l).
+    pub curvature: f64,
+    /// Where the line crosses each row, if known (the top view: the camera image's line).
+    pub column: Option<ColumnMap<'a>>,
+    /// Px of distance per degree of heading error (`vision.heading_weight`).
+    pub weight: f64,
+}
+
+fn centre(run: (usize, usize)) -> f64 {
+    (run.0 + run.1) as f64 / 2.0
+}
+
+fn min_by_score(
+    cands: &[(usize, usize)],
+    score: impl Fn((usize, usize)) -> f64,
+) -> Option<(usize, usize)> {
+    cands
+        .iter()
+        .map(|&r| (r, score(r)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(r, _)| r)
+}
+
+impl Junctions<'_> {
+    /// The column the line is expected at in row `y`, if known.
+    pub fn column(&self, y: usize) -> Option<f64> {
+        self.column.and_then(|f| f(y))
+    }
+
+    /// Start score of `run` in row `y` (less is better): its distance from the expected column
+    /// (the image centre if unknown), plus, where the row holds `several` candidates, `weight`
+    /// x its heading error from the expected arc.
+    pub fn start_score(&self, mask: &Mask, y: usize, run: (usize, usize), several: bool) -> f64 {
+        let target = self.column(y).unwrap_or(mask.width as f64 / 2.0);
+        let d = (centre(run) - target).abs();
+        if !several {
+            return d;
+        }
+        let err = run_heading(mask, y, run, self.floor).map(|(heading, mid)| {
+            // An arc of curvature k from the robot: its chord around x ahead points at k x
+            // rad (small angles).
+            let expected = self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE) * mid.0;
+            angle_deg(heading - expected)
+        });
+        d + self.weight * err.unwrap_or(0.0)
+    }
+
+    /// The start candidate of `cands` in row `y` with the least [`Self::start_score`].
+    pub fn start(&self, mask: &Mask, y: usize, cands: &[(usize, usize)]) -> Option<(usize, usize)> {
+        let several = cands.len() > 1;
+        min_by_score(cands, |r| self.start_score(mask, y, r, several))
+    }
+
+    /// Where the tape splits into `cands` in row `y` above the line `below` (predicted at
+    /// column `pred`): the run whose heading best continues it. `None` if a heading cannot be
+    /// measured (the caller falls back to the paper's rule).
+    pub fn split(
+        &self,
+        mask: &Mask,
+        y: usize,
+        cands: &[(usize, usize)],
+        below: &[Span],
+        pred: f64,
+    ) -> Option<(usize, usize)> {
+        let line = trace_heading(below, self.floor)?;
+        let mut errs = Vec::with_capacity(cands.len());
+        for &r in cands {
+            errs.push((r, self.continuation_error(mask, y, r, line)?));
+        }
+        errs.into_iter()
+            .map(|(r, e)| (r, (centre(r) - pred).abs() + self.weight * e))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(r, _)| r)
+    }
+
+    /// Which of `cands` (runs matching the bridge) in row `y` ends a bridge over a fork above
+    /// the line `below`: the best continuation of it, or, with too little line below for a
+    /// heading (a junction at the bottom of the image), the best start.
+    pub fn restart(
+        &self,
+        mask: &Mask,
+        y: usize,
+        cands: &[(usize, usize)],
+        below: &[Span],
+    ) -> Option<(usize, usize)> {
+        let line = (below.len() >= MIN_LINE_BELOW)
+            .then(|| trace_heading(below, self.floor))
+            .flatten();
+        match line {
+            Some(line) => min_by_score(cands, |r| {
+                self.continuation_error(mask, y, r, line).unwrap_or(180.0)
+            }),
+            None => self.start(mask, y, cands),
+        }
+    }
+
+    /// How far (degrees) the heading of the tape starting with `run` in row `y` is from where
+    /// the line below (its heading and end point) runs on with the expected curvature.
+    fn continuation_error(
+        &self,
+        mask: &Mask,
+        y: usize,
+        run: (usize, usize),
+        (heading_below, end): (f64, (f64, f64)),
+    ) -> Option<f64> {
+        let (heading, mid) = run_heading(mask, y, run, self.floor)?;
+        let dist = (mid.0 - end.0).hypot(mid.1 - end.1);
+        let expected = heading_below + self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE) * dist;
+        Some(angle_deg(heading - expected))
+    }
+}
+
+/// |angle| in degrees, wrapped to [0, 180].
+fn angle_deg(rad: f64) -> f64 {
+    ((rad.to_degrees() + 180.0).rem_euclid(360.0) - 180.0).abs()
+}
+
+/// Heading on the floor (rad, > 0 left of straight ahead) and mid point (m) of the tape that
+/// starts with `run` in row `y`: from its centre there to its centre up to 8 rows above,
+/// following the overlapping run nearest the last centre. `None` if it cannot be followed
+/// for 2 rows or mapped.
+fn run_heading(
+    mask: &Mask,
+    y: usize,
+    run: (usize, usize),
+    floor: FloorMap,
+) -> Option<(f64, (f64, f64))> {
+    let w = mask.width;
+    let (mut l, mut r) = run;
+    let c0 = centre(run);
+    let mut rows = 0;
+    let mut c = c0;
+    while rows < HEADING_ROWS && y > rows {
+        let row = &mask.data[(y - rows - 1) * w..(y - rows) * w];
+        // Runs overlapping [l - 1, r + 1] in the row above; the one nearest the centre.
+        let mut best: Option<(usize, usize)> = None;
+        let mut x = l.saturating_sub(1);
+        while x < w && x <= r + 1 {
+            if row[x] == 1 {
+                let (mut s, mut e) = (x, x);
+                while s > 0 && row[s - 1] == 1 {
+                    s -= 1;
+                }
+                while e + 1 < w && row[e + 1] == 1 {
+                    e += 1;
+                }
+                if best.is_none_or(|b| (centre((s, e)) - c).abs() < (centre(b) - c).abs()) {
+                    best = Some((s, e));
+                }
+                x = e + 1;
+            } else {
+                x += 1;
+            }
+        }
+        let Some(b) = best else { break };
+        (l, r) = b;
+        c = centre(b);
+        rows += 1;
+    }
+    if rows < 2 {
+        return None;
+    }
+    let (x0, y0) = floor(c0 + 0.5, y as f64 + 0.5)?;
+    let (x1, y1) = floor(c + 0.5, (y - rows) as f64 + 0.5)?;
+    let heading = (y1 - y0).atan2(x1 - x0);
+    heading
+        .is_finite()
+        .then_some((heading, ((x0 + x1) / 2.0, (y0 + y1) / 2.0)))
+}
+
+/// Heading (rad) and end point (m) on the floor of the traced line's last up to 8 spans.
+fn trace_heading(spans: &[Span], floor: FloorMap) -> Option<(f64, (f64, f64))> {
+    let n = spans.len();
+    if n < 3 {
+        return None;
+    }
+    let (a, b) = (&spans[n.saturating_sub(HEADING_ROWS)], &spans[n - 1]);
+    let (x0, y0) = floor(a.centre() + 0.5, a.row as f64 + 0.5)?;
+    let (x1, y1) = floor(b.centre() + 0.5, b.row as f64 + 0.5)?;
+    let heading = (y1 - y0).atan2(x1 - x0);
+    heading.is_finite().then_some((heading, (x1, y1)))
+}
+
+/// Lateral position (m) of the floor polyline `pts` at distance `x` ahead, by linear
+/// interpolation on the first segment that spans `x`.
+pub fn lateral_at(pts: &[[f64; 2]], x: f64) -> Option<f64> {
+    pts.windows(2).find_map(|p| {
+        let ([x0, y0], [x1, y1]) = (p[0], p[1]);
+        let (lo, hi) = (x0.min(x1), x0.max(x1));
+        if x < lo || x > hi || hi - lo < 1e-9 {
+            return None;
+        }
+        Some(y0 + (y1 - y0) * (x - x0) / (x1 - x0))
+    })
+}
