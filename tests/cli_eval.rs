@@ -88,3 +88,50 @@ fn test_is_an_alias_of_eval() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("path1"));
 }
+
+/// The heading rule at junctions (`vision.heading_weight`) on the training-suite paths where
+/// the paper's rule loses the line: a fork leaving a bend outward, crossings at 15-30 degrees
+/// and a fork on a straight of 50 mm tape. The same fixed gains and episodes with the rule
+/// off and on: never fewer laps on a path, more in all.
+#[test]
+fn the_heading_rule_completes_more_laps_where_forks_and_crossings_mislead_the_paper_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let gains = format!("{root}/configs/tuned/suite-train-circle.toml");
+    let successes = |weight: &str| -> Vec<u64> {
+        let set = format!("vision.heading_weight={weight}");
+        let args = [
+            "eval",
+            "--controller",
+            "pid",
+            "--config",
+            &gains,
+            "--path",
+            "fork_curve_out,shallow_crossings,wide_tape_fork",
+            "--episodes",
+            "20",
+            "--seed",
+            "1",
+            "--set",
+            &set,
+            "--json",
+            "--out",
+            &format!("w{weight}"),
+        ];
+        let o = sacpid(dir.path(), &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["successes"].as_u64().unwrap())
+            .collect()
+    };
+    let (paper, heading) = (successes("0"), successes("0.5"));
+    for (p, h) in paper.iter().zip(&heading) {
+        assert!(h >= p, "paper rule {paper:?}, heading rule {heading:?}");
+    }
+    let (p, h): (u64, u64) = (paper.iter().sum(), heading.iter().sum());
+    assert!(h >= p + 5, "paper rule {paper:?}, heading rule {heading:?}");
+}

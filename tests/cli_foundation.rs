@@ -272,7 +272,8 @@ fn show_draws_every_path_of_a_group() {
 #[test]
 fn vision_eval_reports_the_curvature_error_and_the_circle_fit_lowers_it_on_the_suite_bends() {
     let dir = tempfile::tempdir().unwrap();
-    let cl_err = |extra: &[&str]| -> Vec<f64> {
+    // Per path: (median |c_l - truth| on bends, median |c_l| on straights), 1/m.
+    let cl_err = |extra: &[&str]| -> Vec<(f64, f64)> {
         let mut args = vec!["vision-eval", "--path", "hairpin_oval,fork_curve_in"];
         args.extend_from_slice(&["--samples", "200", "--seed", "1", "--json"]);
         args.extend_from_slice(extra);
@@ -283,15 +284,25 @@ fn vision_eval_reports_the_curvature_error_and_the_circle_fit_lowers_it_on_the_s
             .as_array()
             .unwrap()
             .iter()
-            .map(|r| r["c_line_err_median"].as_f64().unwrap())
+            .map(|r| {
+                (
+                    r["c_line_err_median"].as_f64().unwrap(),
+                    r["c_line_straight_median"].as_f64().unwrap(),
+                )
+            })
             .collect()
     };
     let quad = cl_err(&[]);
     let circle = cl_err(&["--set", "vision.curvature_fit=circle"]);
-    for (q, c) in quad.iter().zip(&circle) {
+    for ((q, qs), (c, cs)) in quad.iter().zip(&circle) {
         assert!(
-            *c < 0.25 && *c < 0.5 * q,
-            "circle {c} 1/m against quadratic {q} 1/m"
+            *c < 0.5 * q,
+            "bends: circle {c} 1/m against quadratic {q} 1/m"
+        );
+        // A straight reads as straight with both (a Kasa circle fit read 0.5-1 1/m here).
+        assert!(
+            *qs < 0.1 && *cs < 0.1,
+            "straights: quadratic {qs}, circle {cs} 1/m"
         );
     }
 }

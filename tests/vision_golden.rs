@@ -167,3 +167,33 @@ fn circle_curvature_fit_measures_a_bend_seen_at_an_angle() {
         assert!(quad > 1.5 * truth, "at {at}: quadratic {quad}");
     }
 }
+
+/// The heading rule (`vision.heading_weight`): once a fork on a straight has passed under the
+/// camera, the line and the branch both start at the bottom row and the branch can be nearer
+/// the image centre; the paper's start rule (nearest the centre) then follows the branch, the
+/// heading rule keeps the line.
+#[test]
+fn heading_rule_keeps_the_line_where_a_fork_has_passed_under_the_camera() {
+    let track = Track::load("wide_hairpins").unwrap(); // 50 mm tape, 25-deg fork at s = 2.5 m
+    let mut cfg = Config::default();
+    let r = Renderer::new(&track, &cfg.camera);
+    let (at, offset, hd) = (2.3, 0.04, 3.0f64.to_radians());
+    let pose = track.pose_at(at, offset, hd);
+    let img = r.render(&pose);
+    let mut x5_err = |weight: f64| {
+        cfg.vision.heading_weight = weight;
+        let p = Pipeline::new(r.calib, &cfg.vision).process(&img, 0.3, 0.0);
+        let x5 = p.state.expect("line in view").point(5).0;
+        let truth = truth::x_at_row(&track, &pose, at, &r.calib, p.rows[4]).unwrap();
+        (x5 - truth).abs()
+    };
+    let (paper, heading) = (x5_err(0.0), x5_err(0.5));
+    assert!(
+        paper > 0.2,
+        "the paper's rule follows the branch here: error {paper}"
+    );
+    assert!(
+        heading < 0.05,
+        "the heading rule follows the line: error {heading}"
+    );
+}

@@ -111,14 +111,11 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
     let tuned = tune::with_fixed_gains(cfg, &best.gains);
     let g = best.gains;
     let text = format!(
-        "# Fixed gains tuned by `sacpid tune --path {} --budget {} --episodes {} --seed {}`\n\
+        "# Fixed gains tuned by `{}`\n\
          # on {}: success {:.1}% (worst path {:.1}%), mean |x4| {:.4}.\n\
          # main (k_mp, k_mi, k_md) = ({:.4}, {:.4}, {:.4}); aux (k_cp, k_ci, k_cd) = ({:.4}, {:.4}, {:.4}).\n\
          # Use: sacpid eval --controller pid --config <this file>\n{}",
-        args.paths,
-        args.budget,
-        args.episodes,
-        args.seed,
+        command_line(),
         names.join(", "),
         100.0 * best.success_rate,
         100.0 * best.worst_path_success,
@@ -168,4 +165,18 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
     }
     eprintln!("run folder: {}", dir.display());
     Ok(())
+}
+
+/// This process's command line as typed (`sacpid tune ...`, config overrides included), for
+/// the tuned file's header; arguments with spaces or quotes are single-quoted.
+fn command_line() -> String {
+    let mut parts = vec!["sacpid".to_string()];
+    for a in std::env::args().skip(1) {
+        if a.is_empty() || a.contains(|c: char| c.is_whitespace() || c == '\'' || c == '"') {
+            parts.push(format!("'{}'", a.replace('\'', "'\\''")));
+        } else {
+            parts.push(a);
+        }
+    }
+    parts.join(" ")
 }

@@ -238,3 +238,78 @@ pub fn lateral_at(pts: &[[f64; 2]], x: f64) -> Option<f64> {
         Some(y0 + (y1 - y0) * (x - x0) / (x1 - x0))
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::VisionConfig;
+    use crate::vision::region::{Trace, grow};
+
+    /// 64 x 40 mask: a straight line at columns 40..=43 and, nearer the centre at the bottom,
+    /// a branch leaving at 45 degrees (one column per row to the left).
+    fn fork_passed_under_the_camera() -> Mask {
+        let (w, h) = (64, 40);
+        let mut data = vec![0u8; w * h];
+        for y in 0..h {
+            for x in 40..=43 {
+                data[y * w + x] = 1;
+            }
+            let shift = h - 1 - y;
+            for x in 26usize.saturating_sub(shift)..=29usize.saturating_sub(shift) {
+                if shift <= 26 {
+                    data[y * w + x] = 1;
+                }
+            }
+        }
+        Mask {
+            width: w,
+            height: h,
+            data,
+            threshold: Some(100),
+        }
+    }
+
+    #[test]
+    fn the_start_is_the_run_that_heads_along_the_expected_line_not_the_nearest_one() {
+        let mask = fork_passed_under_the_camera();
+        // A top-view-like floor map: 1 cm pixels, row 39 at 0.3 m ahead.
+        let floor = |u: f64, v: f64| Some((0.3 + (40.0 - v) * 0.01, (32.0 - u) * 0.01));
+        let cfg = VisionConfig::default();
+        let mut t = Trace::default();
+        grow(&mask, &cfg, &mut t, &mut Vec::new(), None);
+        assert_eq!(
+            t.spans[0].centre(),
+            27.5,
+            "the paper's rule: nearest the centre"
+        );
+        let j = Junctions {
+            floor: &floor,
+            curvature: 0.0,
+            column: None,
+            weight: 0.5,
+        };
+        grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
+        assert_eq!(
+            t.spans[0].centre(),
+            41.5,
+            "the heading rule: the straight line"
+        );
+        assert!(t.spans.iter().all(|s| s.centre() == 41.5));
+        // Expecting a bend to the left at 1/0.45 m, the branch is the better start.
+        let bend = Junctions {
+            curvature: 1.0 / 0.45,
+            ..j
+        };
+        grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&bend));
+        assert_eq!(t.spans[0].centre(), 27.5);
+    }
+
+    #[test]
+    fn angles_wrap_and_polylines_interpolate() {
+        assert!((angle_deg(-0.5f64.to_radians()) - 0.5).abs() < 1e-9);
+        assert!((angle_deg(359f64.to_radians()) - 1.0).abs() < 1e-9);
+        let pts = [[0.4, 0.0], [0.6, 0.1], [0.8, 0.1]];
+        assert!((lateral_at(&pts, 0.5).unwrap() - 0.05).abs() < 1e-12);
+        assert_eq!(lateral_at(&pts, 0.9), None);
+    }
+}
