@@ -146,12 +146,14 @@ impl Pipeline {
         );
         // The traced line on the floor (x ahead increasing), for the top view's start.
         self.trace_floor.clear();
-        self.trace_floor.extend(
-            self.trace
-                .spans
-                .iter()
-                .filter_map(|s| calib.unproject(s.centre() + 0.5, s.row as f64 + 0.5)),
-        );
+        if heading_rule {
+            self.trace_floor.extend(
+                self.trace
+                    .spans
+                    .iter()
+                    .filter_map(|s| calib.unproject(s.centre() + 0.5, s.row as f64 + 0.5)),
+            );
+        }
 
         // Top view, binarised with the main frame's threshold.
         let n = self.top.size;
