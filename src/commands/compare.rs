@@ -60,7 +60,11 @@ fn env_changes(a: &Config, b: &Config) -> Vec<String> {
 }
 
 /// The fixed-PID row's config: `--pid-config`, or the shipped tuned config of `train_paths`.
-fn pid_config(args: &CompareArgs, train_paths: &[String]) -> Result<(Config, String)> {
+fn pid_config(
+    args: &CompareArgs,
+    train_paths: &[String],
+    vision: &crate::config::VisionConfig,
+) -> Result<(Config, String)> {
     let o = Overrides {
         file: args.pid_config.clone(),
         set: args.overrides.set.clone(),
@@ -69,7 +73,7 @@ fn pid_config(args: &CompareArgs, train_paths: &[String]) -> Result<(Config, Str
         let cfg = o.apply(&Config::default(), "built-in defaults")?;
         return Ok((cfg, file.display().to_string()));
     }
-    let Some((name, text)) = crate::config::tuned::for_paths(train_paths) else {
+    let Some((name, text)) = crate::config::tuned::for_paths(train_paths, vision) else {
         return Err(InputError(format!(
             "no shipped tuned fixed-PID config for the model's training paths ({}): run \
              `sacpid tune --path {} -o tuned.toml` and pass --pid-config tuned.toml (or --no-pid)",
@@ -99,7 +103,7 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
         rows_in.push(("fuzzy".into(), p));
     }
     if args.pid {
-        let (cfg, source) = pid_config(args, &model.train_paths)?;
+        let (cfg, source) = pid_config(args, &model.train_paths, &rows_in[0].1.cfg.vision)?;
         eprintln!("tuned fixed PID: {source}");
         let p = super::eval::prepare(&cfg, &Overrides::default(), &ControllerChoice::Pid, false)?;
         rows_in.push(("pid-tuned".into(), p));

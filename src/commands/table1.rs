@@ -56,8 +56,9 @@ pub fn run(cli_cfg: &Config, args: &Table1Args) -> Result<()> {
         let base = match choice {
             ControllerChoice::Pid => {
                 let on = if *path == "test" { "path3" } else { path };
-                let (file, text) = crate::config::tuned::for_paths(&[on.to_string()])
-                    .expect("a tuned config is shipped for every paper path");
+                let (file, text) =
+                    crate::config::tuned::for_paths(&[on.to_string()], &cli_cfg.vision)
+                        .expect("a tuned config is shipped for every paper path");
                 Overrides {
                     file: None,
                     set: args.overrides.set.clone(),
