@@ -6,7 +6,10 @@
 //! growing from the bottom with the 24-neighbourhood fork test and polynomial bridging
 //! ([`region`], [`fork`]) -> five centre points -> top view by inverse perspective
 //! ([`topview`]) -> the same binarise/grow steps there -> centreline curvature c_l ->
-//! e_c = c_r - c_l with c_r = w / v. Infallible: a lost line is `None`.
+//! e_c = c_r - c_l with c_r = w / v. Infallible: a lost line is `None`. With
+//! `vision.heading_weight > 0` ([`junction`]) the pipeline remembers one number across frames,
+//! the previous frame's c_l; [`Pipeline::reset`] forgets it (the environment calls it at every
+//! episode start).
 
 pub mod binarize;
 pub mod fork;
