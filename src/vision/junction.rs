@@ -170,47 +170,27 @@ fn run_heading(
     run: (usize, usize),
     floor: FloorMap,
 ) -> Option<(f64, (f64, f64))> {
-    let w = mask.width;
-    let (mut l, mut r) = run;
-    let c0 = centre(run);
+    let mut row_runs = Vec::new();
+    let mut cur = run;
     let mut rows = 0;
-    let mut c = c0;
     while rows < HEADING_ROWS && y > rows {
-        let row = &mask.data[(y - rows - 1) * w..(y - rows) * w];
-        // Runs overlapping [l - 1, r + 1] in the row above; the one nearest the centre.
-        let mut best: Option<(usize, usize)> = None;
-        let mut x = l.saturating_sub(1);
-        while x < w && x <= r + 1 {
-            if row[x] == 1 {
-                let (mut s, mut e) = (x, x);
-                while s > 0 && row[s - 1] == 1 {
-                    s -= 1;
-                }
-                while e + 1 < w && row[e + 1] == 1 {
-                    e += 1;
-                }
-                if best.is_none_or(|b| (centre((s, e)) - c).abs() < (centre(b) - c).abs()) {
-                    best = Some((s, e));
-                }
-                x = e + 1;
-            } else {
-                x += 1;
-            }
-        }
-        let Some(b) = best else { break };
-        (l, r) = b;
-        c = centre(b);
+        super::region::runs(mask, y - rows - 1, &mut row_runs);
+        let c = centre(cur);
+        let Some(&next) = row_runs
+            .iter()
+            .filter(|(l, r)| *l <= cur.1 + 1 && *r + 1 >= cur.0)
+            .min_by(|a, b| (centre(**a) - c).abs().total_cmp(&(centre(**b) - c).abs()))
+        else {
+            break;
+        };
+        cur = next;
         rows += 1;
     }
     if rows < 2 {
         return None;
     }
-    let (x0, y0) = floor(c0 + 0.5, y as f64 + 0.5)?;
-    let (x1, y1) = floor(c + 0.5, (y - rows) as f64 + 0.5)?;
-    let heading = (y1 - y0).atan2(x1 - x0);
-    heading
-        .is_finite()
-        .then_some((heading, ((x0 + x1) / 2.0, (y0 + y1) / 2.0)))
+    floor_heading(floor, (centre(run), y), (centre(cur), y - rows))
+        .map(|(heading, (x0, y0), (x1, y1))| (heading, ((x0 + x1) / 2.0, (y0 + y1) / 2.0)))
 }
 
 /// Heading (rad) and end point (m) on the floor of the traced line's last up to 8 spans.
@@ -220,10 +200,21 @@ fn trace_heading(spans: &[Span], floor: FloorMap) -> Option<(f64, (f64, f64))> {
         return None;
     }
     let (a, b) = (&spans[n.saturating_sub(HEADING_ROWS)], &spans[n - 1]);
-    let (x0, y0) = floor(a.centre() + 0.5, a.row as f64 + 0.5)?;
-    let (x1, y1) = floor(b.centre() + 0.5, b.row as f64 + 0.5)?;
-    let heading = (y1 - y0).atan2(x1 - x0);
-    heading.is_finite().then_some((heading, (x1, y1)))
+    floor_heading(floor, (a.centre(), a.row), (b.centre(), b.row)).map(|(h, _, end)| (h, end))
+}
+
+/// Floor heading (rad) from image position `from` to `to` (column px, row), and both floor
+/// points (m); `None` if either is off the floor.
+#[allow(clippy::type_complexity)]
+fn floor_heading(
+    floor: FloorMap,
+    from: (f64, usize),
+    to: (f64, usize),
+) -> Option<(f64, (f64, f64), (f64, f64))> {
+    let p0 = floor(from.0 + 0.5, from.1 as f64 + 0.5)?;
+    let p1 = floor(to.0 + 0.5, to.1 as f64 + 0.5)?;
+    let heading = (p1.1 - p0.1).atan2(p1.0 - p0.0);
+    heading.is_finite().then_some((heading, p0, p1))
 }
 
 /// Lateral position (m) of the floor polyline `pts` at distance `x` ahead, by linear

@@ -43,7 +43,7 @@ pub struct Trace {
 }
 
 /// Maximal runs of tape in row `y`, inclusive column ranges.
-fn runs(mask: &Mask, y: usize, out: &mut Vec<(usize, usize)>) {
+pub(super) fn runs(mask: &Mask, y: usize, out: &mut Vec<(usize, usize)>) {
     out.clear();
     let row = &mask.data[y * mask.width..(y + 1) * mask.width];
     let mut x = 0;
