@@ -62,11 +62,7 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
     };
     let calib = Calibration::from_config(&cfg.camera);
     let mut pipe = Pipeline::new(calib, &cfg.vision);
-    // The pipeline remembers the previous frame's c_l (the heading rule of
-    // vision.heading_weight uses it): a still frame is its own previous frame, as when the
-    // robot stands on it.
-    pipe.process(&frame, args.v, args.w);
-    let p = pipe.process(&frame, args.v, args.w);
+    let p = pipe.process_still(&frame, args.v, args.w);
     if let Some(out) = &args.output {
         let dbg = crate::report::vision_debug::compose(&frame, &pipe, &p);
         crate::atomic::write_png(out, &dbg)?;

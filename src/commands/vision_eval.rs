@@ -107,11 +107,7 @@ pub fn eval_path(
         let s = track.main.wrap_s(s);
         let pose = track.pose_at(s, off, hd);
         renderer.render_random(&pose, &mut frame, &mut rng);
-        // Each sample is a still frame: its own previous frame (the heading rule of
-        // vision.heading_weight uses the previous frame's c_l), as in `sacpid vision`.
-        pipe.reset();
-        pipe.process(&frame, 0.3, 0.0);
-        let p = pipe.process(&frame, 0.3, 0.0);
+        let p = pipe.process_still(&frame, 0.3, 0.0);
         let Some(state) = p.state else {
             // A false alarm only if the loop really crosses the bottom third of the frame.
             let h = renderer.calib.height as usize;

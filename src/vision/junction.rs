@@ -217,19 +217,6 @@ fn floor_heading(
     heading.is_finite().then_some((heading, p0, p1))
 }
 
-/// Lateral position (m) of the floor polyline `pts` at distance `x` ahead, by linear
-/// interpolation on the first segment that spans `x`.
-pub fn lateral_at(pts: &[[f64; 2]], x: f64) -> Option<f64> {
-    pts.windows(2).find_map(|p| {
-        let ([x0, y0], [x1, y1]) = (p[0], p[1]);
-        let (lo, hi) = (x0.min(x1), x0.max(x1));
-        if x < lo || x > hi || hi - lo < 1e-9 {
-            return None;
-        }
-        Some(y0 + (y1 - y0) * (x - x0) / (x1 - x0))
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -296,11 +283,8 @@ mod tests {
     }
 
     #[test]
-    fn angles_wrap_and_polylines_interpolate() {
+    fn angles_wrap() {
         assert!((angle_deg(-0.5f64.to_radians()) - 0.5).abs() < 1e-9);
         assert!((angle_deg(359f64.to_radians()) - 1.0).abs() < 1e-9);
-        let pts = [[0.4, 0.0], [0.6, 0.1], [0.8, 0.1]];
-        assert!((lateral_at(&pts, 0.5).unwrap() - 0.05).abs() < 1e-12);
-        assert_eq!(lateral_at(&pts, 0.9), None);
     }
 }

@@ -114,6 +114,17 @@ impl Pipeline {
         self.trace_floor.clear();
     }
 
+    /// Process a still frame with no history (a debug picture, a vision-eval sample): the
+    /// frame is its own previous frame, as when the robot stands on it, so the heading rule
+    /// has the c_l it would have had (with the rule off, one plain pass).
+    pub fn process_still(&mut self, frame: &RgbImage, v: f64, w: f64) -> Perception {
+        self.reset();
+        if self.cfg.heading_weight > 0.0 {
+            self.process(frame, v, w);
+        }
+        self.process(frame, v, w)
+    }
+
     pub fn calibration(&self) -> &Calibration {
         &self.calib
     }

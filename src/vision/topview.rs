@@ -80,7 +80,7 @@ impl TopView {
     /// that row's distance.
     pub fn column_of(&self, pts: &[[f64; 2]], row: usize) -> Option<f64> {
         let x = self.far - (row as f64 + 0.5) * self.res;
-        let lateral = super::junction::lateral_at(pts, x)?;
+        let lateral = lateral_at(pts, x)?;
         Some(self.size as f64 / 2.0 - lateral / self.res - 0.5)
     }
 
@@ -129,6 +129,19 @@ impl TopView {
     }
 }
 
+/// Lateral position (m) of the floor polyline `pts` at distance `x` ahead, by linear
+/// interpolation on the first segment that spans `x`.
+fn lateral_at(pts: &[[f64; 2]], x: f64) -> Option<f64> {
+    pts.windows(2).find_map(|p| {
+        let ([x0, y0], [x1, y1]) = (p[0], p[1]);
+        let (lo, hi) = (x0.min(x1), x0.max(x1));
+        if x < lo || x > hi || hi - lo < 1e-9 {
+            return None;
+        }
+        Some(y0 + (y1 - y0) * (x - x0) / (x1 - x0))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -150,5 +163,12 @@ mod tests {
         tv.warp(&grey, &mut out);
         assert!(out[36 * 72 + 35] < 128 || out[36 * 72 + 36] < 128);
         assert!(out[36 * 72 + 10] == 255);
+    }
+
+    #[test]
+    fn polylines_interpolate() {
+        let pts = [[0.4, 0.0], [0.6, 0.1], [0.8, 0.1]];
+        assert!((lateral_at(&pts, 0.5).unwrap() - 0.05).abs() < 1e-12);
+        assert_eq!(lateral_at(&pts, 0.9), None);
     }
 }
