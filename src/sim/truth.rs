@@ -51,29 +51,27 @@ pub fn curvature_ahead(track: &Track, s: f64, near: f64, far: f64) -> f64 {
     track.main.mean_curvature(s + near, s + far)
 }
 
+/// The main loop's vertex curvatures (1/m) over [s + near, s + far].
+fn vertex_curvatures(track: &Track, s: f64, near: f64, far: f64) -> impl Iterator<Item = f64> {
+    let m = &track.main;
+    let (i0, i1) = (m.index_at(s + near), m.index_at(s + far));
+    let n = m.pts.len();
+    let count = (i1 + n - i0) % n;
+    (0..=count).map(move |d| m.curvature[(i0 + d) % n])
+}
+
 /// Whether the main loop over [s + near, s + far] is one curve: every vertex curvature has
 /// the sign of the mean and |mean| > `min_k` (1/m). Transitions (S-bends, curve entries) are
 /// not curves in this sense.
 pub fn is_curve(track: &Track, s: f64, near: f64, far: f64, min_k: f64) -> bool {
     let k = curvature_ahead(track, s, near, far);
-    if k.abs() <= min_k {
-        return false;
-    }
-    let m = &track.main;
-    let (i0, i1) = (m.index_at(s + near), m.index_at(s + far));
-    let n = m.pts.len();
-    let count = (i1 + n - i0) % n;
-    (0..=count).all(|d| m.curvature[(i0 + d) % n] * k.signum() > 0.0)
+    k.abs() > min_k && vertex_curvatures(track, s, near, far).all(|c| c * k.signum() > 0.0)
 }
 
 /// Whether the main loop over [s + near, s + far] is straight: every vertex curvature is
 /// below `max_k` (1/m) in magnitude.
 pub fn is_straight(track: &Track, s: f64, near: f64, far: f64, max_k: f64) -> bool {
-    let m = &track.main;
-    let (i0, i1) = (m.index_at(s + near), m.index_at(s + far));
-    let n = m.pts.len();
-    let count = (i1 + n - i0) % n;
-    (0..=count).all(|d| m.curvature[(i0 + d) % n].abs() < max_k)
+    vertex_curvatures(track, s, near, far).all(|c| c.abs() < max_k)
 }
 
 /// Arc length of the nearest junction (fork or crossing) ahead of `s` within `range` m.
