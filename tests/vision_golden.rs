@@ -197,3 +197,25 @@ fn heading_rule_keeps_the_line_where_a_fork_has_passed_under_the_camera() {
         "the heading rule follows the line: error {heading}"
     );
 }
+
+/// A fork 0.34 m ahead on 50 mm tape (wide_tape_fork, training suite): the two tapes are one
+/// blob from the bottom row up to where they split, so the blob's centre heads between them.
+/// The heading rule restarts the line there by the start rule instead of continuing the blob
+/// (before: x5 on the branch, error 0.108).
+#[test]
+fn heading_rule_restarts_the_line_above_a_fork_merged_from_the_bottom_row() {
+    let track = Track::load("wide_tape_fork").unwrap(); // 30-deg fork at s = 2.0 m
+    let mut cfg = Config::default();
+    cfg.vision.curvature_fit = CurvatureFit::Circle;
+    cfg.vision.heading_weight = 0.5;
+    let r = Renderer::new(&track, &cfg.camera);
+    let at = 1.66;
+    let pose = track.pose_at(at, 0.02, 0.0);
+    let p = Pipeline::new(r.calib, &cfg.vision).process(&r.render(&pose), 0.3, 0.0);
+    let x5 = p.state.expect("line in view").point(5).0;
+    let truth = truth::x_at_row(&track, &pose, at, &r.calib, p.rows[4]).unwrap();
+    assert!(
+        (x5 - truth).abs() < 0.05,
+        "x5 {x5} against the line's {truth}"
+    );
+}

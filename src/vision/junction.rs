@@ -32,6 +32,11 @@ pub type ColumnMap<'a> = &'a dyn Fn(usize) -> Option<f64>;
 /// rows: the line restarts there by the start rule (the rows below mix both tapes).
 pub const MIN_LINE_BELOW: usize = 5;
 
+/// A line below a split whose bottom span is wider on the floor than this many times the
+/// widest candidate is two tapes merged ([`Junctions::merged_below`]): pixel quantisation
+/// alone makes one tape read up to about 1.5 times its width between rows.
+pub const MERGED_WIDTH: f64 = 1.6;
+
 /// Rows a candidate is followed to measure its heading.
 const HEADING_ROWS: usize = 8;
 
@@ -96,6 +101,25 @@ impl Junctions<'_> {
         min_by_score(cands, |r| self.start_score(mask, y, r, several))
     }
 
+    /// Whether the line `below` a split into `cands` in row `y` is a junction merged in from
+    /// the bottom row (a fork or crossing that has passed under the camera, both tapes one
+    /// blob all the way down): its bottom span is more than [`MERGED_WIDTH`] times as wide on
+    /// the floor as the widest candidate. Its centre then runs between the tapes, and its
+    /// heading is no line's.
+    pub fn merged_below(&self, y: usize, cands: &[(usize, usize)], below: &[Span]) -> bool {
+        let Some(bottom) = below.first() else {
+            return false;
+        };
+        let widest = cands
+            .iter()
+            .filter_map(|&(l, r)| floor_width(self.floor, y, l as f64, r as f64))
+            .fold(0.0, f64::max);
+        match floor_width(self.floor, bottom.row, bottom.left, bottom.right) {
+            Some(w) => widest > 0.0 && w > MERGED_WIDTH * widest,
+            None => false,
+        }
+    }
+
     /// Where the tape splits into `cands` in row `y` above the line `below` (predicted at
     /// column `pred`): the run whose heading best continues it. `None` if a heading cannot be
     /// measured (the caller falls back to the paper's rule).
@@ -153,6 +177,13 @@ impl Junctions<'_> {
         let expected = heading_below + self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE) * dist;
         Some(angle_deg(heading - expected))
     }
+}
+
+/// Floor width (m) of the run from column `left` to `right` (inclusive) in row `y`.
+fn floor_width(floor: FloorMap, y: usize, left: f64, right: f64) -> Option<f64> {
+    let v = y as f64 + 0.5;
+    let (a, b) = (floor(left, v)?, floor(right + 1.0, v)?);
+    Some((b.0 - a.0).hypot(b.1 - a.1))
 }
 
 /// |angle| in degrees, wrapped to [0, 180].
@@ -280,6 +311,28 @@ mod tests {
         };
         grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&bend));
         assert_eq!(t.spans[0].centre(), 27.5);
+    }
+
+    #[test]
+    fn a_line_below_as_wide_on_the_floor_as_two_tapes_is_merged() {
+        let floor = |u: f64, v: f64| Some((0.3 + (40.0 - v) * 0.01, (32.0 - u) * 0.01));
+        let j = Junctions {
+            floor: &floor,
+            curvature: 0.0,
+            column: None,
+            weight: 0.5,
+        };
+        let blob = Span {
+            row: 39,
+            left: 37.0,
+            right: 43.0,
+            fitted: false,
+        };
+        let cands = [(28, 31), (40, 43)];
+        assert!(j.merged_below(30, &cands, &[blob]), "7 cm below 4 cm tapes");
+        let one = Span { left: 40.0, ..blob };
+        assert!(!j.merged_below(30, &cands, &[one]), "one tape below");
+        assert!(!j.merged_below(30, &cands, &[]));
     }
 
     #[test]

@@ -170,7 +170,9 @@ fn grow_once(
                     // A split this close to the start: the start was a junction that has
                     // passed under the camera (both lines merged in the bottom rows). The line
                     // restarts here, from the run that best starts a line.
-                    if n < MIN_LINE_BELOW && !suppressed.contains(&y) {
+                    if (n < MIN_LINE_BELOW || j.merged_below(y, &cands, &trace.spans))
+                        && !suppressed.contains(&y)
+                    {
                         if let Some((l, r)) = j.start(mask, y, &cands) {
                             trace.spans.clear();
                             trace.spans.push(Span {
