@@ -11,8 +11,9 @@
 //! (degrees).
 //!
 //! - Start (several runs in the lowest row), and a split within [`MIN_LINE_BELOW`] rows of
-//!   it (a junction merged in the bottom rows): expected is the arc of the previous frame's
-//!   c_l from the robot; distance from the image centre.
+//!   it or above a blob of two tapes merged from the bottom row
+//!   ([`Junctions::merged_below`]): expected is the arc of the previous frame's c_l from the
+//!   robot; distance from the image centre.
 //! - A split further up, and a bridge that several runs could end: expected is the line
 //!   below (its floor heading over its last 8 spans), bent on by the previous frame's c_l.
 //! - The top view follows the line the camera image traced: its distances are measured from
@@ -104,17 +105,36 @@ impl Junctions<'_> {
     /// Whether the line `below` a split into `cands` in row `y` is a junction merged in from
     /// the bottom row (a fork or crossing that has passed under the camera, both tapes one
     /// blob all the way down): its bottom span is more than [`MERGED_WIDTH`] times as wide on
-    /// the floor as the widest candidate. Its centre then runs between the tapes, and its
-    /// heading is no line's.
-    pub fn merged_below(&self, y: usize, cands: &[(usize, usize)], below: &[Span]) -> bool {
-        let Some(bottom) = below.first() else {
+    /// the floor as the widest candidate, each width taken across its own heading (a tape
+    /// seen at a slant, in a hairpin, is wide along the row, not across itself). The blob's
+    /// centre then runs between the tapes, and its heading is no line's.
+    pub fn merged_below(
+        &self,
+        mask: &Mask,
+        y: usize,
+        cands: &[(usize, usize)],
+        below: &[Span],
+    ) -> bool {
+        let (Some(bottom), Some(top)) =
+            (below.first(), below.get(HEADING_ROWS.min(below.len()) - 1))
+        else {
+            return false;
+        };
+        let Some((heading, _, _)) = floor_heading(
+            self.floor,
+            (bottom.centre(), bottom.row),
+            (top.centre(), top.row),
+        ) else {
             return false;
         };
         let widest = cands
             .iter()
-            .filter_map(|&(l, r)| floor_width(self.floor, y, l as f64, r as f64))
+            .filter_map(|&(l, r)| {
+                let (h, _) = run_heading(mask, y, (l, r), self.floor)?;
+                floor_width(self.floor, y, l as f64, r as f64, h)
+            })
             .fold(0.0, f64::max);
-        match floor_width(self.floor, bottom.row, bottom.left, bottom.right) {
+        match floor_width(self.floor, bottom.row, bottom.left, bottom.right, heading) {
             Some(w) => widest > 0.0 && w > MERGED_WIDTH * widest,
             None => false,
         }
@@ -179,11 +199,13 @@ impl Junctions<'_> {
     }
 }
 
-/// Floor width (m) of the run from column `left` to `right` (inclusive) in row `y`.
-fn floor_width(floor: FloorMap, y: usize, left: f64, right: f64) -> Option<f64> {
+/// Floor width (m), across a tape of floor heading `heading` (rad), of the run from column
+/// `left` to `right` (inclusive) in row `y`.
+fn floor_width(floor: FloorMap, y: usize, left: f64, right: f64, heading: f64) -> Option<f64> {
     let v = y as f64 + 0.5;
     let (a, b) = (floor(left, v)?, floor(right + 1.0, v)?);
-    Some((b.0 - a.0).hypot(b.1 - a.1))
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    Some((dx * heading.sin() - dy * heading.cos()).abs())
 }
 
 /// |angle| in degrees, wrapped to [0, 180].
@@ -314,7 +336,21 @@ mod tests {
     }
 
     #[test]
-    fn a_line_below_as_wide_on_the_floor_as_two_tapes_is_merged() {
+    fn a_line_below_as_wide_across_itself_as_two_tapes_is_merged() {
+        // Two straight tapes, 4 px (4 cm) wide, in rows 0..=30.
+        let (w, h) = (64, 40);
+        let mut data = vec![0u8; w * h];
+        for y in 0..=30 {
+            for x in (28..=31).chain(40..=43) {
+                data[y * w + x] = 1;
+            }
+        }
+        let mask = Mask {
+            width: w,
+            height: h,
+            data,
+            threshold: Some(100),
+        };
         let floor = |u: f64, v: f64| Some((0.3 + (40.0 - v) * 0.01, (32.0 - u) * 0.01));
         let j = Junctions {
             floor: &floor,
@@ -322,17 +358,35 @@ mod tests {
             column: None,
             weight: 0.5,
         };
-        let blob = Span {
-            row: 39,
-            left: 37.0,
-            right: 43.0,
-            fitted: false,
-        };
         let cands = [(28, 31), (40, 43)];
-        assert!(j.merged_below(30, &cands, &[blob]), "7 cm below 4 cm tapes");
-        let one = Span { left: 40.0, ..blob };
-        assert!(!j.merged_below(30, &cands, &[one]), "one tape below");
-        assert!(!j.merged_below(30, &cands, &[]));
+        // Rows 39..=31 below the split, `left..=right` shifted `slope` px per row.
+        let below = |left: f64, right: f64, slope: f64| -> Vec<Span> {
+            (31..=39)
+                .rev()
+                .map(|row| {
+                    let dx = slope * (39 - row) as f64;
+                    Span {
+                        row,
+                        left: left + dx,
+                        right: right + dx,
+                        fitted: false,
+                    }
+                })
+                .collect()
+        };
+        assert!(
+            j.merged_below(&mask, 30, &cands, &below(37.0, 43.0, 0.0)),
+            "7 cm across, below 4 cm tapes"
+        );
+        assert!(
+            !j.merged_below(&mask, 30, &cands, &below(40.0, 43.0, 0.0)),
+            "one tape below"
+        );
+        assert!(
+            !j.merged_below(&mask, 30, &cands, &below(20.0, 26.0, -2.0)),
+            "one tape at a slant: 7 cm along the row, 3 cm across"
+        );
+        assert!(!j.merged_below(&mask, 30, &cands, &[]));
     }
 
     #[test]

@@ -167,10 +167,10 @@ fn grow_once(
                 let expected = expected_column(y);
                 if let Some(j) = junctions.filter(|_| split) {
                     let cands: Vec<(usize, usize)> = rs.iter().filter(overlaps).copied().collect();
-                    // A split this close to the start: the start was a junction that has
-                    // passed under the camera (both lines merged in the bottom rows). The line
-                    // restarts here, from the run that best starts a line.
-                    if (n < MIN_LINE_BELOW || j.merged_below(y, &cands, &trace.spans))
+                    // A split this close to the start, or above a blob of two tapes merged
+                    // from the bottom row: the start was a junction that has passed under the
+                    // camera. The line restarts here, from the run that best starts a line.
+                    if (n < MIN_LINE_BELOW || j.merged_below(mask, y, &cands, &trace.spans))
                         && !suppressed.contains(&y)
                     {
                         if let Some((l, r)) = j.start(mask, y, &cands) {
