@@ -115,9 +115,8 @@ impl Junctions<'_> {
         cands: &[(usize, usize)],
         below: &[Span],
     ) -> bool {
-        let (Some(bottom), Some(top)) =
-            (below.first(), below.get(HEADING_ROWS.min(below.len()) - 1))
-        else {
+        let last = below.len().min(HEADING_ROWS).checked_sub(1);
+        let (Some(bottom), Some(top)) = (below.first(), last.and_then(|i| below.get(i))) else {
             return false;
         };
         let Some((heading, _, _)) = floor_heading(
