@@ -115,17 +115,12 @@ impl Junctions<'_> {
         cands: &[(usize, usize)],
         below: &[Span],
     ) -> bool {
-        let last = below.len().min(HEADING_ROWS).checked_sub(1);
-        let (Some(bottom), Some(top)) = (below.first(), last.and_then(|i| below.get(i))) else {
+        // The blob's heading over its first rows (the rows the bottom span belongs to).
+        let Some((heading, _)) = trace_heading(&below[..below.len().min(HEADING_ROWS)], self.floor)
+        else {
             return false;
         };
-        let Some((heading, _, _)) = floor_heading(
-            self.floor,
-            (bottom.centre(), bottom.row),
-            (top.centre(), top.row),
-        ) else {
-            return false;
-        };
+        let bottom = &below[0];
         let widest = cands
             .iter()
             .filter_map(|&(l, r)| {
