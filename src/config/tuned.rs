@@ -6,16 +6,26 @@
 use crate::config::{Config, VisionConfig};
 use crate::track::group_names;
 
-/// (file, the training paths it was tuned on, TOML text).
+/// The training suite before hairpin_tight joined it: what the older suite tunes ran on.
+const SUITE_TRAIN_9: &str = "chicane_oval,figure_eight,fork_curve_in,fork_curve_out,\
+hairpin_oval,long_straight_tight,serpentine,shallow_crossings,wide_tape_fork";
+
+/// (file, the training paths it was tuned on: a group, a name or a comma-separated list,
+/// TOML text).
 const TUNED: &[(&str, &str, &str)] = &[
     (
-        "configs/tuned/suite-train.toml",
+        "configs/tuned/suite-train-v3.toml",
         "suite/train",
+        include_str!("../../configs/tuned/suite-train-v3.toml"),
+    ),
+    (
+        "configs/tuned/suite-train.toml",
+        SUITE_TRAIN_9,
         include_str!("../../configs/tuned/suite-train.toml"),
     ),
     (
         "configs/tuned/suite-train-v2.toml",
-        "suite/train",
+        SUITE_TRAIN_9,
         include_str!("../../configs/tuned/suite-train-v2.toml"),
     ),
     (
@@ -47,10 +57,7 @@ pub fn for_paths(paths: &[String], vision: &VisionConfig) -> Option<(&'static st
     let matching: Vec<(&'static str, &'static str)> = TUNED
         .iter()
         .filter(|(_, on, _)| {
-            let names = match group_names(on).as_slice() {
-                [] => vec![*on],
-                g => g.to_vec(),
-            };
+            let names = names_of(on);
             names.len() == paths.len() && names.iter().zip(paths).all(|(a, b)| *a == b)
         })
         .map(|(file, _, text)| (*file, *text))
@@ -62,6 +69,14 @@ pub fn for_paths(paths: &[String], vision: &VisionConfig) -> Option<(&'static st
     same_vision.or_else(|| matching.first().copied())
 }
 
+/// The path names of a `TUNED` entry's `on`: a shipped group's, else the comma-separated list.
+fn names_of(on: &'static str) -> Vec<&'static str> {
+    match group_names(on).as_slice() {
+        [] => on.split(',').collect(),
+        g => g.to_vec(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -71,31 +86,41 @@ mod tests {
     fn every_shipped_tuned_config_parses_and_matches_its_paths() {
         for (file, on, text) in TUNED {
             Config::from_toml_str(text, file).unwrap_or_else(|e| panic!("{file}: {e}"));
-            let paths: Vec<String> = match group_names(on).as_slice() {
-                [] => vec![on.to_string()],
-                g => g.iter().map(|s| s.to_string()).collect(),
-            };
+            let paths: Vec<String> = names_of(on).iter().map(|s| s.to_string()).collect();
             let vision = Config::from_toml_str(text, file).unwrap().vision;
             assert_eq!(for_paths(&paths, &vision).map(|f| f.0), Some(*file));
         }
         let default = VisionConfig::default();
         assert!(for_paths(&["hairpin_s".into()], &default).is_none());
-        // Several for suite/train: the default vision gets the first, general's its own.
-        let suite: Vec<String> = group_names("suite/train")
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-        assert_eq!(
-            for_paths(&suite, &default).map(|f| f.0),
-            Some("configs/tuned/suite-train.toml")
-        );
         let general = VisionConfig {
             curvature_fit: crate::config::CurvatureFit::Circle,
             heading_weight: 0.5,
             ..VisionConfig::default()
         };
+        // Today's suite/train has one tune, with general's vision (the fallback for any).
+        let suite: Vec<String> = group_names("suite/train")
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert!(suite.contains(&"hairpin_tight".to_string()));
+        for vision in [&general, &default] {
+            assert_eq!(
+                for_paths(&suite, vision).map(|f| f.0),
+                Some("configs/tuned/suite-train-v3.toml")
+            );
+        }
+        // The nine-path suite before it has two: the default vision's and general's.
+        let nine: Vec<String> = names_of(SUITE_TRAIN_9)
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(nine.len(), 9);
         assert_eq!(
-            for_paths(&suite, &general).map(|f| f.0),
+            for_paths(&nine, &default).map(|f| f.0),
+            Some("configs/tuned/suite-train.toml")
+        );
+        assert_eq!(
+            for_paths(&nine, &general).map(|f| f.0),
             Some("configs/tuned/suite-train-v2.toml")
         );
     }

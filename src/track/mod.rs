@@ -80,6 +80,11 @@ pub const SHIPPED: &[(&str, &str, &str)] = &[
         include_str!("../../paths/suite/train/hairpin_oval.toml"),
     ),
     (
+        "hairpin_tight",
+        "suite/train",
+        include_str!("../../paths/suite/train/hairpin_tight.toml"),
+    ),
+    (
         "long_straight_tight",
         "suite/train",
         include_str!("../../paths/suite/train/long_straight_tight.toml"),
@@ -357,7 +362,7 @@ mod tests {
             let t = Track::load(name).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(t.name, name, "file name and name field agree");
             assert!(
-                (10.0..=40.0).contains(&t.main.length),
+                (9.0..=40.0).contains(&t.main.length),
                 "{name}: {}",
                 t.main.length
             );
@@ -366,6 +371,9 @@ mod tests {
         // What the suite covers: hairpins, wide and narrow tape, a self-crossing loop.
         let all: Vec<Track> = load_many("suite").unwrap();
         assert!(all.iter().any(|t| t.main.min_radius() <= 0.46));
+        // The tightest hairpin (R = 0.4 m, the lower end) is a training path.
+        assert!(Track::load("hairpin_tight").unwrap().main.min_radius() <= 0.401);
+        assert!(!is_heldout("hairpin_tight"));
         assert!(all.iter().any(|t| t.line_width >= 0.05));
         assert!(all.iter().any(|t| t.line_width <= 0.019));
         assert!(is_heldout("hairpin_s") && !is_heldout("hairpin_oval") && !is_heldout("path4"));
