@@ -54,10 +54,10 @@ fn drives_a_segment(model: &str, path: &str, secs: f64, min_distance: f64) {
 
 #[test]
 fn the_shipped_general_model_drives_a_hairpin_segment_of_a_held_out_path() {
-    // 40 s of wide_hairpins: the 4.5 m straight past its fork, the first R = 0.55 m hairpin
-    // and the straight back. (hairpin_s, with its R = 0.45 m hairpin, is where the shipped
-    // general fails: 27 of 50, README.)
-    drives_a_segment("general", "wide_hairpins", 40.0, 11.0);
+    // 40 s of hairpin_s: the 4 m straight, its R = 0.45 m hairpin (the suite's tightest
+    // held-out turn, where the tuned fixed gains of the nine-path suite failed 215 of 250
+    // times), the 1.5 m leg and the R = 0.55 m hairpin of the opposite sense.
+    drives_a_segment("general", "hairpin_s", 40.0, 11.0);
 }
 
 #[test]
