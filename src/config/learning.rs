@@ -45,7 +45,9 @@ pub struct SacConfig {
     /// `sacpid tune` searches), each from 0. It was set at twice a first tuning run on the
     /// training suite (3.42, 0.15, 0.72, 1.26, 0.03, 0.39) or more; the shipped tuned config
     /// (configs/tuned/suite-train.toml: 4.14, 0.19, 1.49, 1.23, 0.023, 0.66) lies inside it,
-    /// though k_md and k_cd at less than twice (1.35x, 1.5x). Much of the box is unstable:
+    /// though k_md and k_cd at less than twice (1.35x, 1.5x), and so does the ten-path tune
+    /// (configs/tuned/suite-train-v3.toml: 2.47, 0.27, 0.31, 1.72, 0.052, 0.48), k_cp at
+    /// 1.74x. Much of the box is unstable:
     /// k_mi above ~0.45 or k_mp above ~5 leaves path4 with the other gains at their defaults.
     pub gain_ranges: [GainRange; 6],
     /// How the squashed action a in [-1, 1] maps into the box: `anchored` (a = 0 is
