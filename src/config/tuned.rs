@@ -82,11 +82,15 @@ mod tests {
     use super::*;
     use crate::config::Config;
 
+    fn owned(names: &[&str]) -> Vec<String> {
+        names.iter().map(|s| s.to_string()).collect()
+    }
+
     #[test]
     fn every_shipped_tuned_config_parses_and_matches_its_paths() {
         for (file, on, text) in TUNED {
             Config::from_toml_str(text, file).unwrap_or_else(|e| panic!("{file}: {e}"));
-            let paths: Vec<String> = names_of(on).iter().map(|s| s.to_string()).collect();
+            let paths = owned(&names_of(on));
             let vision = Config::from_toml_str(text, file).unwrap().vision;
             assert_eq!(for_paths(&paths, &vision).map(|f| f.0), Some(*file));
         }
@@ -98,10 +102,7 @@ mod tests {
             ..VisionConfig::default()
         };
         // Today's suite/train has one tune, with general's vision (the fallback for any).
-        let suite: Vec<String> = group_names("suite/train")
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
+        let suite = owned(&group_names("suite/train"));
         assert!(suite.contains(&"hairpin_tight".to_string()));
         for vision in [&general, &default] {
             assert_eq!(
@@ -110,10 +111,7 @@ mod tests {
             );
         }
         // The nine-path suite before it has two: the default vision's and general's.
-        let nine: Vec<String> = names_of(SUITE_TRAIN_9)
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
+        let nine = owned(&names_of(SUITE_TRAIN_9));
         assert_eq!(nine.len(), 9);
         assert_eq!(
             for_paths(&nine, &default).map(|f| f.0),
