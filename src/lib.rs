@@ -6,6 +6,7 @@
 //! run configs and is the only module that knows clap.
 
 pub mod atomic;
+pub mod camera;
 pub mod cli;
 pub mod commands;
 pub mod config;
@@ -13,12 +14,15 @@ pub mod control;
 pub mod env;
 pub mod episode;
 pub mod error;
+pub mod evaluate;
 pub mod interrupt;
 pub mod record;
 pub mod report;
 pub mod rundir;
 pub mod sac;
+pub mod seed;
 pub mod sim;
 pub mod track;
+pub mod train;
 pub mod tune;
 pub mod vision;

@@ -15,7 +15,7 @@
 use crate::config::{Config, GainRange};
 use crate::control::{FixedPid, Gains};
 use crate::episode;
-use crate::sac::agent::rng_for;
+use crate::seed::rng_for;
 use crate::track::Track;
 use rand::Rng;
 use rand_distr::{Distribution, Normal};

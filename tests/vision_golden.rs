@@ -3,8 +3,9 @@
 //! the poses listed in golden.toml; `cargo test --release --test vision_golden -- --ignored`
 //! regenerates them (and the truth values) after a deliberate renderer change.
 
+use sacpid::camera::Calibration;
 use sacpid::config::{Config, CurvatureFit};
-use sacpid::sim::{Calibration, Renderer, truth};
+use sacpid::sim::{Renderer, truth};
 use sacpid::track::Track;
 use sacpid::vision::Pipeline;
 use serde::{Deserialize, Serialize};

@@ -1,79 +1,10 @@
-//! The typed commands and the one place where clap's parsed arguments become them (with their
-//! resolved configs).
+//! The one place where clap's parsed arguments become typed [`Command`]s (with their resolved
+//! configs): one function per verb.
 
-use super::{Cli, Cmd, ConfigArgs, PoseArgs};
+use super::*;
+use crate::commands::Command;
 use crate::config::{Config, Layer, Overrides};
 use anyhow::{Context, Result};
-use std::path::PathBuf;
-
-/// A parsed, typed command.
-#[derive(Debug, Clone)]
-pub enum Command {
-    Paths,
-    Show {
-        path: String,
-        output: PathBuf,
-    },
-    Render {
-        config: Config,
-        path: String,
-        at: f64,
-        offset: f64,
-        heading_deg: f64,
-        randomize: bool,
-        seed: u64,
-        output: PathBuf,
-    },
-    Config {
-        config: Config,
-    },
-    Vision {
-        config: Config,
-        args: crate::commands::vision::VisionArgs,
-    },
-    Eval {
-        config: Config,
-        args: crate::commands::eval::EvalArgs,
-    },
-    Train {
-        config: Config,
-        args: crate::commands::train::TrainArgs,
-    },
-    Bench {
-        config: Config,
-        what: String,
-        json: bool,
-        repeat: usize,
-    },
-    BenchTorch {
-        config: Config,
-        args: crate::commands::bench_torch::TorchArgs,
-    },
-    Tune {
-        config: Config,
-        args: crate::commands::tune::TuneArgs,
-    },
-    Compare {
-        config: Config,
-        args: crate::commands::compare::CompareArgs,
-    },
-    Table1 {
-        config: Config,
-        args: crate::commands::table1::Table1Args,
-    },
-    VisionEval {
-        config: Config,
-        args: crate::commands::vision_eval::VisionEvalArgs,
-    },
-    VisionImages {
-        config: Config,
-        args: crate::commands::vision_images::ImagesArgs,
-    },
-    Replay {
-        config: Config,
-        args: crate::commands::replay::ReplayArgs,
-    },
-}
 
 /// `--path P` or, without it, the paper's shipped paths.
 fn path_list(path: Option<String>) -> String {
@@ -105,356 +36,406 @@ fn load_config(a: &ConfigArgs) -> Result<Config> {
 }
 
 pub(super) fn from_cli(cli: Cli) -> Result<Command> {
-    Ok(match cli.cmd {
-        Cmd::Paths => Command::Paths,
-        Cmd::Show { path, output } => Command::Show { path, output },
-        Cmd::Render {
+    match cli.cmd {
+        Cmd::Paths => Ok(Command::Paths),
+        Cmd::Show(a) => show(a),
+        Cmd::Render(a) => render(a),
+        Cmd::Vision(a) => vision(a),
+        Cmd::VisionEval(a) => vision_eval(a),
+        Cmd::Train(a) => train(a),
+        Cmd::Eval(a) => eval(a),
+        Cmd::Compare(a) => compare(a),
+        Cmd::Replay(a) => replay(a),
+        Cmd::Tune(a) => tune(a),
+        Cmd::Bench(a) => bench(a),
+        Cmd::Config(a) => config(a),
+    }
+}
+
+/// `sacpid show`.
+fn show(ShowCli { path, output }: ShowCli) -> Result<Command> {
+    Ok(Command::Show { path, output })
+}
+
+/// `sacpid render`.
+fn render(
+    RenderCli {
+        path,
+        pose: PoseArgs {
+            at,
+            offset,
+            heading,
+        },
+        randomize,
+        seed,
+        output,
+        cfg,
+    }: RenderCli,
+) -> Result<Command> {
+    let config = load_config(&cfg)?;
+    Ok(Command::Render {
+        seed: seed.unwrap_or(config.seed),
+        config,
+        path,
+        at,
+        offset,
+        heading_deg: heading,
+        randomize,
+        output,
+    })
+}
+
+/// `sacpid vision`.
+fn vision(
+    VisionCli {
+        path,
+        pose: PoseArgs {
+            at,
+            offset,
+            heading,
+        },
+        image,
+        camera,
+        v,
+        w,
+        output,
+        json,
+        cfg,
+    }: VisionCli,
+) -> Result<Command> {
+    use crate::commands::vision::{Source, VisionArgs};
+    // defaults, then --config, then the camera calibration, then --set.
+    let mut layers = Vec::new();
+    if let Some(f) = &cfg.config {
+        layers.push(Layer::config_file(f)?);
+    }
+    if let Some(c) = &camera {
+        layers.push(Layer::camera_file(c)?);
+    }
+    let config = Config::resolve(&Config::default(), "built-in defaults", &layers, &cfg.set)
+        .context("loading the configuration")?;
+    let source = match (path, image) {
+        (Some(path), _) => Source::Track {
             path,
-            pose:
-                PoseArgs {
-                    at,
-                    offset,
-                    heading,
-                },
-            randomize,
-            seed,
-            output,
-            cfg,
-        } => {
-            let config = load_config(&cfg)?;
-            Command::Render {
-                seed: seed.unwrap_or(config.seed),
-                config,
-                path,
-                at,
-                offset,
-                heading_deg: heading,
-                randomize,
-                output,
-            }
-        }
-        Cmd::Vision {
-            path,
-            pose:
-                PoseArgs {
-                    at,
-                    offset,
-                    heading,
-                },
-            image,
-            camera,
+            at,
+            offset,
+            heading_deg: heading,
+        },
+        (None, Some(file)) => Source::Image { file },
+        (None, None) => unreachable!("clap requires --path or --image"),
+    };
+    Ok(Command::Vision {
+        config,
+        args: VisionArgs {
+            source,
             v,
             w,
             output,
             json,
-            cfg,
-        } => {
-            use crate::commands::vision::{Source, VisionArgs};
-            // defaults, then --config, then the camera calibration, then --set.
-            let mut layers = Vec::new();
-            if let Some(f) = &cfg.config {
-                layers.push(Layer::config_file(f)?);
-            }
-            if let Some(c) = &camera {
-                layers.push(Layer::camera_file(c)?);
-            }
-            let config =
-                Config::resolve(&Config::default(), "built-in defaults", &layers, &cfg.set)
-                    .context("loading the configuration")?;
-            let source = match (path, image) {
-                (Some(path), _) => Source::Track {
-                    path,
-                    at,
-                    offset,
-                    heading_deg: heading,
-                },
-                (None, Some(file)) => Source::Image { file },
-                (None, None) => unreachable!("clap requires --path or --image"),
-            };
-            Command::Vision {
-                config,
-                args: VisionArgs {
-                    source,
-                    v,
-                    w,
-                    output,
-                    json,
-                },
-            }
-        }
-        Cmd::VisionEval {
-            path,
-            all: _,
+        },
+    })
+}
+
+/// `sacpid vision-eval`.
+fn vision_eval(
+    VisionEvalCli {
+        path,
+        all: _,
+        samples,
+        seed,
+        randomize,
+        images,
+        labels,
+        out,
+        json,
+        cfg,
+    }: VisionEvalCli,
+) -> Result<Command> {
+    let config = load_config(&cfg)?;
+    if let Some(dir) = images {
+        return Ok(Command::VisionImages {
+            config,
+            args: crate::commands::vision_images::ImagesArgs {
+                dir,
+                labels,
+                json,
+                out,
+            },
+        });
+    }
+    Ok(Command::VisionEval {
+        args: crate::commands::vision_eval::VisionEvalArgs {
+            paths: path_list(path),
             samples,
-            seed,
+            seed: seed.unwrap_or(config.seed),
             randomize,
-            images,
-            labels,
-            out,
             json,
-            cfg,
-        } => {
-            let config = load_config(&cfg)?;
-            if let Some(dir) = images {
-                return Ok(Command::VisionImages {
-                    config,
-                    args: crate::commands::vision_images::ImagesArgs {
-                        dir,
-                        labels,
-                        json,
-                        out,
-                    },
-                });
-            }
-            Command::VisionEval {
-                args: crate::commands::vision_eval::VisionEvalArgs {
-                    paths: path_list(path),
-                    samples,
-                    seed: seed.unwrap_or(config.seed),
-                    randomize,
-                    json,
-                },
-                config,
-            }
-        }
-        Cmd::Train {
-            path,
-            allow_heldout,
-            name,
-            episodes,
-            seed,
-            resume,
-            out,
-            models_dir,
-            cfg,
-        } => {
-            let mut config = load_config(&cfg)?;
-            if let Some(s) = seed {
-                config.seed = s;
-            }
-            if resume.is_some() && (!cfg.overrides().is_empty() || seed.is_some()) {
-                return Err(crate::error::InputError(
-                    "--resume continues with the run's own saved config.toml (so that it repeats \
+        },
+        config,
+    })
+}
+
+/// `sacpid train`.
+fn train(
+    TrainCli {
+        path,
+        allow_heldout,
+        name,
+        episodes,
+        seed,
+        resume,
+        out,
+        models_dir,
+        cfg,
+    }: TrainCli,
+) -> Result<Command> {
+    let mut config = load_config(&cfg)?;
+    if let Some(s) = seed {
+        config.seed = s;
+    }
+    if resume.is_some() && (!cfg.overrides().is_empty() || seed.is_some()) {
+        return Err(crate::error::InputError(
+            "--resume continues with the run's own saved config.toml (so that it repeats \
                      the uninterrupted run exactly): drop --config, --set and --seed \
                      (--episodes N extends the run)"
-                        .into(),
-                )
-                .into());
-            }
-            Command::Train {
-                config,
-                args: crate::commands::train::TrainArgs {
-                    path,
-                    name,
-                    out,
-                    resume,
-                    episodes,
-                    models_dir,
-                    allow_heldout,
-                },
-            }
-        }
-        Cmd::Eval {
-            controller,
-            model,
+                .into(),
+        )
+        .into());
+    }
+    Ok(Command::Train {
+        config,
+        args: crate::commands::train::TrainArgs {
             path,
-            all: _,
+            name,
+            out,
+            resume,
             episodes,
-            seed,
-            no_jitter,
+            models_dir,
+            allow_heldout,
+        },
+    })
+}
+
+/// `sacpid eval`.
+fn eval(
+    EvalCli {
+        controller,
+        model,
+        path,
+        all: _,
+        episodes,
+        seed,
+        no_jitter,
+        randomize,
+        json,
+        out,
+        force,
+        table1,
+        record,
+        cfg,
+    }: EvalCli,
+) -> Result<Command> {
+    use crate::commands::eval::EvalArgs;
+    use crate::evaluate::ControllerChoice;
+    let config = load_config(&cfg)?;
+    at_least_one_episode(episodes)?;
+    if table1 {
+        return Ok(Command::Table1 {
+            args: crate::commands::table1::Table1Args {
+                episodes,
+                seed: seed.unwrap_or(config.seed),
+                json,
+                out,
+                overrides: cfg.overrides(),
+                force,
+            },
+            config,
+        });
+    }
+    let controller = match (model, controller.as_str()) {
+        (Some(m), _) => ControllerChoice::Model(m),
+        (None, "pid") => ControllerChoice::Pid,
+        (None, _) => ControllerChoice::Fuzzy,
+    };
+    Ok(Command::Eval {
+        args: EvalArgs {
+            controller,
+            paths: path_list(path),
+            episodes,
+            seed: seed.unwrap_or(config.seed),
+            overrides: cfg.overrides(),
+            force,
+            json,
+            out,
+            jitter: !no_jitter,
             randomize,
-            json,
-            out,
-            force,
-            table1,
             record,
-            cfg,
-        } => {
-            use crate::commands::eval::{ControllerChoice, EvalArgs};
-            let config = load_config(&cfg)?;
-            at_least_one_episode(episodes)?;
-            if table1 {
-                return Ok(Command::Table1 {
-                    args: crate::commands::table1::Table1Args {
-                        episodes,
-                        seed: seed.unwrap_or(config.seed),
-                        json,
-                        out,
-                        overrides: cfg.overrides(),
-                        force,
-                    },
-                    config,
-                });
-            }
-            let controller = match (model, controller.as_str()) {
-                (Some(m), _) => ControllerChoice::Model(m),
-                (None, "pid") => ControllerChoice::Pid,
-                (None, _) => ControllerChoice::Fuzzy,
-            };
-            Command::Eval {
-                args: EvalArgs {
-                    controller,
-                    paths: path_list(path),
-                    episodes,
-                    seed: seed.unwrap_or(config.seed),
-                    overrides: cfg.overrides(),
-                    force,
-                    json,
-                    out,
-                    jitter: !no_jitter,
-                    randomize,
-                    record,
-                },
-                config,
-            }
-        }
-        Cmd::Compare {
+        },
+        config,
+    })
+}
+
+/// `sacpid compare`.
+fn compare(
+    CompareCli {
+        fuzzy,
+        pid: _,
+        no_pid,
+        pid_config,
+        model,
+        path,
+        episodes,
+        seed,
+        json,
+        out,
+        force,
+        record,
+        cfg,
+    }: CompareCli,
+) -> Result<Command> {
+    let config = load_config(&cfg)?;
+    at_least_one_episode(episodes)?;
+    Ok(Command::Compare {
+        args: crate::commands::compare::CompareArgs {
+            model,
             fuzzy,
-            pid: _,
-            no_pid,
+            pid: !no_pid,
             pid_config,
-            model,
-            path,
+            paths: path,
             episodes,
-            seed,
+            seed: seed.unwrap_or(config.seed),
             json,
             out,
+            overrides: cfg.overrides(),
             force,
             record,
-            cfg,
-        } => {
-            let config = load_config(&cfg)?;
-            at_least_one_episode(episodes)?;
-            Command::Compare {
-                args: crate::commands::compare::CompareArgs {
-                    model,
-                    fuzzy,
-                    pid: !no_pid,
-                    pid_config,
-                    paths: path,
-                    episodes,
-                    seed: seed.unwrap_or(config.seed),
-                    json,
-                    out,
-                    overrides: cfg.overrides(),
-                    force,
-                    record,
-                },
-                config,
-            }
-        }
-        Cmd::Replay {
+        },
+        config,
+    })
+}
+
+/// `sacpid replay`.
+fn replay(
+    ReplayCli {
+        file,
+        model,
+        controller,
+        output,
+        tolerance,
+        allow_truncated,
+        json,
+        cfg,
+    }: ReplayCli,
+) -> Result<Command> {
+    use crate::evaluate::ControllerChoice;
+    if !(tolerance >= 0.0) {
+        return Err(crate::error::InputError(format!(
+            "--tolerance must be a number >= 0 (got {tolerance})"
+        ))
+        .into());
+    }
+    let controller = match (model, controller.as_deref()) {
+        (Some(m), _) => Some(ControllerChoice::Model(m)),
+        (None, Some("pid")) => Some(ControllerChoice::Pid),
+        (None, Some(_)) => Some(ControllerChoice::Fuzzy),
+        (None, None) => None,
+    };
+    Ok(Command::Replay {
+        config: load_config(&cfg)?,
+        args: crate::commands::replay::ReplayArgs {
             file,
-            model,
             controller,
-            output,
+            json,
+            out: output,
             tolerance,
             allow_truncated,
-            json,
-            cfg,
-        } => {
-            use crate::commands::eval::ControllerChoice;
-            if !(tolerance >= 0.0) {
-                return Err(crate::error::InputError(format!(
-                    "--tolerance must be a number >= 0 (got {tolerance})"
-                ))
-                .into());
-            }
-            let controller = match (model, controller.as_deref()) {
-                (Some(m), _) => Some(ControllerChoice::Model(m)),
-                (None, Some("pid")) => Some(ControllerChoice::Pid),
-                (None, Some(_)) => Some(ControllerChoice::Fuzzy),
-                (None, None) => None,
-            };
-            Command::Replay {
-                config: load_config(&cfg)?,
-                args: crate::commands::replay::ReplayArgs {
-                    file,
-                    controller,
-                    json,
-                    out: output,
-                    tolerance,
-                    allow_truncated,
-                    overrides: cfg.overrides(),
-                },
-            }
-        }
-        Cmd::Tune {
-            path,
+            overrides: cfg.overrides(),
+        },
+    })
+}
+
+/// `sacpid tune`.
+fn tune(
+    TuneCli {
+        path,
+        budget,
+        episodes,
+        seed,
+        json,
+        out,
+        output,
+        allow_heldout,
+        jobs,
+        cfg,
+    }: TuneCli,
+) -> Result<Command> {
+    let config = load_config(&cfg)?;
+    Ok(Command::Tune {
+        args: crate::commands::tune::TuneArgs {
+            paths: path,
             budget,
             episodes,
-            seed,
+            seed: seed.unwrap_or(config.seed),
             json,
             out,
             output,
             allow_heldout,
             jobs,
-            cfg,
-        } => {
-            let config = load_config(&cfg)?;
-            Command::Tune {
-                args: crate::commands::tune::TuneArgs {
-                    paths: path,
-                    budget,
-                    episodes,
-                    seed: seed.unwrap_or(config.seed),
-                    json,
-                    out,
-                    output,
-                    allow_heldout,
-                    jobs,
-                },
-                config,
-            }
-        }
-        Cmd::Bench {
-            what,
-            json,
-            repeat,
-            python,
-            script,
-            iters,
-            threads,
-            cfg,
-        } => {
-            if repeat == 0 || iters == 0 {
-                return Err(crate::error::InputError(
-                    "--repeat and --iters must be at least 1".into(),
-                )
-                .into());
-            }
-            if json && what == "loop" {
-                return Err(crate::error::InputError(
-                    "--json is for `bench train` and `bench compare-torch` (the loop table is text)"
-                        .into(),
-                )
-                .into());
-            }
-            let config = load_config(&cfg)?;
-            if what == "compare-torch" {
-                return Ok(Command::BenchTorch {
-                    config,
-                    args: crate::commands::bench_torch::TorchArgs {
-                        python,
-                        script,
-                        repeat,
-                        iters,
-                        threads: threads.unwrap_or_else(|| {
-                            std::thread::available_parallelism().map_or(1, |n| n.get())
-                        }),
-                        json,
-                    },
-                });
-            }
-            Command::Bench {
-                config,
-                what,
-                json,
-                repeat,
-            }
-        }
-        Cmd::Config { cfg } => Command::Config {
-            config: load_config(&cfg)?,
         },
+        config,
+    })
+}
+
+/// `sacpid bench`.
+fn bench(
+    BenchCli {
+        what,
+        json,
+        repeat,
+        python,
+        script,
+        iters,
+        threads,
+        cfg,
+    }: BenchCli,
+) -> Result<Command> {
+    if repeat == 0 || iters == 0 {
+        return Err(
+            crate::error::InputError("--repeat and --iters must be at least 1".into()).into(),
+        );
+    }
+    if json && what == "loop" {
+        return Err(crate::error::InputError(
+            "--json is for `bench train` and `bench compare-torch` (the loop table is text)".into(),
+        )
+        .into());
+    }
+    let config = load_config(&cfg)?;
+    if what == "compare-torch" {
+        return Ok(Command::BenchTorch {
+            config,
+            args: crate::commands::bench_torch::TorchArgs {
+                python,
+                script,
+                repeat,
+                iters,
+                threads: threads
+                    .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+                json,
+            },
+        });
+    }
+    Ok(Command::Bench {
+        config,
+        what,
+        json,
+        repeat,
+    })
+}
+
+/// `sacpid config`.
+fn config(ConfigCli { cfg }: ConfigCli) -> Result<Command> {
+    Ok(Command::Config {
+        config: load_config(&cfg)?,
     })
 }

@@ -8,8 +8,9 @@ use super::bench::{cpu_name, median, median_us};
 use crate::config::{Config, SacAlgo, SacConfig};
 use crate::control::{Controller, DualPid};
 use crate::env::Env;
-use crate::sac::agent::{Agent, BatchTensors, rng_for};
-use crate::sac::replay::{Batch, OBS, Replay};
+use crate::sac::training::agent::{Agent, BatchTensors};
+use crate::sac::training::replay::{Batch, OBS, Replay};
+use crate::seed::rng_for;
 use crate::sim::Renderer;
 use crate::track::Track;
 use crate::vision::Pipeline;
@@ -87,7 +88,7 @@ pub fn update_ms(
 /// Environment steps per second with `agent`'s stochastic policy choosing the gains, without
 /// and with one gradient update per step (a training step), on path4.
 fn env_rates(cfg: &Config, track: &Arc<Track>, agent: &mut Agent, replay: &Replay) -> (f64, f64) {
-    use crate::sac::controller::gains_from_action;
+    use crate::sac::gains_from_action;
     let mut env = Env::new(cfg, track.clone());
     let mut pid = DualPid::new(&cfg.control);
     let mut rng = rng_for(cfg.seed, 8, 0);

@@ -8,10 +8,10 @@
 //! (then the user's `--set`) for the fixed PID. Their environments (sim, robot, camera,
 //! vision) must agree; differences are printed before the table.
 
-use super::eval::{ControllerChoice, Prepared, Row, eval_track, print_table, summarise};
 use crate::config::{Config, Overrides, diff};
 use crate::episode::TraceRow;
 use crate::error::InputError;
+use crate::evaluate::{self, ControllerChoice, Prepared, Row, eval_track, print_table, summarise};
 use crate::track::{Track, load_many};
 use anyhow::Result;
 use std::path::PathBuf;
@@ -90,22 +90,22 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
     let tracks: Vec<Arc<Track>> = load_many(&args.paths)?.into_iter().map(Arc::new).collect();
     let model = crate::sac::Model::open(&args.model)?;
     let mut rows_in: Vec<(String, Prepared)> = Vec::new();
-    let sac = super::eval::prepare(
+    let sac = evaluate::prepare(
         cli_cfg,
         &args.overrides,
         &ControllerChoice::Model(args.model.clone()),
         args.force,
     )?;
-    super::eval::print_changes(&model.name, &sac.changes);
+    evaluate::print_changes(&model.name, &sac.changes);
     rows_in.push(("sac-pid".into(), sac));
     if args.fuzzy {
-        let p = super::eval::prepare(cli_cfg, &args.overrides, &ControllerChoice::Fuzzy, false)?;
+        let p = evaluate::prepare(cli_cfg, &args.overrides, &ControllerChoice::Fuzzy, false)?;
         rows_in.push(("fuzzy".into(), p));
     }
     if args.pid {
         let (cfg, source) = pid_config(args, &model.train_paths, &rows_in[0].1.cfg.vision)?;
         eprintln!("tuned fixed PID: {source}");
-        let p = super::eval::prepare(&cfg, &Overrides::default(), &ControllerChoice::Pid, false)?;
+        let p = evaluate::prepare(&cfg, &Overrides::default(), &ControllerChoice::Pid, false)?;
         rows_in.push(("pid-tuned".into(), p));
     }
     let reference = rows_in[0].1.cfg.clone();
@@ -126,8 +126,9 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
             p.cfg.to_toml().as_bytes(),
         )?;
     }
-    let bar = crate::report::episode_bar(
+    let bar = crate::report::Progress::stderr(
         "compare",
+        "episodes",
         (tracks.len() * rows_in.len() * args.episodes) as u64,
     );
     let mut recs = Vec::new();
@@ -142,7 +143,7 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
                 } else {
                     p.ctrl.label()
                 };
-                Some(super::eval::start_recording(
+                Some(evaluate::start_recording(
                     &row_recording(path, label),
                     &cfg,
                     &ctrl,
@@ -183,7 +184,7 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
         }
         let refs: Vec<&[TraceRow]> = firsts.iter().map(|(_, t)| t.as_slice()).collect();
         let labels: Vec<String> = firsts.iter().map(|(l, _)| l.clone()).collect();
-        super::eval::overlay_plots(
+        evaluate::overlay_plots(
             &dir,
             track,
             &refs,
@@ -195,16 +196,16 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
             &format!("compare_{}", track.name),
         )?;
     }
-    bar.finish_and_clear();
+    bar.finish();
     for r in recs.into_iter().flatten() {
-        super::eval::finish_recording(r)?;
+        evaluate::finish_recording(r)?;
     }
-    super::eval::write_results(&dir, &rows, &all, serde_json::json!([]))?;
+    evaluate::write_results(&dir, &rows, &all, serde_json::json!([]))?;
     print_table(&rows, args.json);
     if args.json {
         let json = serde_json::json!({ "rows": rows, "run_dir": dir });
         println!("{json}");
     }
     eprintln!("run folder: {}", dir.display());
-    super::eval::check_interrupted(&dir)
+    evaluate::check_interrupted(&dir)
 }

@@ -9,7 +9,6 @@ pub mod eval;
 mod paths;
 mod render;
 pub mod replay;
-mod results;
 pub mod table1;
 pub mod train;
 pub mod tune;
@@ -17,8 +16,78 @@ pub mod vision;
 pub mod vision_eval;
 pub mod vision_images;
 
-use crate::cli::Command;
+use crate::config::Config;
 use anyhow::Result;
+use std::path::PathBuf;
+
+/// A parsed, typed command.
+#[derive(Debug, Clone)]
+pub enum Command {
+    Paths,
+    Show {
+        path: String,
+        output: PathBuf,
+    },
+    Render {
+        config: Config,
+        path: String,
+        at: f64,
+        offset: f64,
+        heading_deg: f64,
+        randomize: bool,
+        seed: u64,
+        output: PathBuf,
+    },
+    Config {
+        config: Config,
+    },
+    Vision {
+        config: Config,
+        args: vision::VisionArgs,
+    },
+    Eval {
+        config: Config,
+        args: eval::EvalArgs,
+    },
+    Train {
+        config: Config,
+        args: train::TrainArgs,
+    },
+    Bench {
+        config: Config,
+        what: String,
+        json: bool,
+        repeat: usize,
+    },
+    BenchTorch {
+        config: Config,
+        args: bench_torch::TorchArgs,
+    },
+    Tune {
+        config: Config,
+        args: tune::TuneArgs,
+    },
+    Compare {
+        config: Config,
+        args: compare::CompareArgs,
+    },
+    Table1 {
+        config: Config,
+        args: table1::Table1Args,
+    },
+    VisionEval {
+        config: Config,
+        args: vision_eval::VisionEvalArgs,
+    },
+    VisionImages {
+        config: Config,
+        args: vision_images::ImagesArgs,
+    },
+    Replay {
+        config: Config,
+        args: replay::ReplayArgs,
+    },
+}
 
 /// Run one command.
 pub fn run(cmd: Command) -> Result<()> {

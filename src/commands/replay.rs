@@ -10,13 +10,13 @@
 //! Without `/robot/velocity`, the odometry fed to vision is the previous command (as if the
 //! robot tracked it exactly), which only affects e_c through c_robot = w / v.
 
-use super::eval::ControllerChoice;
+use crate::camera::Calibration;
 use crate::config::{Config, Overrides};
 use crate::control::{Controller, FixedPid, FuzzyPid};
 use crate::error::InputError;
+use crate::evaluate::ControllerChoice;
 use crate::record::msg::{Command, EpisodeMsg, StepMsg, Velocity};
 use crate::record::{Recorder, StepJob, reader};
-use crate::sim::Calibration;
 use crate::vision::Pipeline;
 use anyhow::{Context, Result, bail};
 use serde::Serialize;

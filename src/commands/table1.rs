@@ -3,11 +3,11 @@
 //! tuned on each path (`configs/tuned/pathk.toml`; on `test`, the one tuned on path3, like
 //! model3) and the fuzzy PID on the same paths. Same seeded, jittered episodes for every row.
 
-use super::eval::{
+use crate::config::{Config, Overrides};
+use crate::evaluate::{
     ControllerChoice, Row, eval_track, prepare, print_changes, print_table, summarise,
     write_results,
 };
-use crate::config::{Config, Overrides};
 use crate::track::Track;
 use anyhow::Result;
 use std::path::PathBuf;
@@ -85,7 +85,11 @@ pub fn run(cli_cfg: &Config, args: &Table1Args) -> Result<()> {
         };
         crate::atomic::write(&dir.join(name), p.cfg.to_toml().as_bytes())?;
     }
-    let bar = crate::report::episode_bar("table1", (prepared.len() * args.episodes) as u64);
+    let bar = crate::report::Progress::stderr(
+        "table1",
+        "episodes",
+        (prepared.len() * args.episodes) as u64,
+    );
     let mut rows: Vec<Row> = Vec::new();
     let mut all = Vec::new();
     for (label, path, p) in prepared.iter_mut() {
@@ -107,7 +111,7 @@ pub fn run(cli_cfg: &Config, args: &Table1Args) -> Result<()> {
         let name = p.model.clone().unwrap_or_else(|| label.to_string());
         all.extend(m.into_iter().map(|e| (path.to_string(), name.clone(), e)));
     }
-    bar.finish_and_clear();
+    bar.finish();
     let json = write_results(&dir, &rows, &all, serde_json::json!([]))?;
     print_table(&rows, args.json);
     if args.json {

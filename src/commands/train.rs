@@ -1,14 +1,14 @@
 //! `sacpid train`: SAC-PID training on one or several paths. The loop is
-//! [`crate::sac::trainer`]; this command loads the paths, creates (or reopens) the run folder,
+//! [`crate::train`]; this command loads the paths, creates (or reopens) the run folder,
 //! writes metrics.csv and the progress bar per episode, handles Ctrl-C and `--resume`, and
 //! saves the final model in `models/<name>/`.
 
 use super::InputError;
 use crate::config::Config;
 use crate::report::training::{METRICS_HEADER, plots};
-use crate::sac::checkpoint;
-use crate::sac::trainer::{EpisodeStats, RunEnd, Trainer};
+use crate::sac::training::checkpoint;
 use crate::track::{Track, load_many};
+use crate::train::{EpisodeStats, RunEnd, Trainer};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::collections::VecDeque;

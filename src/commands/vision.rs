@@ -2,8 +2,9 @@
 //! from a real camera), print the state and write the debug picture.
 
 use super::InputError;
+use crate::camera::Calibration;
 use crate::config::Config;
-use crate::sim::{Calibration, Renderer};
+use crate::sim::Renderer;
 use crate::track::Track;
 use crate::vision::Pipeline;
 use anyhow::Result;

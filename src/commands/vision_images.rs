@@ -109,7 +109,7 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
         None => Default::default(),
     };
     let dir = crate::rundir::create(args.out.as_deref(), "vision-images", cfg)?;
-    let calib = crate::sim::Calibration::from_config(&cfg.camera);
+    let calib = crate::camera::Calibration::from_config(&cfg.camera);
     let aspect = cfg.camera.width as f64 / cfg.camera.height as f64;
     let mut pipe = Pipeline::new(calib, &cfg.vision);
     let (tw, th) = (384u32, 216u32);

@@ -6,7 +6,7 @@
 
 use crate::vision::Pipeline;
 use crate::vision::binarize::Mask;
-use crate::vision::region::Trace;
+use crate::vision::span::Trace;
 use image::{Rgb, RgbImage};
 
 const GREEN: Rgb<u8> = Rgb([0, 200, 0]);

@@ -7,7 +7,7 @@
 //! speckle, blur, sensor noise) is applied when enabled, from a caller-supplied seeded RNG.
 //! The renderer reads ground truth (that is its job); the vision pipeline never sees it.
 
-use super::camera::Calibration;
+use crate::camera::Calibration;
 use crate::config::{CameraConfig, Randomize};
 use crate::track::{P2, Pose, Track};
 use image::RgbImage;

@@ -2,7 +2,7 @@
 //! crosses an image row, and the loop's curvature ahead. Used by `vision-eval` and tests only;
 //! the pipeline itself never calls this.
 
-use super::camera::Calibration;
+use crate::camera::Calibration;
 use crate::track::{Pose, Track};
 
 /// Main-loop centreline point `p` (world, m) in the robot frame of `pose`.

@@ -13,16 +13,19 @@
 
 pub mod binarize;
 pub mod fork;
+#[cfg(test)]
+mod heading_tests;
 pub mod junction;
 pub mod polyfit;
 pub mod region;
+pub mod span;
 pub mod topview;
 
+use crate::camera::Calibration;
 use crate::config::VisionConfig;
-use crate::sim::Calibration;
 use binarize::Mask;
 use image::RgbImage;
-use region::Trace;
+use span::Trace;
 use topview::TopView;
 
 /// State s_t = [x1, y1, ..., x5, y5, e_c, v_x, v_w] (paper section 3.1).
@@ -38,7 +41,10 @@ use topview::TopView;
 /// e_c: (c_r - c_l) / `ec_scale`, clamped to [-1, 1]. v_x: forward speed, m/s. v_w: yaw rate,
 /// rad/s (odometry).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct State(pub [f32; 13]);
+pub struct State(pub [f32; STATE_DIM]);
+
+/// Entries of the state s_t (the paper's 13: five centre points, e_c, v_x, v_w).
+pub const STATE_DIM: usize = 13;
 
 impl State {
     pub fn x4(&self) -> f64 {

@@ -8,9 +8,9 @@
 //! once from the calibration; floor outside the camera's view reads as floor (255).
 
 use super::polyfit::{Poly, circle_curvature, fit};
-use super::region::Trace;
+use super::span::Trace;
+use crate::camera::Calibration;
 use crate::config::{CurvatureFit, VisionConfig};
-use crate::sim::Calibration;
 
 /// Precomputed inverse perspective map.
 #[derive(Debug, Clone)]

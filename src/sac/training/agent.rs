@@ -11,18 +11,18 @@
 //! seeded by (seed, counter), so a resumed run redraws exactly what an uninterrupted one would.
 
 use super::adam::Adam;
-use super::backend;
-use super::nets::{Mlp, MlpConfig, init_lock};
-use super::replay::{ACT, Batch};
+use super::replay::Batch;
 use super::steps::{update_actor, update_critic, update_value};
 use crate::config::{SacAlgo, SacConfig};
+use crate::sac::action::ACT;
+use crate::sac::backend;
+use crate::sac::nets::{Mlp, init_lock};
+use crate::sac::policy::{LOG_STD_MAX, LOG_STD_MIN, policy_net, policy_out, squash, tensor2};
+use crate::seed::rng_for;
 use burn::module::Module;
-use burn::tensor::{Device, Tensor, TensorData};
-use rand::SeedableRng;
+use burn::tensor::{Device, Tensor};
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, StandardNormal};
-
-const LOG_STD_MIN: f64 = -20.0;
 
 /// Hidden width from which [`Agent::update`] runs its steps as parallel tasks. Measured on the
 /// 2-core Xeon (`sacpid bench train`, interleaved against `RAYON_NUM_THREADS=1`): 2x512 at
@@ -43,7 +43,6 @@ fn join<RA: Send, RB: Send>(
         (ra, b())
     }
 }
-const LOG_STD_MAX: f64 = 2.0;
 
 /// Losses and statistics of one gradient update.
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
@@ -89,11 +88,6 @@ fn adam() -> Adam {
     Adam::default()
 }
 
-/// Upload a row-major host buffer as a [rows, cols] tensor.
-pub fn tensor2(data: &[f32], rows: usize, cols: usize, device: &Device) -> Tensor<2> {
-    Tensor::from_data(TensorData::new(data.to_vec(), [rows, cols]), device)
-}
-
 /// A host minibatch as tensors: s and a on the autodiff device (the losses differentiate
 /// through them), r, s' and 1 - done on the plain device (they only feed targets).
 pub struct BatchTensors {
@@ -125,16 +119,6 @@ impl BatchTensors {
             ),
         }
     }
-}
-
-/// Deterministic RNG for one use: a hash of (seed, stream, counter).
-pub fn rng_for(seed: u64, stream: u64, counter: u64) -> StdRng {
-    let mut x = seed
-        ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-        ^ counter.wrapping_mul(0xD1B5_4A32_D192_ED03);
-    x = (x ^ (x >> 33)).wrapping_mul(0xFF51_AFD7_ED55_8CCD);
-    x ^= x >> 33;
-    StdRng::seed_from_u64(x)
 }
 
 fn normal(n: usize, rng: &mut StdRng) -> Vec<f32> {
@@ -172,50 +156,13 @@ pub fn squashed_sample(out: Tensor<2>, eps: Tensor<2>) -> (Tensor<2>, Tensor<2>)
     (u.tanh(), logp)
 }
 
-/// Mean and clamped log std (pre-squash) of a policy net without autodiff (`policy.valid()`)
-/// for one state.
-pub fn policy_out(policy: &Mlp, obs: &[f32]) -> ([f64; ACT], [f64; ACT]) {
-    let x = tensor2(obs, 1, obs.len(), &backend::device().inner());
-    let out = policy
-        .forward(x)
-        .into_data()
-        .try_to_vec::<f32>()
-        .expect("f32 output");
-    (
-        std::array::from_fn(|i| out[i] as f64),
-        std::array::from_fn(|i| (out[ACT + i] as f64).clamp(LOG_STD_MIN, LOG_STD_MAX)),
-    )
-}
-
-/// tanh(mean + exp(log_std) * eps): a squashed action for given standard-normal noise.
-pub fn squash(mean: &[f64; ACT], log_std: &[f64; ACT], eps: &[f64; ACT]) -> [f32; ACT] {
-    std::array::from_fn(|i| (mean[i] + log_std[i].exp() * eps[i]).tanh() as f32)
-}
-
-/// Action of a policy net without autodiff (`policy.valid()`) for one state: the mean
-/// (deterministic) or a sample, squashed to (-1, 1)^6.
-pub fn policy_action(
-    policy: &Mlp,
-    obs: &[f32],
-    deterministic: bool,
-    rng: &mut StdRng,
-) -> [f32; ACT] {
-    let (mean, log_std) = policy_out(policy, obs);
-    let eps: [f64; ACT] = if deterministic {
-        [0.0; ACT]
-    } else {
-        std::array::from_fn(|_| StandardNormal.sample(rng))
-    };
-    squash(&mean, &log_std, &eps)
-}
-
 impl Agent {
     pub fn new(cfg: &SacConfig, seed: u64) -> Self {
         let device = backend::device();
         let obs = cfg.obs_dim();
         let init = init_lock();
         device.seed(seed);
-        let net = |input, output| MlpConfig {
+        let net = |input, output| crate::sac::nets::MlpConfig {
             input,
             hidden: cfg.hidden_units,
             layers: cfg.hidden_layers,
@@ -232,9 +179,7 @@ impl Agent {
                 }
             })
             .collect();
-        let policy = net(obs, 2 * ACT)
-            .init(&device)
-            .with_output_init(0.01, &bias);
+        let policy = policy_net(cfg).init(&device).with_output_init(0.01, &bias);
         let q1 = net(obs + ACT, 1).init(&device);
         let q2 = net(obs + ACT, 1).init(&device);
         let (v, v_target, q1_target, q2_target, opt_v) = match cfg.algo {
@@ -288,9 +233,17 @@ impl Agent {
         self.alpha_adam = s;
     }
 
-    /// Action for one state from the current policy (see [`policy_action`]).
+    /// Action for one state from the current policy: the mean (deterministic) or a sample,
+    /// squashed to (-1, 1)^6 (tests and benches; the trainer acts through
+    /// [`crate::sac::SacPid::step_with`]).
     pub fn act(&self, obs: &[f32], deterministic: bool, rng: &mut StdRng) -> [f32; ACT] {
-        policy_action(&self.policy.valid(), obs, deterministic, rng)
+        let (mean, log_std) = policy_out(&self.policy.valid(), obs);
+        let eps: [f64; ACT] = if deterministic {
+            [0.0; ACT]
+        } else {
+            std::array::from_fn(|_| StandardNormal.sample(rng))
+        };
+        squash(&mean, &log_std, &eps)
     }
 
     fn q_in(obs: Tensor<2>, act: Tensor<2>) -> Tensor<2> {

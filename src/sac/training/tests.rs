@@ -1,11 +1,14 @@
 //! Behaviour tests of the SAC pieces: the squashed-Gaussian log-density, Polyak averaging,
 //! checkpoint round trips, and learning on a trivial task.
 
-use super::agent::{Agent, rng_for, squashed_sample, tensor2};
+use super::agent::{Agent, squashed_sample};
 use super::checkpoint;
-use super::nets::flat_params;
-use super::replay::{ACT, Batch, OBS, Replay};
+use super::replay::{Batch, OBS, Replay};
 use crate::config::{Config, SacAlgo, SacConfig};
+use crate::sac::ACT;
+use crate::sac::nets::flat_params;
+use crate::sac::policy::tensor2;
+use crate::seed::rng_for;
 use burn::module::Module;
 use rand::Rng;
 
@@ -22,7 +25,7 @@ fn small(algo: SacAlgo) -> SacConfig {
 
 #[test]
 fn tanh_gaussian_log_prob_matches_the_closed_form() {
-    let dev = super::backend::device();
+    let dev = crate::sac::backend::device();
     let mean = [0.3f32, -1.2, 0.0, 2.0, -0.5, 0.9];
     let log_std = [-0.5f32, 0.2, -1.0, 0.0, 0.5, -2.0];
     let eps = [0.1f32, -0.7, 1.3, 0.0, -2.0, 0.4];

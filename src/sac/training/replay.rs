@@ -8,9 +8,9 @@
 use rand::Rng;
 use std::io::{Read, Write};
 
+use crate::sac::action::ACT;
 /// The paper's observation: the 13-dim state.
-pub const OBS: usize = 13;
-pub const ACT: usize = 6;
+pub use crate::vision::STATE_DIM as OBS;
 /// f32 values per transition with `obs` observation values.
 pub const fn stride(obs: usize) -> usize {
     obs + ACT + 1 + obs + 1

@@ -5,7 +5,7 @@
 //! [`super::nets::Mlp::soft_update`].
 
 use super::adam::Adam;
-use super::nets::Mlp;
+use crate::sac::nets::Mlp;
 use burn::tensor::Tensor;
 
 /// Step 1 (sac-v1): one Adam step of V towards `target` (detached); returns the loss.

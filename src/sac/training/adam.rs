@@ -14,8 +14,8 @@
 //! State (t and both moments, per tensor in the net's forward order) is saved in checkpoints
 //! as a little-endian binary file.
 
-use super::nets::Mlp;
 use crate::error::InputError;
+use crate::sac::nets::Mlp;
 use anyhow::Result;
 use burn::module::Param;
 use burn::nn::Linear;

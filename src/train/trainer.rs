@@ -14,22 +14,24 @@
 //! buffer and the counters roll back to the episode's start (a cheap clone and an undo log),
 //! and the checkpoint holds that state, so `--resume` replays the dropped episode exactly.
 
-use super::agent::{Agent, Losses, policy_out, rng_for, squash};
-use super::checkpoint::{self, BestEval, TrainState};
-use super::controller::{SacPid, gains_from_action};
-use super::nets::Mlp;
-use super::obs::ObsHistory;
-use super::replay::{ACT, Batch, Replay};
 use super::sampling::{failure_weights, pick_weighted};
 use crate::config::{Config, Exploration, PathSampling, RobotModel};
-use crate::control::DualPid;
-use crate::env::Env;
+use crate::control::Controller;
+use crate::env::{Env, Step};
 use crate::episode;
+use crate::sac::nets::Mlp;
+use crate::sac::policy::{policy_out, squash};
+use crate::sac::training::agent::{Agent, Losses};
+use crate::sac::training::checkpoint::{self, BestEval, TrainState};
+use crate::sac::training::replay::{Batch, Replay};
+use crate::sac::{ACT, Decision, SacPid};
+use crate::seed::rng_for;
 use crate::sim::Status;
 use crate::track::Track;
 use anyhow::{Result, bail};
 use burn::module::Module;
 use rand::Rng;
+use rand::rngs::StdRng;
 use rand_distr::{Distribution, StandardNormal};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -84,7 +86,8 @@ pub struct Trainer {
     tracks: Vec<Arc<Track>>,
     random_start: bool,
     ckpt_dir: PathBuf,
-    pid: DualPid,
+    /// The acting controller: the same SAC-PID chain as evaluation, fed exploration actions.
+    ctrl: SacPid,
     batch: Batch,
     /// Wall time of earlier sessions of this run (resumed), s, and this session's start.
     wall0: f64,
@@ -134,6 +137,7 @@ impl Trainer {
         // One (episodes, failures) count per lane; a checkpoint from before the counts has none.
         st.lane_stats.resize(lanes.len(), (0, 0));
         let wall0 = st.wall_s;
+        let ctrl = SacPid::new("train".into(), &agent.policy, &cfg.sac, &cfg.control);
         Ok(Self {
             agent,
             replay,
@@ -143,7 +147,7 @@ impl Trainer {
             tracks: tracks.to_vec(),
             random_start: cfg.train.random_start.resolve(many),
             ckpt_dir: ckpt_dir.to_path_buf(),
-            pid: DualPid::new(&cfg.control),
+            ctrl,
             batch: Batch::default(),
             cfg: cfg.clone(),
             wall0,
@@ -183,24 +187,31 @@ impl Trainer {
         (lane, start_s)
     }
 
-    /// Step 1: the action for `obs`: uniform during warm-up, else the policy's sample with
-    /// the exploration noise `eps` (advanced here for `smooth` exploration).
-    fn act(&self, obs: &[f32], eps: &mut [f64; ACT], rng: &mut impl Rng) -> [f32; ACT] {
-        if self.st.env_steps < self.cfg.sac.warmup_steps as u64 {
+    /// Step 1: the action for `obs` from the acting `policy`: uniform during warm-up, else
+    /// the policy's sample with the exploration noise `eps` (advanced here for `smooth`).
+    fn explore(
+        cfg: &Config,
+        env_steps: u64,
+        policy: &Mlp,
+        obs: &[f32],
+        eps: &mut [f64; ACT],
+        rng: &mut StdRng,
+    ) -> [f32; ACT] {
+        if env_steps < cfg.sac.warmup_steps as u64 {
             return std::array::from_fn(|_| rng.random_range(-1.0..=1.0));
         }
         let fresh: [f64; ACT] = std::array::from_fn(|_| StandardNormal.sample(rng));
-        match self.cfg.sac.exploration {
+        match cfg.sac.exploration {
             Exploration::White => *eps = fresh,
             Exploration::Smooth => {
-                let rho = self.cfg.sac.noise_correlation;
+                let rho = cfg.sac.noise_correlation;
                 let k = (1.0 - rho * rho).sqrt();
                 for i in 0..ACT {
                     eps[i] = rho * eps[i] + k * fresh[i];
                 }
             }
         }
-        let (mean, log_std) = policy_out(&self.agent.policy.valid(), obs);
+        let (mean, log_std) = policy_out(policy, obs);
         squash(&mean, &log_std, eps)
     }
 
@@ -238,15 +249,12 @@ impl Trainer {
         self.replay.begin_undo();
         let (lane, start_s) = self.setup_episode(ep);
         let ep_seed = rng_for(self.cfg.seed, 2, ep).random::<u64>();
-        let mut act_rng = rng_for(self.cfg.seed, 3, ep);
-        let mut eps: [f64; ACT] = std::array::from_fn(|_| StandardNormal.sample(&mut act_rng));
-        let (steps0, upd0) = (self.st.env_steps, self.st.updates);
-        self.pid.reset();
+        let mut ex = Exploring::new(rng_for(self.cfg.seed, 3, ep));
+        let mut acc = EpisodeAcc::new(self.st.env_steps, self.st.updates);
+        self.ctrl.reset();
+        self.ctrl.set_policy(&self.agent.policy);
         let mut state = self.lanes[lane].env.reset_from(ep_seed, start_s);
-        let mut hist = ObsHistory::new(self.cfg.sac.obs_history);
-        let mut last_obs: Option<Vec<f32>> = state.map(|s| hist.obs(&s));
-        let (mut ret, mut steps, mut sum_x4) = (0.0, 0usize, 0.0);
-        let (mut loss_sum, mut n_loss, mut gain_sum) = (Losses::default(), 0usize, [0.0; 6]);
+        ex.last_obs = state.map(|s| self.ctrl.observation(&s));
         let info = loop {
             if stop.load(Ordering::SeqCst) {
                 self.agent = snapshot.0;
@@ -254,64 +262,71 @@ impl Trainer {
                 self.replay.undo();
                 return Ok(None);
             }
-            let (obs, action) = match state {
-                Some(s) => {
-                    let o = hist.obs(&s);
-                    hist.push(&s);
-                    let a = self.act(&o, &mut eps, &mut act_rng);
-                    (Some(o), a)
-                }
-                None => (None, [0.0; ACT]),
-            };
-            let gains = gains_from_action(&action, &self.cfg.sac);
-            let out = match state {
-                Some(s) => self.pid.step(s.x4(), s.ec(), &gains),
-                None => self.pid.hold(&gains),
-            };
-            let step = self.lanes[lane].env.step(out.v, out.w);
-            self.st.env_steps += 1;
-            steps += 1;
-            ret += step.reward;
-            if let Some(s) = &step.state {
-                sum_x4 += s.x4().abs();
-            }
-            for (g, v) in gain_sum.iter_mut().zip(gains) {
-                *g += v;
-            }
-            // Store (s, a, r, s', done): s' falls back to the last seen state when the line is
-            // lost on a terminal step (its value is masked by done).
-            // With history, s' is built after s was pushed, so it is the observation the next
-            // step acts on.
-            let next_obs = step.state.map(|s| hist.obs(&s));
-            if let Some(o) = &obs {
-                let next = next_obs
-                    .as_ref()
-                    .or(if step.done { last_obs.as_ref() } else { None });
-                if let Some(n) = next {
-                    self.replay
-                        .push(o, &action, step.reward as f32, n, step.done);
-                }
-            }
-            if next_obs.is_some() {
-                last_obs = next_obs;
-            }
+            let (decision, step) = self.act_and_step(lane, state.as_ref(), &mut ex);
+            acc.add(&step, &decision);
+            self.store(&decision, &step, &mut ex);
             if self.st.env_steps >= self.cfg.sac.warmup_steps as u64
                 && self.replay.len() >= self.cfg.sac.batch_size
             {
                 for _ in 0..self.cfg.sac.gradient_steps {
-                    let l = self.update()?;
-                    loss_sum.value += l.value;
-                    loss_sum.critic += l.critic;
-                    loss_sum.actor += l.actor;
-                    loss_sum.log_prob += l.log_prob;
-                    n_loss += 1;
+                    acc.add_losses(&self.update()?);
                 }
+                self.ctrl.set_policy(&self.agent.policy);
             }
             state = step.state;
             if step.done || step.truncated {
                 break step.info;
             }
         };
+        Ok(Some(self.finish_episode(lane, &info, acc)))
+    }
+
+    /// One control period: the exploring action through the SAC-PID chain, then the
+    /// environment's step.
+    fn act_and_step(
+        &mut self,
+        lane: usize,
+        state: Option<&crate::vision::State>,
+        ex: &mut Exploring,
+    ) -> (Decision, Step) {
+        let (cfg, env_steps) = (&self.cfg, self.st.env_steps);
+        let (eps, rng) = (&mut ex.eps, &mut ex.rng);
+        let decision = self.ctrl.step_with(state, |policy, obs| {
+            Self::explore(cfg, env_steps, policy, obs, eps, rng)
+        });
+        let step = self.lanes[lane].env.step(decision.out.v, decision.out.w);
+        self.st.env_steps += 1;
+        (decision, step)
+    }
+
+    /// Store (s, a, r, s', done). s' falls back to the last seen state when the line is lost
+    /// on a terminal step (its value is masked by done). With history, s' is built after s
+    /// was pushed, so it is the observation the next step acts on.
+    fn store(&mut self, d: &Decision, step: &Step, ex: &mut Exploring) {
+        let next_obs = step.state.map(|s| self.ctrl.observation(&s));
+        if let Some(o) = &d.obs {
+            let next = next_obs.as_ref().or(if step.done {
+                ex.last_obs.as_ref()
+            } else {
+                None
+            });
+            if let Some(n) = next {
+                self.replay
+                    .push(o, &d.action, step.reward as f32, n, step.done);
+            }
+        }
+        if next_obs.is_some() {
+            ex.last_obs = next_obs;
+        }
+    }
+
+    /// Episode bookkeeping: counters, the lane's failure count, the episode's statistics.
+    fn finish_episode(
+        &mut self,
+        lane: usize,
+        info: &crate::env::Info,
+        acc: EpisodeAcc,
+    ) -> EpisodeStats {
         self.st.episode += 1;
         let ls = &mut self.st.lane_stats[lane];
         ls.0 += 1;
@@ -319,33 +334,34 @@ impl Trainer {
         self.st.wall_s = self.wall0 + self.started.elapsed().as_secs_f64();
         self.st.log_alpha = self.agent.log_alpha;
         self.st.alpha_adam = self.agent.alpha_adam();
-        let nl = n_loss.max(1) as f64;
+        let nl = acc.n_loss.max(1) as f64;
         let t = &info.truth;
-        Ok(Some(EpisodeStats {
+        let steps = acc.steps;
+        EpisodeStats {
             path: self.lanes[lane].name.clone(),
             reversed: self.lanes[lane].reversed,
             status: info.status,
             success: info.status == Status::Goal,
             steps,
-            ret,
+            ret: acc.ret,
             distance: t.distance,
             velocity: if t.time > 0.0 {
                 t.distance / t.time
             } else {
                 0.0
             },
-            x4_abs_mean: sum_x4 / steps as f64,
+            x4_abs_mean: acc.sum_x4 / steps as f64,
             losses: Losses {
-                value: loss_sum.value / nl,
-                critic: loss_sum.critic / nl,
-                actor: loss_sum.actor / nl,
+                value: acc.loss_sum.value / nl,
+                critic: acc.loss_sum.critic / nl,
+                actor: acc.loss_sum.actor / nl,
                 alpha: self.agent.alpha(),
-                log_prob: loss_sum.log_prob / nl,
+                log_prob: acc.loss_sum.log_prob / nl,
             },
-            gains: gain_sum.map(|g| g / steps as f64),
-            env_steps: self.st.env_steps - steps0,
-            updates: self.st.updates - upd0,
-        }))
+            gains: acc.gain_sum.map(|g| g / steps as f64),
+            env_steps: self.st.env_steps - acc.steps0,
+            updates: self.st.updates - acc.upd0,
+        }
     }
 
     /// Deterministic evaluation of `policy`: `episodes` jittered episodes from the start of
@@ -459,5 +475,69 @@ impl Trainer {
         }
         self.checkpoint()?;
         Ok(RunEnd::Done)
+    }
+}
+
+/// Exploration state of one episode: the noise, its RNG and the last observation seen.
+struct Exploring {
+    eps: [f64; ACT],
+    rng: StdRng,
+    last_obs: Option<Vec<f32>>,
+}
+
+impl Exploring {
+    fn new(mut rng: StdRng) -> Self {
+        let eps: [f64; ACT] = std::array::from_fn(|_| StandardNormal.sample(&mut rng));
+        Self {
+            eps,
+            rng,
+            last_obs: None,
+        }
+    }
+}
+
+/// Running sums of one episode, for [`EpisodeStats`].
+struct EpisodeAcc {
+    steps0: u64,
+    upd0: u64,
+    steps: usize,
+    ret: f64,
+    sum_x4: f64,
+    loss_sum: Losses,
+    n_loss: usize,
+    gain_sum: [f64; 6],
+}
+
+impl EpisodeAcc {
+    fn new(steps0: u64, upd0: u64) -> Self {
+        Self {
+            steps0,
+            upd0,
+            steps: 0,
+            ret: 0.0,
+            sum_x4: 0.0,
+            loss_sum: Losses::default(),
+            n_loss: 0,
+            gain_sum: [0.0; 6],
+        }
+    }
+
+    fn add(&mut self, step: &Step, d: &Decision) {
+        self.steps += 1;
+        self.ret += step.reward;
+        if let Some(s) = &step.state {
+            self.sum_x4 += s.x4().abs();
+        }
+        for (g, v) in self.gain_sum.iter_mut().zip(d.out.gains) {
+            *g += v;
+        }
+    }
+
+    fn add_losses(&mut self, l: &Losses) {
+        self.loss_sum.value += l.value;
+        self.loss_sum.critic += l.critic;
+        self.loss_sum.actor += l.actor;
+        self.loss_sum.log_prob += l.log_prob;
+        self.n_loss += 1;
     }
 }

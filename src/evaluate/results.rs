@@ -1,7 +1,7 @@
 //! Results of eval, compare and Table 1: `episodes.csv` and `table.csv` (through the `csv`
 //! crate), `results.json`, and the printed table.
 
-use super::eval::Row;
+use super::Row;
 use crate::episode::EpisodeMetrics;
 use anyhow::Result;
 use serde::Serialize;

@@ -1,15 +1,18 @@
-//! Saving and loading: model folders (`models/<name>/`: policy weights, the resolved config,
-//! a summary) and training checkpoints (every network and optimiser, the replay buffer,
+//! Saving: model folders (`models/<name>/`: policy weights, the resolved config, a summary;
+//! [`crate::sac::model`] reads them) and training checkpoints (every network and optimiser, the replay buffer,
 //! counters). Folders are written under a temporary name and renamed into place, so a crash or
 //! Ctrl-C mid-write leaves the previous version intact. Bad files give errors naming the file.
 
+use super::adam::Adam;
 use super::agent::Agent;
 use super::replay::Replay;
 use crate::config::{Config, SacAlgo};
 use crate::error::InputError;
+use crate::sac::model::{load_net, load_policy_file};
+use crate::sac::nets::Mlp;
 use anyhow::{Context, Result};
 use burn::module::Module;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Counters and bookkeeping that a resumed run continues from.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize, PartialEq)]
@@ -79,23 +82,10 @@ pub fn write_dir_atomic(dir: &Path, fill: impl FnOnce(&Path) -> Result<()>) -> R
     Ok(())
 }
 
-fn save_net(m: &super::nets::Mlp, path: &Path) -> Result<()> {
+fn save_net(m: &Mlp, path: &Path) -> Result<()> {
     m.clone()
         .save_file(path)
         .map_err(|e| anyhow::anyhow!("saving {}: {e}", path.display()))
-}
-
-fn load_net(m: super::nets::Mlp, path: &Path) -> Result<super::nets::Mlp> {
-    if !path.is_file() {
-        return Err(InputError(format!("missing model file {}", path.display())).into());
-    }
-    m.try_load_file(path).map_err(|e| {
-        InputError(format!(
-            "corrupt or incompatible model file {}: {e}",
-            path.display()
-        ))
-        .into()
-    })
 }
 
 /// Save a deployable model: policy weights, the resolved config and a summary.
@@ -116,54 +106,12 @@ pub fn save_model(
     })
 }
 
-/// `--model` semantics: a folder path, or a name under `models/`.
-pub fn resolve_model(name_or_dir: &str) -> Result<PathBuf> {
-    let p = PathBuf::from(name_or_dir);
-    let dir = if p.is_dir() {
-        p
-    } else {
-        PathBuf::from("models").join(name_or_dir)
-    };
-    if !dir.is_dir() {
-        return Err(InputError(format!(
-            "model '{name_or_dir}' not found: no folder {} (give a model name under models/ or a model folder)",
-            dir.display()
-        ))
-        .into());
-    }
-    Ok(dir)
-}
-
-/// Read a model folder's training config (its own config.toml); returns it with the folder.
-pub fn read_model_config(name_or_dir: &str) -> Result<(Config, PathBuf)> {
-    let dir = resolve_model(name_or_dir)?;
-    let cfg_path = dir.join("config.toml");
-    if !cfg_path.is_file() {
-        return Err(InputError(format!("missing model file {}", cfg_path.display())).into());
-    }
-    let cfg =
-        Config::load(Some(&cfg_path), &[]).with_context(|| format!("model {}", dir.display()))?;
-    Ok((cfg, dir))
-}
-
-/// An agent shaped by `cfg.sac` with the policy weights of model folder `dir`.
-pub fn load_policy(dir: &Path, cfg: &Config) -> Result<Agent> {
-    load_policy_file(&dir.join("policy.bpk"), cfg)
-}
-
-/// An agent shaped by `cfg.sac` with the policy weights of the file `path`.
-fn load_policy_file(path: &Path, cfg: &Config) -> Result<Agent> {
-    let mut agent = Agent::new(&cfg.sac, cfg.seed);
-    agent.policy = load_net(agent.policy, path)?;
-    Ok(agent)
-}
-
 /// Save a full training checkpoint into `dir` (atomically).
 pub fn save_checkpoint(
     dir: &Path,
     agent: &Agent,
     replay: Option<&Replay>,
-    best_policy: Option<&super::nets::Mlp>,
+    best_policy: Option<&Mlp>,
     state: &TrainState,
     cfg: &Config,
 ) -> Result<()> {
@@ -174,7 +122,7 @@ pub fn save_checkpoint(
         }
         save_net(&agent.q1, &tmp.join("q1.bpk"))?;
         save_net(&agent.q2, &tmp.join("q2.bpk"))?;
-        let opt = |o: &super::adam::Adam, name: &str| {
+        let opt = |o: &Adam, name: &str| {
             o.save(&tmp.join(name))
                 .with_context(|| format!("saving optimiser {name}"))
         };
@@ -203,8 +151,8 @@ pub fn save_checkpoint(
 }
 
 /// The best policy of a checkpoint with `state.best` (`train.keep_best`), shaped by `cfg`.
-pub fn load_best_policy(dir: &Path, cfg: &Config) -> Result<super::nets::Mlp> {
-    Ok(load_policy_file(&dir.join("best_policy.bpk"), cfg)?.policy)
+pub fn load_best_policy(dir: &Path, cfg: &Config) -> Result<Mlp> {
+    load_policy_file(&dir.join("best_policy.bpk"), cfg)
 }
 
 /// Load a checkpoint written by [`save_checkpoint`] into a fresh agent built from `cfg`.
@@ -230,7 +178,7 @@ pub fn load_checkpoint(dir: &Path, cfg: &Config) -> Result<(Agent, Option<Replay
         ))
         .into());
     }
-    let opt = |name: &str| super::adam::Adam::load(&dir.join(name));
+    let opt = |name: &str| Adam::load(&dir.join(name));
     a.opt_policy = opt("adam_policy.bin")?;
     a.opt_q1 = opt("adam_q1.bin")?;
     a.opt_q2 = opt("adam_q2.bin")?;

@@ -1,0 +1,121 @@
+//! Tests of the junction heading rule ([`super::junction`]) through region growing
+//! ([`super::region::grow`]): the rule only shows in a grown trace, so these sit above both.
+
+use super::binarize::Mask;
+use super::junction::*;
+use super::region::grow;
+use super::span::{Span, Trace};
+use crate::config::VisionConfig;
+
+/// 64 x 40 mask: a straight line at columns 40..=43 and, nearer the centre at the bottom,
+/// a branch leaving at 45 degrees (one column per row to the left).
+fn fork_passed_under_the_camera() -> Mask {
+    let (w, h) = (64, 40);
+    let mut data = vec![0u8; w * h];
+    for y in 0..h {
+        for x in 40..=43 {
+            data[y * w + x] = 1;
+        }
+        let shift = h - 1 - y;
+        for x in 26usize.saturating_sub(shift)..=29usize.saturating_sub(shift) {
+            if shift <= 26 {
+                data[y * w + x] = 1;
+            }
+        }
+    }
+    Mask {
+        width: w,
+        height: h,
+        data,
+        threshold: Some(100),
+    }
+}
+
+#[test]
+fn the_start_is_the_run_that_heads_along_the_expected_line_not_the_nearest_one() {
+    let mask = fork_passed_under_the_camera();
+    // A top-view-like floor map: 1 cm pixels, row 39 at 0.3 m ahead.
+    let floor = |u: f64, v: f64| Some((0.3 + (40.0 - v) * 0.01, (32.0 - u) * 0.01));
+    let cfg = VisionConfig::default();
+    let mut t = Trace::default();
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), None);
+    assert_eq!(
+        t.spans[0].centre(),
+        27.5,
+        "the paper's rule: nearest the centre"
+    );
+    let j = Junctions {
+        floor: &floor,
+        curvature: 0.0,
+        column: None,
+        weight: 0.5,
+    };
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
+    assert_eq!(
+        t.spans[0].centre(),
+        41.5,
+        "the heading rule: the straight line"
+    );
+    assert!(t.spans.iter().all(|s| s.centre() == 41.5));
+    // Expecting a bend to the left at 1/0.45 m, the branch is the better start.
+    let bend = Junctions {
+        curvature: 1.0 / 0.45,
+        ..j
+    };
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&bend));
+    assert_eq!(t.spans[0].centre(), 27.5);
+}
+
+#[test]
+fn a_line_below_as_wide_across_itself_as_two_tapes_is_merged() {
+    // Two straight tapes, 4 px (4 cm) wide, in rows 0..=30.
+    let (w, h) = (64, 40);
+    let mut data = vec![0u8; w * h];
+    for y in 0..=30 {
+        for x in (28..=31).chain(40..=43) {
+            data[y * w + x] = 1;
+        }
+    }
+    let mask = Mask {
+        width: w,
+        height: h,
+        data,
+        threshold: Some(100),
+    };
+    let floor = |u: f64, v: f64| Some((0.3 + (40.0 - v) * 0.01, (32.0 - u) * 0.01));
+    let j = Junctions {
+        floor: &floor,
+        curvature: 0.0,
+        column: None,
+        weight: 0.5,
+    };
+    let cands = [(28, 31), (40, 43)];
+    // Rows 39..=31 below the split, `left..=right` shifted `slope` px per row.
+    let below = |left: f64, right: f64, slope: f64| -> Vec<Span> {
+        (31..=39)
+            .rev()
+            .map(|row| {
+                let dx = slope * (39 - row) as f64;
+                Span {
+                    row,
+                    left: left + dx,
+                    right: right + dx,
+                    fitted: false,
+                }
+            })
+            .collect()
+    };
+    assert!(
+        j.merged_below(&mask, 30, &cands, &below(37.0, 43.0, 0.0)),
+        "7 cm across, below 4 cm tapes"
+    );
+    assert!(
+        !j.merged_below(&mask, 30, &cands, &below(40.0, 43.0, 0.0)),
+        "one tape below"
+    );
+    assert!(
+        !j.merged_below(&mask, 30, &cands, &below(20.0, 26.0, -2.0)),
+        "one tape at a slant: 7 cm along the row, 3 cm across"
+    );
+    assert!(!j.merged_below(&mask, 30, &cands, &[]));
+}
