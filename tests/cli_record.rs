@@ -446,7 +446,12 @@ fn ctrl_c_mid_recording_closes_the_file_with_the_cut_episode_marked() {
         "took {:?} to stop",
         t1.elapsed()
     );
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "Ctrl-C exits 130: {}",
+        stderr(&o)
+    );
     assert!(stderr(&o).contains("interrupted"), "{}", stderr(&o));
     assert!(!part.exists());
     let rec = reader::open(&file).unwrap();

@@ -164,10 +164,16 @@ fn ctrl_c_mid_episode_drops_it_and_the_resumed_run_equals_the_uninterrupted_one(
         .status()
         .unwrap();
     let out = child.wait_with_output().unwrap();
-    assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "Ctrl-C exits 130: {err}");
     assert!(
         err.contains("interrupted") && err.contains("dropped") && err.contains("--resume"),
+        "{err}"
+    );
+    // stderr is a pipe here, not a terminal: plain progress lines, one per finished episode.
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("train path1 ") && l.contains("episodes | success ")),
         "{err}"
     );
     let state: serde_json::Value = serde_json::from_str(

@@ -82,8 +82,8 @@ fn pid_config(
         ))
         .into());
     };
-    let base = Config::from_toml_str(text, name)?;
-    Ok((o.apply(&base, name)?, name.to_string()))
+    let base = Config::from_toml_str(text, &name)?;
+    Ok((o.apply(&base, &name)?, name))
 }
 
 pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {

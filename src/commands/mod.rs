@@ -149,14 +149,19 @@ pub fn run(cmd: Command) -> Result<()> {
     }
 }
 
-/// Bad input (config, path file, unknown name, bad model file) exits with 2, other errors 1.
+/// The exit code of an error ([`crate::error::exit`]): 130 after Ctrl-C, 2 for bad input
+/// (config, path file, unknown name, bad model file), 1 otherwise.
 pub fn exit_code(err: &anyhow::Error) -> i32 {
+    use crate::error::{Interrupted, exit};
+    if err.chain().any(|e| e.is::<Interrupted>()) {
+        return exit::INTERRUPTED;
+    }
     let input = err.chain().any(|e| {
         e.is::<crate::track::PathError>()
             || e.is::<crate::config::ConfigError>()
             || e.is::<InputError>()
     });
-    if input { 2 } else { 1 }
+    if input { exit::BAD_INPUT } else { exit::FAILED }
 }
 
 pub use crate::error::InputError;

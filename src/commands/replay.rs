@@ -323,7 +323,7 @@ pub fn run(cli_cfg: &Config, args: &ReplayArgs) -> Result<()> {
         );
     }
     if !pass {
-        bail!(
+        return Err(crate::error::CheckFailed(format!(
             "replay of {} differs from the recording: {} max |diff| {:.3e} > tolerance {:.1e}, {} \
              steps where only one side lost the line",
             args.file.display(),
@@ -331,7 +331,8 @@ pub fn run(cli_cfg: &Config, args: &ReplayArgs) -> Result<()> {
             worst.1.max,
             args.tolerance,
             lost_mismatches
-        );
+        ))
+        .into());
     }
     Ok(())
 }

@@ -63,7 +63,7 @@ pub fn run(cli_cfg: &Config, args: &Table1Args) -> Result<()> {
                     file: None,
                     set: args.overrides.set.clone(),
                 }
-                .apply(&Config::from_toml_str(text, file)?, file)?
+                .apply(&Config::from_toml_str(text, &file)?, &file)?
             }
             _ => cli_cfg.clone(),
         };

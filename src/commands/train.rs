@@ -5,12 +5,12 @@
 
 use super::InputError;
 use crate::config::Config;
+use crate::report::Progress;
 use crate::report::training::{METRICS_HEADER, plots};
 use crate::sac::training::checkpoint;
 use crate::track::{Track, load_many};
 use crate::train::{EpisodeStats, RunEnd, Trainer};
-use anyhow::{Context, Result, bail};
-use indicatif::{ProgressBar, ProgressStyle};
+use anyhow::{Context, Result};
 use std::collections::VecDeque;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -140,19 +140,12 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
 
     crate::interrupt::install();
     let total = cfg.train.episodes as u64;
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} train {prefix} [{bar:25}] {pos}/{len} ep ({elapsed}, eta {eta}) {msg}",
-        )
-        .expect("static template")
-        .progress_chars("=> "),
-    );
-    bar.set_prefix(if names.len() == 1 {
+    let prefix = if names.len() == 1 {
         names[0].clone()
     } else {
         format!("{} paths", names.len())
-    });
+    };
+    let bar = Progress::stderr(&format!("train {prefix}"), "episodes", total);
     bar.set_position(trainer.st.episode);
     let mut t_ep = Instant::now();
     let mut recent: VecDeque<bool> = VecDeque::new();
@@ -166,9 +159,8 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
             }
             rows.push(metrics_row(t, e, eval));
             write_metrics(&dir, &rows)?;
-            bar.set_position(t.st.episode);
             bar.set_message(format!(
-                "success {:.0}% | {} | return {:.1} | {:.0} env steps/s | {:.0} updates/s{}",
+                "last 20: {:.0}% | {} | return {:.1} | {:.0} env steps/s | {:.0} updates/s{}",
                 100.0 * recent.iter().filter(|&&s| s).count() as f64 / recent.len() as f64,
                 e.path,
                 e.ret,
@@ -176,6 +168,8 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
                 e.updates as f64 / dt,
                 eval.map_or(String::new(), |e| format!(" | eval {:.0}%", 100.0 * e))
             ));
+            bar.item_done(Some(e.success));
+            bar.line_now();
             Ok(())
         })
     });
@@ -183,19 +177,20 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
         RunEnd::Interrupted => {
             bar.abandon();
             plots(&dir, &rows, &name)?;
-            bail!(
-                "interrupted: the partial episode {} was dropped; checkpoint after episode {} saved in {}; \
+            return Err(crate::error::Interrupted(format!(
+                "the partial episode {} was dropped; checkpoint after episode {} saved in {}; \
                  continue with `sacpid train --path {} --resume {}`",
                 trainer.st.episode + 1,
                 trainer.st.episode,
                 ckpt_dir.display(),
                 args.path,
                 dir.display()
-            );
+            ))
+            .into());
         }
         RunEnd::Done => {}
     }
-    bar.finish_and_clear();
+    bar.finish();
     plots(&dir, &rows, &name)?;
     let shipped = trainer.shipped_policy().clone();
     let final_eval = trainer

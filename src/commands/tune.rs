@@ -5,10 +5,10 @@
 
 use crate::config::Config;
 use crate::error::InputError;
+use crate::report::Progress;
 use crate::track::{Track, load_many};
 use crate::tune::{self, Candidate, TuneSpec};
 use anyhow::Result;
-use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -90,23 +90,20 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
         generation: 8,
         threads: args.jobs,
     };
-    let bar = ProgressBar::new(args.budget as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} tune [{bar:30}] {pos}/{len} candidates ({elapsed}, eta {eta}) {msg}",
-        )
-        .expect("static template")
-        .progress_chars("=> "),
-    );
+    let bar = Progress::stderr("tune", "candidates", args.budget as u64);
+    let mut seen = 0;
     let all = tune::search(cfg, &tracks, &spec, |done, best| {
-        bar.set_position(done as u64);
         bar.set_message(format!(
             "best: success {:.1}%, |x4| {:.4}",
             100.0 * best.success_rate,
             best.x4_abs_mean
         ));
+        for _ in seen..done {
+            bar.item_done(None);
+        }
+        seen = done;
     });
-    bar.finish_and_clear();
+    bar.finish();
     let best = tune::best(&all).expect("budget >= 1").clone();
     let tuned = tune::with_fixed_gains(cfg, &best.gains);
     let g = best.gains;
@@ -132,6 +129,7 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
     crate::atomic::write(&file, text.as_bytes())?;
     if let Some(o) = &args.output {
         crate::atomic::write(o, text.as_bytes())?;
+        register(o, &names)?;
     }
     let shown = args.output.clone().unwrap_or(file);
     let rows = table(&all, &names);
@@ -179,4 +177,38 @@ fn command_line() -> String {
         }
     }
     parts.join(" ")
+}
+
+/// With `-o DIR/F.toml` where DIR holds a tuned-config index (`configs/tuned/index.toml`),
+/// record there what F was tuned on, so `compare` finds it as the baseline for those paths.
+fn register(output: &std::path::Path, paths: &[String]) -> Result<()> {
+    use crate::config::tuned::{Entry, INDEX, Index};
+    let (Some(dir), Some(file)) = (output.parent(), output.file_name()) else {
+        return Ok(());
+    };
+    let index_path = dir.join(INDEX);
+    if !index_path.is_file() {
+        return Ok(());
+    }
+    let text = std::fs::read_to_string(&index_path)
+        .map_err(|e| InputError(format!("cannot read {}: {e}", index_path.display())))?;
+    let origin = index_path.display().to_string();
+    let mut index = Index::parse(&text, &origin)?;
+    index.upsert(Entry {
+        file: file.to_string_lossy().into_owned(),
+        paths: paths.to_vec(),
+    });
+    let header: String = text
+        .lines()
+        .take_while(|l| l.starts_with('#'))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let body = toml::to_string(&index).map_err(|e| anyhow::anyhow!("writing {origin}: {e}"))?;
+    crate::atomic::write(&index_path, format!("{header}\n{body}").as_bytes())?;
+    eprintln!(
+        "registered {} in {origin} (tuned on {})",
+        file.to_string_lossy(),
+        paths.join(", ")
+    );
+    Ok(())
 }

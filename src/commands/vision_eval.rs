@@ -180,7 +180,9 @@ pub fn eval_path(
 pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
     let tracks = crate::track::load_many(&args.paths)?;
     let mut rows = Vec::new();
+    let bar = crate::report::Progress::stderr("vision-eval", "paths", tracks.len() as u64);
     for (k, track) in tracks.iter().enumerate() {
+        bar.set_message(format!("{} ({} samples each)", track.name, args.samples));
         rows.push(eval_path(
             cfg,
             track,
@@ -188,7 +190,9 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
             args.seed.wrapping_add(k as u64),
             args.randomize,
         )?);
+        bar.item_done(None);
     }
+    bar.finish();
     if args.json {
         println!("{}", serde_json::json!({ "paths": rows }));
         return Ok(());

@@ -179,14 +179,15 @@ pub fn finish_recording(rec: crate::record::EpisodeRecorder) -> Result<()> {
     Ok(())
 }
 
-/// After a run with recordings: Ctrl-C is an error (exit 1) once everything is saved.
+/// After a run with recordings: Ctrl-C is an error (exit 130) once everything is saved.
 pub fn check_interrupted(dir: &Path) -> Result<()> {
     if crate::interrupt::requested() {
-        anyhow::bail!(
-            "interrupted: the complete episodes are saved in {} (the cut episode is marked \
-             `interrupted` in the recording)",
+        return Err(crate::error::Interrupted(format!(
+            "the complete episodes are saved in {} (the cut episode is marked `interrupted` in \
+             the recording)",
             dir.display()
-        );
+        ))
+        .into());
     }
     Ok(())
 }

@@ -1,0 +1,71 @@
+//! The tuned-config index (`configs/tuned/index.toml`) against the shipped paths: every
+//! entry is shipped, parses, names known training paths (never a held-out one), and
+//! `compare`'s choice of baseline follows the paths and the vision settings.
+
+use sacpid::config::tuned::{INDEX, Index, TUNED_FILES, embedded, for_paths};
+use sacpid::config::{Config, CurvatureFit, VisionConfig};
+use sacpid::track::{Track, group_names, is_heldout};
+
+fn owned(names: &[&str]) -> Vec<String> {
+    names.iter().map(|s| s.to_string()).collect()
+}
+
+#[test]
+fn every_indexed_config_is_shipped_parses_and_was_tuned_on_known_non_heldout_paths() {
+    let index = Index::shipped();
+    assert!(index.tuned.len() >= 7);
+    for e in &index.tuned {
+        let text = embedded(&e.file).unwrap_or_else(|| panic!("{} not shipped", e.file));
+        Config::from_toml_str(text, &e.file).unwrap_or_else(|err| panic!("{}: {err}", e.file));
+        for p in &e.paths {
+            assert!(Track::load(p).is_ok(), "{}: unknown path {p}", e.file);
+            assert!(!is_heldout(p), "{} was tuned on held-out {p}", e.file);
+        }
+    }
+    for (name, _) in TUNED_FILES.iter().filter(|(n, _)| *n != INDEX) {
+        assert!(
+            index.tuned.iter().any(|e| e.file == *name),
+            "{name} not indexed"
+        );
+    }
+}
+
+#[test]
+fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
+    let default = VisionConfig::default();
+    assert!(for_paths(&["hairpin_s".into()], &default).is_none());
+    let general = VisionConfig {
+        curvature_fit: CurvatureFit::Circle,
+        heading_weight: 0.5,
+        ..VisionConfig::default()
+    };
+    let file = |paths: &[String], v: &VisionConfig| for_paths(paths, v).map(|f| f.0);
+    // Today's suite/train has one tune, with general's vision (the fallback for any).
+    let suite = owned(&group_names("suite/train"));
+    assert!(suite.contains(&"hairpin_tight".to_string()));
+    for vision in [&general, &default] {
+        assert_eq!(
+            file(&suite, vision).as_deref(),
+            Some("configs/tuned/suite-train-v3.toml")
+        );
+    }
+    // The nine-path suite before hairpin_tight joined it: the default vision's and general's.
+    let nine: Vec<String> = suite
+        .iter()
+        .filter(|n| *n != "hairpin_tight")
+        .cloned()
+        .collect();
+    assert_eq!(nine.len(), 9);
+    assert_eq!(
+        file(&nine, &default).as_deref(),
+        Some("configs/tuned/suite-train.toml")
+    );
+    assert_eq!(
+        file(&nine, &general).as_deref(),
+        Some("configs/tuned/suite-train-v2.toml")
+    );
+    assert_eq!(
+        file(&owned(&["path3"]), &default).as_deref(),
+        Some("configs/tuned/path3.toml")
+    );
+}
