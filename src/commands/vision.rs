@@ -56,7 +56,7 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
                 .map_err(|e| InputError(format!("cannot read image {}: {e}", file.display())))?
                 .to_rgb8();
             let aspect = cfg.camera.width as f64 / cfg.camera.height as f64;
-            let (padded, factor) = super::vision_images::pad_to_aspect(&img, aspect);
+            let (padded, factor) = crate::vision::frame::pad_to_aspect(&img, aspect);
             k = factor;
             padded
         }

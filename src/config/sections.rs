@@ -168,7 +168,7 @@ pub struct Intrinsics {
 
 impl Intrinsics {
     /// (fx, fy, cx, cy) in the pipeline's `w` x `h` frame: frames narrower than w:h are padded
-    /// left and right equally, wider ones at the top (see `vision_images::pad_to_aspect`),
+    /// left and right equally, wider ones at the top (see `vision::frame::pad_to_aspect`),
     /// then scaled.
     pub fn in_frame(&self, w: u32, h: u32) -> (f64, f64, f64, f64) {
         let (w0, h0) = (self.width as f64, self.height as f64);

@@ -5,6 +5,7 @@
 //! [`plots`]).
 
 pub mod plots;
+pub mod replay;
 pub mod results;
 
 use crate::config::{Change, Config, Overrides, changes_policy_meaning, diff};

@@ -13,6 +13,7 @@
 
 pub mod binarize;
 pub mod fork;
+pub mod frame;
 #[cfg(test)]
 mod heading_tests;
 pub mod junction;
@@ -135,38 +136,69 @@ impl Pipeline {
         &self.calib
     }
 
-    /// Process one frame; `v` (m/s) and `w` (rad/s) are the robot's odometry.
+    /// Process one frame; `v` (m/s) and `w` (rad/s) are the robot's odometry: binarise,
+    /// trace the line in the image, trace and fit it in the top view, build the state.
     pub fn process(&mut self, frame: &RgbImage, v: f64, w: f64) -> Perception {
+        self.binarize_frame(frame);
+        self.trace_image();
+        self.trace_top_view();
+        let fitted = self.top.curvature(&self.top_trace, self.cfg.curvature_fit);
+        let c_line = fitted.as_ref().map(|f| f.0);
+        self.top_poly = fitted.map(|f| f.1);
+        self.last_c_line = c_line.filter(|c| c.is_finite()).unwrap_or(0.0);
+        let c_robot = w / v.abs().max(self.cfg.min_speed_for_curvature);
+        let (state, rows) = self.state_from_trace(c_line, c_robot, v, w);
+        Perception {
+            state,
+            rows,
+            c_line,
+            c_robot,
+        }
+    }
+
+    /// Step 1: the frame at the calibration's size (resized if it is not), grey, binarised.
+    fn binarize_frame(&mut self, frame: &RgbImage) {
         let (cw, ch) = (self.calib.width, self.calib.height);
         let rgb: &[u8] = if frame.dimensions() != (cw, ch) {
             let r = image::imageops::resize(frame, cw, ch, image::imageops::FilterType::Triangle);
-            self.resized = Some(r);
-            self.resized.as_ref().unwrap().as_raw()
+            self.resized.insert(r).as_raw()
         } else {
             frame.as_raw()
         };
-        let (wd, ht) = (cw as usize, ch as usize);
         binarize::grey_from_rgb(rgb, &mut self.grey);
+        let (wd, ht) = (cw as usize, ch as usize);
         binarize::binarize(&mut self.grey, wd, ht, &self.cfg, &mut self.mask);
-        let calib = self.calib;
-        let image_floor = move |u: f64, v: f64| calib.unproject(u, v).map(|p| (p[0], p[1]));
-        let heading_rule = self.cfg.heading_weight > 0.0;
-        let junctions = |floor, column| junction::Junctions {
+    }
+
+    /// The heading rule's context (`vision.heading_weight` > 0), else None.
+    fn junctions<'a>(
+        &self,
+        floor: junction::FloorMap<'a>,
+        column: Option<junction::ColumnMap<'a>>,
+    ) -> Option<junction::Junctions<'a>> {
+        (self.cfg.heading_weight > 0.0).then_some(junction::Junctions {
             floor,
             curvature: self.last_c_line,
             column,
             weight: self.cfg.heading_weight,
-        };
+        })
+    }
+
+    /// Step 2: grow the line in the camera image; with the heading rule, also map the traced
+    /// line to the floor (x ahead increasing) for the top view's start.
+    fn trace_image(&mut self) {
+        let calib = self.calib;
+        let image_floor = move |u: f64, v: f64| calib.unproject(u, v).map(|p| (p[0], p[1]));
+        let j = self.junctions(&image_floor, None);
         region::grow(
             &self.mask,
             &self.cfg,
             &mut self.trace,
             &mut self.runs,
-            heading_rule.then(|| junctions(&image_floor, None)).as_ref(),
+            j.as_ref(),
         );
-        // The traced line on the floor (x ahead increasing), for the top view's start.
         self.trace_floor.clear();
-        if heading_rule {
+        if j.is_some() {
             self.trace_floor.extend(
                 self.trace
                     .spans
@@ -174,8 +206,11 @@ impl Pipeline {
                     .filter_map(|s| calib.unproject(s.centre() + 0.5, s.row as f64 + 0.5)),
             );
         }
+    }
 
-        // Top view, binarised with the main frame's threshold.
+    /// Step 3: the top view, binarised with the main frame's threshold, and its line grown
+    /// (following the line the camera image traced, with the heading rule).
+    fn trace_top_view(&mut self) {
         let n = self.top.size;
         self.top.warp(&self.grey, &mut self.top_grey);
         self.top_mask.width = n;
@@ -193,33 +228,33 @@ impl Pipeline {
         let top_floor = |u: f64, v: f64| Some(top.floor_point(u, v));
         let traced = &self.trace_floor;
         let top_column = |row: usize| top.column_of(traced, row);
+        let j = self.junctions(&top_floor, Some(&top_column));
         region::grow(
             &self.top_mask,
             &self.cfg,
             &mut self.top_trace,
             &mut self.runs,
-            heading_rule
-                .then(|| junctions(&top_floor, Some(&top_column)))
-                .as_ref(),
+            j.as_ref(),
         );
-        let fitted = self.top.curvature(&self.top_trace, self.cfg.curvature_fit);
-        let c_line = fitted.as_ref().map(|f| f.0);
-        self.top_poly = fitted.map(|f| f.1);
-        self.last_c_line = c_line.filter(|c| c.is_finite()).unwrap_or(0.0);
-        let c_robot = w / v.abs().max(self.cfg.min_speed_for_curvature);
+    }
 
+    /// Step 4: the state from the image trace: five centre points (clamped to [-1, 1]), e_c
+    /// and the odometry; `None` (line lost) with no trace or a non-finite point.
+    fn state_from_trace(
+        &self,
+        c_line: Option<f64>,
+        c_robot: f64,
+        v: f64,
+        w: f64,
+    ) -> (Option<State>, [usize; 5]) {
+        let (wd, ht) = (self.calib.width as f64, self.calib.height as f64);
         let spans = &self.trace.spans;
         if spans.is_empty() {
-            return Perception {
-                state: None,
-                rows: [0; 5],
-                c_line,
-                c_robot,
-            };
+            return (None, [0; 5]);
         }
         let bottom = spans[0].row;
         let top = spans[spans.len() - 1].row;
-        let mut s = [0f32; 13];
+        let mut s = [0f32; STATE_DIM];
         let mut rows = [0usize; 5];
         for d in 0..5 {
             // Point 1 at the top (min row), 5 at the bottom (max row).
@@ -228,9 +263,9 @@ impl Pipeline {
             rows[d] = row;
             // A bridged span (fitted across a fork) can reach past the image edge: clamped,
             // so the state contract (every x_d, y_d in [-1, 1]) holds on any frame.
-            let x = (span.centre() + 0.5 - wd as f64 / 2.0) / (wd as f64 / 2.0);
+            let x = (span.centre() + 0.5 - wd / 2.0) / (wd / 2.0);
             s[2 * d] = x.clamp(-1.0, 1.0) as f32;
-            s[2 * d + 1] = ((row as f64 + 0.5 - ht as f64 / 2.0) / (ht as f64 / 2.0)) as f32;
+            s[2 * d + 1] = ((row as f64 + 0.5 - ht / 2.0) / (ht / 2.0)) as f32;
         }
         let ec = (c_robot - c_line.unwrap_or(0.0)) / self.cfg.ec_scale;
         // NaN (a degenerate fit, or NaN odometry) would pass a clamp: e_c is then 0.
@@ -240,21 +275,11 @@ impl Pipeline {
             0.0
         };
         if s[..10].iter().any(|v| !v.is_finite()) {
-            return Perception {
-                state: None,
-                rows,
-                c_line,
-                c_robot,
-            };
+            return (None, rows);
         }
         s[11] = v as f32;
         s[12] = w as f32;
-        Perception {
-            state: Some(State(s)),
-            rows,
-            c_line,
-            c_robot,
-        }
+        (Some(State(s)), rows)
     }
 
     /// Intermediate results of the last frame (for debug pictures).

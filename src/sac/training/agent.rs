@@ -309,9 +309,13 @@ impl Agent {
         // sac-v2 draws its next-state noise right after (same stream, same order as before).
         let eps2 = (self.cfg.algo == SacAlgo::SacV2)
             .then(|| tensor2(&normal(n * ACT, &mut rng), n, ACT, &plain));
-        let alpha = self.alpha();
-        let par = self.cfg.hidden_units >= PARALLEL_MIN_HIDDEN;
-        let (gamma, lr, anchor_weight) = (self.cfg.gamma, self.cfg.lr, self.cfg.anchor_weight);
+        let hp = Hyper {
+            alpha: self.alpha(),
+            par: self.cfg.hidden_units >= PARALLEL_MIN_HIDDEN,
+            gamma: self.cfg.gamma,
+            lr: self.cfg.lr,
+            anchor_weight: self.cfg.anchor_weight,
+        };
         // Constant copies: the actor loss differentiates through Q into the action but needs no
         // Q weight gradients (two wasted weight-gradient GEMMs per layer otherwise).
         let (fq1, fq2) = (self.q1.constant_copy(), self.q2.constant_copy());
@@ -330,85 +334,33 @@ impl Agent {
             opt_v,
             ..
         } = self;
-        let (v_target, q1_target, q2_target) = (&*v_target, &*q1_target, &*q2_target);
-        let obs_ref = &obs;
-
-        let actor_side = || {
-            // The policy sample at s, with its graph (for the actor loss).
-            let (a_new, logp) = squashed_sample(policy.forward(obs_ref.clone()), eps);
-            let anchor = (anchor_weight > 0.0).then(|| {
-                a_new
-                    .clone()
-                    .powi_scalar(2)
-                    .mean()
-                    .mul_scalar(anchor_weight)
-            });
-            let x_new = Self::q_in(obs_ref.clone(), a_new);
-            // The two Q copies in parallel as well: this side is the longer one.
-            let (qa, qb) = join(
-                par,
-                || fq1.forward(x_new.clone()),
-                || fq2.forward(x_new.clone()),
-            );
-            let q_new = qa.min_pair(qb);
-            let mean_logp = logp.clone().inner().mean().into_scalar::<f64>();
-            // sac-v1: V(s) towards min Q(s, a~pi) - alpha log pi (both detached).
-            let v_goal = v.is_some().then(|| {
-                q_new
-                    .clone()
-                    .inner()
-                    .sub(logp.clone().inner().mul_scalar(alpha))
-                    .autodiff()
-            });
-            let mut actor_loss = logp.mul_scalar(alpha).sub(q_new).mean();
-            if let Some(p) = anchor {
-                actor_loss = actor_loss.add(p);
-            }
-            let actor_loss = actor_loss.reshape([1, 1]);
-            let (actor, value) = join(
-                par,
-                || update_actor(policy, opt_policy, lr, actor_loss),
-                || match (opt_v.as_mut(), v_goal) {
-                    (Some(opt), Some(goal)) => update_value(v, opt, lr, obs_ref, goal),
-                    _ => 0.0,
-                },
-            );
-            (mean_logp, actor, value)
+        let actor = ActorSide {
+            policy,
+            opt_policy,
+            v,
+            opt_v: opt_v.as_mut(),
+            fq: (&fq1, &fq2),
         };
-        let critic_side = || {
-            // Step 2 target (no graph): r + gamma (1 - done) V'(s') in sac-v1,
-            // r + gamma (1 - done) (min Q'(s', a'~pi) - alpha log pi(a'|s')) in sac-v2.
-            let soft_next = match (v_target, policy_plain, eps2) {
-                (Some(vt), _, _) => vt.forward(next),
-                (None, Some(p), Some(eps2)) => {
-                    let (a2, logp2) = squashed_sample(p.forward(next.clone()), eps2);
-                    let x2 = Self::q_in(next, a2);
-                    let t1 = q1_target.as_ref().expect("v2 target");
-                    let t2 = q2_target.as_ref().expect("v2 target");
-                    t1.forward(x2.clone())
-                        .min_pair(t2.forward(x2))
-                        .sub(logp2.mul_scalar(alpha))
-                }
-                _ => unreachable!("sac-v1 has V', sac-v2 has the policy noise"),
-            };
-            let target = rew
-                .add(not_done.mul(soft_next).mul_scalar(gamma))
-                .autodiff();
-            let x = Self::q_in(obs_ref.clone(), act);
-            let (l1, l2) = join(
-                par,
-                || update_critic(q1, opt_q1, lr, x.clone(), target.clone()),
-                || update_critic(q2, opt_q2, lr, x.clone(), target.clone()),
-            );
-            // = ((l1 + l2) / 2) in f32, exactly (halving is exact).
-            (l1 + l2) as f64
+        let critic = CriticSide {
+            q1,
+            q2,
+            opt_q1,
+            opt_q2,
+            v_target: v_target.as_ref(),
+            q_targets: q1_target.as_ref().zip(q2_target.as_ref()),
+            policy_plain,
         };
-        let ((mean_logp, actor, value), critic) = join(par, actor_side, critic_side);
+        let soft_next_in = (next, eps2);
+        let ((mean_logp, actor, value), critic) = join(
+            hp.par,
+            || actor.step(&obs, eps, &hp),
+            || critic.step(&obs, act, rew, not_done, soft_next_in, &hp),
+        );
         let losses = Losses {
             value,
             critic,
             actor,
-            alpha,
+            alpha: hp.alpha,
             log_prob: mean_logp,
         };
         if self.cfg.algo == SacAlgo::SacV2 {
@@ -419,5 +371,131 @@ impl Agent {
             self.soft_update();
         }
         losses
+    }
+}
+
+/// The scalars one update uses.
+struct Hyper {
+    alpha: f64,
+    /// Run the steps as parallel tasks ([`PARALLEL_MIN_HIDDEN`]).
+    par: bool,
+    gamma: f64,
+    lr: f64,
+    anchor_weight: f64,
+}
+
+/// The actor side of an update: samples the policy at s, steps the actor and (sac-v1) V.
+struct ActorSide<'a> {
+    policy: &'a mut Mlp,
+    opt_policy: &'a mut Adam,
+    v: &'a mut Option<Mlp>,
+    opt_v: Option<&'a mut Adam>,
+    /// Constant copies of the twin Q (no weight gradients).
+    fq: (&'a Mlp, &'a Mlp),
+}
+
+impl ActorSide<'_> {
+    /// Returns (mean log pi, actor loss, value loss).
+    fn step(self, obs: &Tensor<2>, eps: Tensor<2>, hp: &Hyper) -> (f64, f64, f64) {
+        let ActorSide {
+            policy,
+            opt_policy,
+            v,
+            opt_v,
+            fq: (fq1, fq2),
+        } = self;
+        // The policy sample at s, with its graph (for the actor loss).
+        let (a_new, logp) = squashed_sample(policy.forward(obs.clone()), eps);
+        let anchor = (hp.anchor_weight > 0.0).then(|| {
+            a_new
+                .clone()
+                .powi_scalar(2)
+                .mean()
+                .mul_scalar(hp.anchor_weight)
+        });
+        let x_new = Agent::q_in(obs.clone(), a_new);
+        // The two Q copies in parallel as well: this side is the longer one.
+        let (qa, qb) = join(
+            hp.par,
+            || fq1.forward(x_new.clone()),
+            || fq2.forward(x_new.clone()),
+        );
+        let q_new = qa.min_pair(qb);
+        let mean_logp = logp.clone().inner().mean().into_scalar::<f64>();
+        // sac-v1: V(s) towards min Q(s, a~pi) - alpha log pi (both detached).
+        let v_goal = v.is_some().then(|| {
+            q_new
+                .clone()
+                .inner()
+                .sub(logp.clone().inner().mul_scalar(hp.alpha))
+                .autodiff()
+        });
+        let mut actor_loss = logp.mul_scalar(hp.alpha).sub(q_new).mean();
+        if let Some(p) = anchor {
+            actor_loss = actor_loss.add(p);
+        }
+        let actor_loss = actor_loss.reshape([1, 1]);
+        let (actor, value) = join(
+            hp.par,
+            || update_actor(policy, opt_policy, hp.lr, actor_loss),
+            || match (opt_v, v_goal) {
+                (Some(opt), Some(goal)) => update_value(v, opt, hp.lr, obs, goal),
+                _ => 0.0,
+            },
+        );
+        (mean_logp, actor, value)
+    }
+}
+
+/// The critic side of an update: the soft target, then one step of each of the twin Q.
+struct CriticSide<'a> {
+    q1: &'a mut Mlp,
+    q2: &'a mut Mlp,
+    opt_q1: &'a mut Adam,
+    opt_q2: &'a mut Adam,
+    /// sac-v1: V's EMA target.
+    v_target: Option<&'a Mlp>,
+    /// sac-v2: the target twin Q and the policy without autodiff.
+    q_targets: Option<(&'a Mlp, &'a Mlp)>,
+    policy_plain: Option<Mlp>,
+}
+
+impl CriticSide<'_> {
+    /// Returns the mean of the twin Q half losses' sum (= (l1 + l2) in f32, exactly).
+    fn step(
+        self,
+        obs: &Tensor<2>,
+        act: Tensor<2>,
+        rew: Tensor<2>,
+        not_done: Tensor<2>,
+        (next, eps2): (Tensor<2>, Option<Tensor<2>>),
+        hp: &Hyper,
+    ) -> f64 {
+        // Step 2 target (no graph): r + gamma (1 - done) V'(s') in sac-v1,
+        // r + gamma (1 - done) (min Q'(s', a'~pi) - alpha log pi(a'|s')) in sac-v2.
+        let soft_next = match (self.v_target, self.policy_plain, eps2) {
+            (Some(vt), _, _) => vt.forward(next),
+            (None, Some(p), Some(eps2)) => {
+                let (a2, logp2) = squashed_sample(p.forward(next.clone()), eps2);
+                let x2 = Agent::q_in(next, a2);
+                let (t1, t2) = self.q_targets.expect("v2 target");
+                t1.forward(x2.clone())
+                    .min_pair(t2.forward(x2))
+                    .sub(logp2.mul_scalar(hp.alpha))
+            }
+            _ => unreachable!("sac-v1 has V', sac-v2 has the policy noise"),
+        };
+        let target = rew
+            .add(not_done.mul(soft_next).mul_scalar(hp.gamma))
+            .autodiff();
+        let x = Agent::q_in(obs.clone(), act);
+        let (q1, q2, o1, o2) = (self.q1, self.q2, self.opt_q1, self.opt_q2);
+        let (l1, l2) = join(
+            hp.par,
+            || update_critic(q1, o1, hp.lr, x.clone(), target.clone()),
+            || update_critic(q2, o2, hp.lr, x.clone(), target.clone()),
+        );
+        // = ((l1 + l2) / 2) in f32, exactly (halving is exact).
+        (l1 + l2) as f64
     }
 }
