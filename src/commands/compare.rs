@@ -86,9 +86,13 @@ fn pid_config(
     Ok((o.apply(&base, &name)?, name))
 }
 
-pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
-    let tracks: Vec<Arc<Track>> = load_many(&args.paths)?.into_iter().map(Arc::new).collect();
-    let model = crate::sac::Model::open(&args.model)?;
+/// The rows to compare, each prepared in its own config: SAC-PID, then the fuzzy PID and the
+/// tuned fixed PID where asked; warns where a row's environment differs from the model's.
+fn prepare_rows(
+    cli_cfg: &Config,
+    args: &CompareArgs,
+    model: &crate::sac::Model,
+) -> Result<Vec<(String, Prepared)>> {
     let mut rows_in: Vec<(String, Prepared)> = Vec::new();
     let sac = evaluate::prepare(
         cli_cfg,
@@ -119,6 +123,42 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
             );
         }
     }
+    Ok(rows_in)
+}
+
+/// One recording per row for `--record` (`<stem>-<row>.mcap`).
+fn open_recordings(
+    args: &CompareArgs,
+    rows_in: &[(String, Prepared)],
+) -> Result<Vec<Option<crate::record::EpisodeRecorder>>> {
+    let mut recs = Vec::new();
+    for (label, p) in rows_in {
+        let Some(path) = &args.record else {
+            recs.push(None);
+            continue;
+        };
+        let mut cfg = p.cfg.clone();
+        cfg.sim.start_jitter.enabled = true;
+        let model = (label == "sac-pid").then_some(args.model.as_str());
+        let ctrl = if model.is_some() {
+            "sac-pid".into()
+        } else {
+            p.ctrl.label()
+        };
+        recs.push(Some(evaluate::start_recording(
+            &row_recording(path, label),
+            &cfg,
+            &ctrl,
+            model,
+        )?));
+    }
+    Ok(recs)
+}
+
+pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
+    let tracks: Vec<Arc<Track>> = load_many(&args.paths)?.into_iter().map(Arc::new).collect();
+    let model = crate::sac::Model::open(&args.model)?;
+    let mut rows_in = prepare_rows(cli_cfg, args, &model)?;
     let dir = crate::rundir::create(args.out.as_deref(), "compare", cli_cfg)?;
     for (label, p) in &rows_in {
         crate::atomic::write(
@@ -131,28 +171,7 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
         "episodes",
         (tracks.len() * rows_in.len() * args.episodes) as u64,
     );
-    let mut recs = Vec::new();
-    for (label, p) in &rows_in {
-        recs.push(match &args.record {
-            Some(path) => {
-                let mut cfg = p.cfg.clone();
-                cfg.sim.start_jitter.enabled = true;
-                let model = (label == "sac-pid").then_some(args.model.as_str());
-                let ctrl = if model.is_some() {
-                    "sac-pid".into()
-                } else {
-                    p.ctrl.label()
-                };
-                Some(evaluate::start_recording(
-                    &row_recording(path, label),
-                    &cfg,
-                    &ctrl,
-                    model,
-                )?)
-            }
-            None => None,
-        });
-    }
+    let mut recs = open_recordings(args, &rows_in)?;
     let mut rows: Vec<Row> = Vec::new();
     let mut all = Vec::new();
     'tracks: for track in &tracks {
@@ -184,17 +203,12 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
         }
         let refs: Vec<&[TraceRow]> = firsts.iter().map(|(_, t)| t.as_slice()).collect();
         let labels: Vec<String> = firsts.iter().map(|(l, _)| l.clone()).collect();
-        evaluate::overlay_plots(
-            &dir,
-            track,
-            &refs,
-            &labels,
-            &format!(
-                "{}: error x4 over time, episode 1 (seed {})",
-                track.name, args.seed
-            ),
-            &format!("compare_{}", track.name),
-        )?;
+        let title = format!(
+            "{}: error x4 over time, episode 1 (seed {})",
+            track.name, args.seed
+        );
+        let stem = format!("compare_{}", track.name);
+        evaluate::overlay_plots(&dir, track, &refs, &labels, &title, &stem)?;
     }
     bar.finish();
     for r in recs.into_iter().flatten() {

@@ -127,19 +127,47 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     let ckpt_dir = dir.join("checkpoint");
     let resume = args.resume.is_some() && ckpt_dir.is_dir();
     let mut trainer = Trainer::new(&cfg, &tracks, &ckpt_dir, resume)?;
-    let mut rows: Vec<String> = if resume {
-        let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap_or_default();
-        text.lines()
-            .skip(1)
-            .take(trainer.st.episode as usize)
-            .map(str::to_string)
-            .collect()
-    } else {
-        Vec::new()
-    };
-
+    let mut rows = kept_metrics(&dir, resume, trainer.st.episode);
     crate::interrupt::install();
-    let total = cfg.train.episodes as u64;
+    if let RunEnd::Interrupted = train_with_progress(&mut trainer, &names, &dir, &mut rows)? {
+        plots(&dir, &rows, &name)?;
+        return Err(crate::error::Interrupted(format!(
+            "the partial episode {} was dropped; checkpoint after episode {} saved in {}; \
+             continue with `sacpid train --path {} --resume {}`",
+            trainer.st.episode + 1,
+            trainer.st.episode,
+            ckpt_dir.display(),
+            args.path,
+            dir.display()
+        ))
+        .into());
+    }
+    plots(&dir, &rows, &name)?;
+    ship(&mut trainer, args, &cfg, &names, &dir, &name)
+}
+
+/// A resumed run's metrics.csv rows up to its checkpoint (later rows belong to episodes the
+/// checkpoint does not hold, and are run again).
+fn kept_metrics(dir: &Path, resume: bool, episodes: u64) -> Vec<String> {
+    if !resume {
+        return Vec::new();
+    }
+    let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap_or_default();
+    text.lines()
+        .skip(1)
+        .take(episodes as usize)
+        .map(str::to_string)
+        .collect()
+}
+
+/// Run the trainer to `train.episodes`, writing metrics.csv and progress after each episode.
+fn train_with_progress(
+    trainer: &mut Trainer,
+    names: &[String],
+    dir: &Path,
+    rows: &mut Vec<String>,
+) -> Result<RunEnd> {
+    let total = trainer.cfg.train.episodes as u64;
     let prefix = if names.len() == 1 {
         names[0].clone()
     } else {
@@ -158,7 +186,7 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
                 recent.pop_front();
             }
             rows.push(metrics_row(t, e, eval));
-            write_metrics(&dir, &rows)?;
+            write_metrics(dir, rows)?;
             bar.set_message(format!(
                 "last 20: {:.0}% | {} | return {:.1} | {:.0} env steps/s | {:.0} updates/s{}",
                 100.0 * recent.iter().filter(|&&s| s).count() as f64 / recent.len() as f64,
@@ -172,26 +200,23 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
             bar.line_now();
             Ok(())
         })
-    });
-    match end? {
-        RunEnd::Interrupted => {
-            bar.abandon();
-            plots(&dir, &rows, &name)?;
-            return Err(crate::error::Interrupted(format!(
-                "the partial episode {} was dropped; checkpoint after episode {} saved in {}; \
-                 continue with `sacpid train --path {} --resume {}`",
-                trainer.st.episode + 1,
-                trainer.st.episode,
-                ckpt_dir.display(),
-                args.path,
-                dir.display()
-            ))
-            .into());
-        }
-        RunEnd::Done => {}
+    })?;
+    match end {
+        RunEnd::Interrupted => bar.abandon(),
+        RunEnd::Done => bar.finish(),
     }
-    bar.finish();
-    plots(&dir, &rows, &name)?;
+    Ok(end)
+}
+
+/// The finished run: evaluate the shipped policy, write summary.json, save the model.
+fn ship(
+    trainer: &mut Trainer,
+    args: &TrainArgs,
+    cfg: &Config,
+    names: &[String],
+    dir: &Path,
+    name: &str,
+) -> Result<()> {
     let shipped = trainer.shipped_policy().clone();
     let final_eval = trainer
         .evaluate_policy(&shipped, cfg.train.eval_episodes.max(5), cfg.seed ^ 0xE7A1)?
@@ -219,10 +244,10 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
         &dir.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
-    let model_dir = args.models_dir.join(&name);
+    let model_dir = args.models_dir.join(name);
     let mut agent = trainer.agent.clone();
     agent.policy = shipped;
-    checkpoint::save_model(&model_dir, &agent, &cfg, &summary)?;
+    checkpoint::save_model(&model_dir, &agent, cfg, &summary)?;
     if let Some(b) = selected {
         eprintln!(
             "train.keep_best: shipping the policy after episode {} (its evaluation on the training paths: {:.1}% success, mean |x4| {:.4})",

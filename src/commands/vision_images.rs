@@ -58,14 +58,10 @@ fn read_labels(file: &Path) -> Result<serde_json::Map<String, serde_json::Value>
     }
 }
 
-pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&args.dir)
-        .map_err(|e| {
-            InputError(format!(
-                "cannot read image folder {}: {e}",
-                args.dir.display()
-            ))
-        })?
+/// The PNG and JPEG files of `dir`, in name order.
+fn frame_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| InputError(format!("cannot read image folder {}: {e}", dir.display())))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.extension()
@@ -75,8 +71,57 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
         .collect();
     files.sort();
     if files.is_empty() {
-        return Err(InputError(format!("no PNG or JPEG frames in {}", args.dir.display())).into());
+        return Err(InputError(format!("no PNG or JPEG frames in {}", dir.display())).into());
     }
+    Ok(files)
+}
+
+/// Score one frame against its label (if any); returns the row and the padded frame with its
+/// perception (for the contact sheet).
+fn score_frame(
+    pipe: &mut Pipeline,
+    f: &Path,
+    aspect: f64,
+    label: Option<&serde_json::Value>,
+) -> Result<(FrameRow, RgbImage, crate::vision::Perception)> {
+    let img = image::open(f)
+        .map_err(|e| InputError(format!("cannot read image {}: {e}", f.display())))?
+        .to_rgb8();
+    let (padded, k) = crate::vision::frame::pad_to_aspect(&img, aspect);
+    let p = pipe.process(&padded, 0.3, 0.0);
+    let name = f
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let x4 = p.state.map(|s| s.x4() * k);
+    let out_of_range = p
+        .state
+        .map_or(0, |s| s.0[..10].iter().filter(|v| v.abs() > 1.0).count());
+    let label_line = label.and_then(|l| l["line"].as_bool());
+    let label_x4 = label.and_then(|l| {
+        let a = l["x4"].as_array()?;
+        Some([a.first()?.as_f64()?, a.get(1)?.as_f64()?])
+    });
+    let right = label_line.map(|line| match (line, x4, label_x4) {
+        (false, None, _) => true,
+        (true, Some(x), Some([lo, hi])) => x >= lo - 0.05 && x <= hi + 0.05,
+        _ => false,
+    });
+    let row = FrameRow {
+        file: name,
+        width: img.width(),
+        height: img.height(),
+        x4,
+        label_line,
+        label_x4,
+        right,
+        out_of_range,
+    };
+    Ok((row, padded, p))
+}
+
+pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
+    let files = frame_files(&args.dir)?;
     let label_file = args
         .labels
         .clone()
@@ -95,48 +140,14 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
     let mut sheet = RgbImage::from_pixel(cols * tw, rows_n * th, Rgb([255, 255, 255]));
     let mut rows = Vec::new();
     for (i, f) in files.iter().enumerate() {
-        let img = image::open(f)
-            .map_err(|e| InputError(format!("cannot read image {}: {e}", f.display())))?
-            .to_rgb8();
-        let (padded, k) = crate::vision::frame::pad_to_aspect(&img, aspect);
-        let p = pipe.process(&padded, 0.3, 0.0);
-        let name = f
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let x4 = p.state.map(|s| s.x4() * k);
-        let out_of_range = p
-            .state
-            .map_or(0, |s| s.0[..10].iter().filter(|v| v.abs() > 1.0).count());
-        let label = labels.get(&name);
-        let label_line = label.and_then(|l| l["line"].as_bool());
-        let label_x4 = label.and_then(|l| {
-            let a = l["x4"].as_array()?;
-            Some([a.first()?.as_f64()?, a.get(1)?.as_f64()?])
-        });
-        let right = label_line.map(|line| match (line, x4, label_x4) {
-            (false, None, _) => true,
-            (true, Some(x), Some([lo, hi])) => x >= lo - 0.05 && x <= hi + 0.05,
-            _ => false,
-        });
+        let name = f.file_name().map(|n| n.to_string_lossy().into_owned());
+        let label = name.and_then(|n| labels.get(&n));
+        let (row, padded, p) = score_frame(&mut pipe, f, aspect, label)?;
         let dbg = crate::report::vision_debug::compose(&padded, &pipe, &p);
         let small = image::imageops::resize(&dbg, tw, th, image::imageops::FilterType::Triangle);
-        image::imageops::overlay(
-            &mut sheet,
-            &small,
-            ((i as u32 % cols) * tw) as i64,
-            ((i as u32 / cols) * th) as i64,
-        );
-        rows.push(FrameRow {
-            file: name,
-            width: img.width(),
-            height: img.height(),
-            x4,
-            label_line,
-            label_x4,
-            right,
-            out_of_range,
-        });
+        let (x, y) = ((i as u32 % cols) * tw, (i as u32 / cols) * th);
+        image::imageops::overlay(&mut sheet, &small, x as i64, y as i64);
+        rows.push(row);
     }
     crate::atomic::write_png(&dir.join("contact_sheet.png"), &sheet).context("contact sheet")?;
     let labelled = rows.iter().filter(|r| r.right.is_some()).count();
@@ -156,26 +167,7 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
     if args.json {
         println!("{json}");
     } else {
-        println!(
-            "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}",
-            "frame", "size", "x4", "label", "right", "outside_1"
-        );
-        for r in &rows {
-            let label = match (r.label_line, r.label_x4) {
-                (Some(false), _) => "no line".to_string(),
-                (Some(true), Some([a, b])) => format!("[{a:+.2}, {b:+.2}]"),
-                _ => "-".to_string(),
-            };
-            println!(
-                "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}",
-                r.file,
-                format!("{}x{}", r.width, r.height),
-                r.x4.map_or("lost".into(), |x| format!("{x:+.3}")),
-                label,
-                r.right.map_or("-", |b| if b { "yes" } else { "NO" }),
-                r.out_of_range
-            );
-        }
+        print_table(&rows);
         println!(
             "right: {right} of {labelled} labelled frames (x4 within 0.05 of the interval, lost where there is no line); frames with a state entry outside [-1, 1]: {oor}"
         );
@@ -185,4 +177,27 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
         dir.display()
     );
     Ok(())
+}
+
+fn print_table(rows: &[FrameRow]) {
+    println!(
+        "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}",
+        "frame", "size", "x4", "label", "right", "outside_1"
+    );
+    for r in rows {
+        let label = match (r.label_line, r.label_x4) {
+            (Some(false), _) => "no line".to_string(),
+            (Some(true), Some([a, b])) => format!("[{a:+.2}, {b:+.2}]"),
+            _ => "-".to_string(),
+        };
+        println!(
+            "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}",
+            r.file,
+            format!("{}x{}", r.width, r.height),
+            r.x4.map_or("lost".into(), |x| format!("{x:+.3}")),
+            label,
+            r.right.map_or("-", |b| if b { "yes" } else { "NO" }),
+            r.out_of_range
+        );
+    }
 }

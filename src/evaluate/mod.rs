@@ -7,6 +7,7 @@
 pub mod plots;
 pub mod replay;
 pub mod results;
+pub mod vision;
 
 use crate::config::{Change, Config, Overrides, changes_policy_meaning, diff};
 use crate::control::{Controller, FixedPid, FuzzyPid};
