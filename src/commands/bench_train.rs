@@ -152,12 +152,8 @@ fn configs() -> Vec<(String, SacConfig)> {
     out
 }
 
-/// One round of every measurement.
-fn round(
-    cfg: &Config,
-    agents: &mut [(String, SacConfig, Agent)],
-    replay: &Replay,
-) -> Result<TrainBench> {
+/// The 512x512 GEMM in its three layouts: (layout, ms, GFLOP/s).
+fn gemm_rows() -> Vec<(String, f64, f64)> {
     let dev = crate::sac::backend::device().inner();
     let a = Tensor::<2>::ones([512, 512], &dev);
     let b = Tensor::<2>::ones([512, 512], &dev);
@@ -169,7 +165,7 @@ fn round(
         ("A^T B", |a, b| a.clone().transpose().matmul(b.clone())),
         ("A B^T", |a, b| a.clone().matmul(b.clone().transpose())),
     ];
-    let gemm = layouts
+    layouts
         .iter()
         .map(|(label, f)| {
             let us = median_us(50, |_| {
@@ -181,16 +177,19 @@ fn round(
                 2.0 * 512f64.powi(3) / (us * 1e3),
             )
         })
-        .collect();
-    // One control step of SAC-PID with the paper's policy: vision + 2x512 policy + dual PID.
-    let track = Arc::new(Track::load("path4")?);
-    let r = Renderer::new(&track, &cfg.camera);
+        .collect()
+}
+
+/// One control step of SAC-PID with `agent`'s policy (vision + policy + dual PID) and
+/// vision alone, median us, on 32 frames along `track`.
+fn control_step(cfg: &Config, agent: &Agent, track: &Arc<Track>) -> (f64, f64) {
+    let r = Renderer::new(track, &cfg.camera);
     let frames: Vec<_> = (0..32)
         .map(|i| r.render(&track.pose_at(i as f64 * track.main.length / 32.0, 0.02, 0.03)))
         .collect();
     let mut pipe = Pipeline::new(r.calib, &cfg.vision);
-    let paper_agent = &agents[0].2;
-    let mut ctrl = crate::sac::controller::SacPid::new(
+    let paper_agent = agent;
+    let mut ctrl = crate::sac::SacPid::new(
         "bench".into(),
         &paper_agent.policy,
         &paper_agent.cfg,
@@ -203,6 +202,18 @@ fn round(
     let vision_us = median_us(2000, |i| {
         black_box(pipe.process(&frames[i % 32], 0.3, 0.1));
     });
+    (control_step_us, vision_us)
+}
+
+/// One round of every measurement.
+fn round(
+    cfg: &Config,
+    agents: &mut [(String, SacConfig, Agent)],
+    replay: &Replay,
+) -> Result<TrainBench> {
+    let gemm = gemm_rows();
+    let track = Arc::new(Track::load("path4")?);
+    let (control_step_us, vision_us) = control_step(cfg, &agents[0].2, &track);
     // The part of an update that does not scale with the batch: the same 2x512 nets at
     // batch 8 leave Adam on ~0.8 M parameters, per-op dispatch and autodiff bookkeeping.
     let update_batch8_ms = update_ms(&mut agents[0].2, replay, 8, 20, cfg.seed);

@@ -159,27 +159,8 @@ pub fn exit_code(err: &anyhow::Error) -> i32 {
     let input = err.chain().any(|e| {
         e.is::<crate::track::PathError>()
             || e.is::<crate::config::ConfigError>()
-            || e.is::<InputError>()
+            || e.is::<crate::error::InputError>()
     });
     if input { exit::BAD_INPUT } else { exit::FAILED }
 }
 
-pub use crate::error::InputError;
-
-/// Refuse held-out suite paths for training and tuning unless the user insists.
-pub fn refuse_heldout(tracks: &[crate::track::Track], allow: bool, verb: &str) -> Result<()> {
-    let held: Vec<&str> = tracks
-        .iter()
-        .map(|t| t.name.as_str())
-        .filter(|n| crate::track::is_heldout(n))
-        .collect();
-    if held.is_empty() || allow {
-        return Ok(());
-    }
-    Err(InputError(format!(
-        "refusing to {verb} on held-out path(s) {}: suite/heldout is never trained or tuned on, \
-         so that it measures generalisation; pass --allow-heldout to do it anyway",
-        held.join(", ")
-    ))
-    .into())
-}

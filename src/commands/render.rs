@@ -1,6 +1,6 @@
 //! `sacpid render`: the camera frame at a point of the main loop.
 
-use super::InputError;
+use crate::error::InputError;
 use crate::config::Config;
 use crate::sim::Renderer;
 use crate::track::Track;

@@ -3,7 +3,7 @@
 //! writes metrics.csv and the progress bar per episode, handles Ctrl-C and `--resume`, and
 //! saves the final model in `models/<name>/`.
 
-use super::InputError;
+use crate::error::InputError;
 use crate::config::Config;
 use crate::report::Progress;
 use crate::report::training::{METRICS_HEADER, plots};
@@ -110,7 +110,7 @@ fn open_run(cli_cfg: &Config, args: &TrainArgs) -> Result<(Config, PathBuf)> {
 pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     // Bad input first: an unknown or broken path file leaves no run folder behind.
     let tracks = load_many(&args.path)?;
-    super::refuse_heldout(&tracks, args.allow_heldout, "train")?;
+    crate::track::refuse_heldout(&tracks, args.allow_heldout, "train")?;
     let names: Vec<String> = tracks.iter().map(|t| t.name.clone()).collect();
     let tracks: Vec<Arc<Track>> = tracks.into_iter().map(Arc::new).collect();
     let (mut cfg, dir) = open_run(cli_cfg, args)?;

@@ -79,7 +79,7 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
         return Err(InputError("--budget and --episodes must be at least 1".into()).into());
     }
     let tracks = load_many(&args.paths)?;
-    super::refuse_heldout(&tracks, args.allow_heldout, "tune")?;
+    crate::track::refuse_heldout(&tracks, args.allow_heldout, "tune")?;
     let names: Vec<String> = tracks.iter().map(|t| t.name.clone()).collect();
     let tracks: Vec<Arc<Track>> = tracks.into_iter().map(Arc::new).collect();
     let dir = crate::rundir::create(args.out.as_deref(), "tune", cfg)?;
@@ -106,25 +106,7 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
     bar.finish();
     let best = tune::best(&all).expect("budget >= 1").clone();
     let tuned = tune::with_fixed_gains(cfg, &best.gains);
-    let g = best.gains;
-    let text = format!(
-        "# Fixed gains tuned by `{}`\n\
-         # on {}: success {:.1}% (worst path {:.1}%), mean |x4| {:.4}.\n\
-         # main (k_mp, k_mi, k_md) = ({:.4}, {:.4}, {:.4}); aux (k_cp, k_ci, k_cd) = ({:.4}, {:.4}, {:.4}).\n\
-         # Use: sacpid eval --controller pid --config <this file>\n{}",
-        command_line(),
-        names.join(", "),
-        100.0 * best.success_rate,
-        100.0 * best.worst_path_success,
-        best.x4_abs_mean,
-        g[0],
-        g[1],
-        g[2],
-        g[3],
-        g[4],
-        g[5],
-        tuned.to_toml()
-    );
+    let text = tuned_text(&best, &names, &tuned);
     let file = dir.join("tuned.toml");
     crate::atomic::write(&file, text.as_bytes())?;
     if let Some(o) = &args.output {
@@ -163,6 +145,30 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
     }
     eprintln!("run folder: {}", dir.display());
     Ok(())
+}
+
+/// The tuned config's text: a header (the command, what it was tuned on, the result, the
+/// gains), then the full config.
+fn tuned_text(best: &Candidate, names: &[String], tuned: &Config) -> String {
+    let g = best.gains;
+    format!(
+        "# Fixed gains tuned by `{}`\n\
+         # on {}: success {:.1}% (worst path {:.1}%), mean |x4| {:.4}.\n\
+         # main (k_mp, k_mi, k_md) = ({:.4}, {:.4}, {:.4}); aux (k_cp, k_ci, k_cd) = ({:.4}, {:.4}, {:.4}).\n\
+         # Use: sacpid eval --controller pid --config <this file>\n{}",
+        command_line(),
+        names.join(", "),
+        100.0 * best.success_rate,
+        100.0 * best.worst_path_success,
+        best.x4_abs_mean,
+        g[0],
+        g[1],
+        g[2],
+        g[3],
+        g[4],
+        g[5],
+        tuned.to_toml()
+    )
 }
 
 /// This process's command line as typed (`sacpid tune ...`, config overrides included), for

@@ -1,7 +1,7 @@
 //! `sacpid vision`: run the pipeline on one frame (rendered at a track pose, or any PNG/JPEG
 //! from a real camera), print the state and write the debug picture.
 
-use super::InputError;
+use crate::error::InputError;
 use crate::camera::Calibration;
 use crate::config::Config;
 use crate::sim::Renderer;

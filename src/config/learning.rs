@@ -1,7 +1,7 @@
 //! The learning sections of the config: SAC hyper-parameters (paper Appendix A), the action
 //! map into the gain box, exploration, and the training loop (paths, randomisation).
 
-use super::GainRange;
+use super::sections::GainRange;
 use serde::{Deserialize, Serialize};
 
 /// Which SAC variant trains the gains.

@@ -136,6 +136,18 @@ impl Config {
     /// Sanity checks that serde cannot express.
     pub fn validate(&self) -> Result<(), String> {
         let mut errs = Vec::new();
+        self.check_positive(&mut errs);
+        self.check_ranges(&mut errs);
+        self.check_learning(&mut errs);
+        if errs.is_empty() {
+            Ok(())
+        } else {
+            Err(errs.join("; "))
+        }
+    }
+
+    /// Every value that must be a finite number > 0.
+    fn check_positive(&self, errs: &mut Vec<String>) {
         let mut pos = |name: &str, v: f64| {
             if !(v.is_finite() && v > 0.0) {
                 errs.push(format!("{name} must be > 0 (got {v})"));
@@ -161,6 +173,10 @@ impl Config {
         }
         pos("vision.ec_scale", self.vision.ec_scale);
         pos("sac.lr", self.sac.lr);
+    }
+
+    /// Counts, sizes and ordered pairs of the simulator, camera and vision.
+    fn check_ranges(&self, errs: &mut Vec<String>) {
         if self.train.keep_best && (self.train.eval_every == 0 || self.train.eval_episodes == 0) {
             errs.push(
                 "train.keep_best selects among the periodic evaluations: it needs train.eval_every > 0 and train.eval_episodes > 0"
@@ -185,6 +201,10 @@ impl Config {
         if self.vision.topview_near >= self.vision.topview_far {
             errs.push("vision.topview_near must be < vision.topview_far".into());
         }
+    }
+
+    /// The SAC network, buffer, gain box and training randomisation.
+    fn check_learning(&self, errs: &mut Vec<String>) {
         if self.sac.batch_size == 0 || self.sac.hidden_units == 0 || self.sac.hidden_layers == 0 {
             errs.push("sac.batch_size, sac.hidden_units, sac.hidden_layers must be >= 1".into());
         }
@@ -219,11 +239,6 @@ impl Config {
                  mecanum_prob in [0, 1]"
                     .into(),
             );
-        }
-        if errs.is_empty() {
-            Ok(())
-        } else {
-            Err(errs.join("; "))
         }
     }
 }

@@ -16,12 +16,11 @@ use crate::error::InputError;
 use crate::report::Progress;
 use crate::track::Track;
 use anyhow::Result;
-use serde::Serialize;
 use std::path::Path;
 use std::sync::Arc;
 
 pub use plots::{overlay_plots, plot_path};
-pub use results::{episodes_csv, print_table, rows_csv, write_results};
+pub use results::{Row, episodes_csv, print_table, rows_csv, write_results};
 
 /// Which controller to evaluate.
 #[derive(Debug, Clone)]
@@ -30,21 +29,6 @@ pub enum ControllerChoice {
     Fuzzy,
     /// A trained SAC-PID model (name under models/ or a folder).
     Model(String),
-}
-
-/// One row of Table 1.
-#[derive(Debug, Clone, Serialize)]
-pub struct Row {
-    pub path: String,
-    pub controller: String,
-    pub model: Option<String>,
-    pub episodes: usize,
-    pub successes: usize,
-    pub success_rate: f64,
-    pub velocity_mean: f64,
-    pub velocity_std: f64,
-    pub x4_abs_mean: f64,
-    pub iteration_us: f64,
 }
 
 /// A controller ready to run, with the one config that its environment and it share.

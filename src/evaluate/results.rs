@@ -1,12 +1,26 @@
 //! Results of eval, compare and Table 1: `episodes.csv` and `table.csv` (through the `csv`
 //! crate), `results.json`, and the printed table.
 
-use super::Row;
 use crate::episode::EpisodeMetrics;
 use anyhow::Result;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
+
+/// One row of Table 1.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    pub path: String,
+    pub controller: String,
+    pub model: Option<String>,
+    pub episodes: usize,
+    pub successes: usize,
+    pub success_rate: f64,
+    pub velocity_mean: f64,
+    pub velocity_std: f64,
+    pub x4_abs_mean: f64,
+    pub iteration_us: f64,
+}
 
 /// One `episodes.csv` row.
 #[derive(Serialize)]

@@ -4,7 +4,7 @@
 
 use super::polyline::{P2, Polyline, norm, sub, wrap_angle};
 use super::spec::{BranchSpec, PathError, PathSpec, SegmentSpec};
-use super::{Branch, Track};
+use super::model::{Branch, Pose, Track};
 
 /// Vertex spacing of the sampled geometry, m.
 pub const SPACING: f64 = 0.01;
@@ -58,96 +58,108 @@ impl Turtle {
         }
         *budget -= len;
         match *seg {
-            SegmentSpec::Line { length } => {
-                if !(length.is_finite() && length > 0.0) {
-                    return Err(format!("{at}: line length must be > 0 m, got {length}"));
-                }
-                let n = (length / SPACING * 4.0).ceil().max(1.0) as usize;
-                let (dx, dy) = (self.h.cos(), self.h.sin());
-                let p0 = self.p;
-                for i in 1..=n {
-                    let t = length * i as f64 / n as f64;
-                    self.pts.push([p0[0] + t * dx, p0[1] + t * dy]);
-                }
-                self.p = *self.pts.last().unwrap();
-            }
-            SegmentSpec::Arc { radius, angle } => {
-                if !(radius.is_finite() && radius > 0.0) {
-                    return Err(format!("{at}: arc radius must be > 0 m, got {radius}"));
-                }
-                if !(angle.is_finite() && angle != 0.0) {
-                    return Err(format!("{at}: arc angle must be non-zero degrees"));
-                }
-                let sign = angle.signum();
-                let sweep = angle.to_radians();
-                // Centre to the left (sign > 0) or right of the heading.
-                let c = [
-                    self.p[0] - sign * radius * self.h.sin(),
-                    self.p[1] + sign * radius * self.h.cos(),
-                ];
-                let a0 = (self.p[1] - c[1]).atan2(self.p[0] - c[0]);
-                let n = ((radius * sweep.abs()) / SPACING * 4.0).ceil().max(2.0) as usize;
-                for i in 1..=n {
-                    let a = a0 + sweep * i as f64 / n as f64;
-                    self.pts
-                        .push([c[0] + radius * a.cos(), c[1] + radius * a.sin()]);
-                }
-                self.p = *self.pts.last().unwrap();
-                self.h = wrap_angle(self.h + sweep);
-            }
+            SegmentSpec::Line { length } => self.line(length, at),
+            SegmentSpec::Arc { radius, angle } => self.arc(radius, angle, at),
             SegmentSpec::Spline {
                 ref points,
                 end_heading,
-            } => {
-                if points.is_empty() {
-                    return Err(format!("{at}: spline needs at least one point"));
-                }
-                let mut knots = vec![self.p];
-                knots.extend(points.iter().copied());
-                let n = knots.len();
-                let chord = |i: usize| norm(sub(knots[i + 1], knots[i]));
-                let end_h = end_heading.map(f64::to_radians).unwrap_or_else(|| {
-                    let d = sub(knots[n - 1], knots[n - 2]);
-                    d[1].atan2(d[0])
-                });
-                // Tangent directions: the current heading, Catmull-Rom inside, end_heading.
-                let dir = |i: usize| -> f64 {
-                    if i == 0 {
-                        self.h
-                    } else if i == n - 1 {
-                        end_h
-                    } else {
-                        let d = sub(knots[i + 1], knots[i - 1]);
-                        d[1].atan2(d[0])
-                    }
-                };
-                for i in 0..n - 1 {
-                    let (p0, p1) = (knots[i], knots[i + 1]);
-                    let l = chord(i);
-                    if l < 1e-6 {
-                        return Err(format!("{at}: spline points {i} and {} coincide", i + 1));
-                    }
-                    let (d0, d1) = (dir(i), dir(i + 1));
-                    let m0 = [l * d0.cos(), l * d0.sin()];
-                    let m1 = [l * d1.cos(), l * d1.sin()];
-                    let steps = (l / SPACING * 4.0).ceil().max(4.0) as usize;
-                    for k in 1..=steps {
-                        let t = k as f64 / steps as f64;
-                        let (t2, t3) = (t * t, t * t * t);
-                        let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
-                        let h10 = t3 - 2.0 * t2 + t;
-                        let h01 = -2.0 * t3 + 3.0 * t2;
-                        let h11 = t3 - t2;
-                        self.pts.push([
-                            h00 * p0[0] + h10 * m0[0] + h01 * p1[0] + h11 * m1[0],
-                            h00 * p0[1] + h10 * m0[1] + h01 * p1[1] + h11 * m1[1],
-                        ]);
-                    }
-                }
-                self.p = *self.pts.last().unwrap();
-                self.h = end_h;
+            } => self.spline(points, end_heading, at),
+        }
+    }
+
+    /// A straight of `length` m along the current heading.
+    fn line(&mut self, length: f64, at: &str) -> Result<(), String> {
+        if !(length.is_finite() && length > 0.0) {
+            return Err(format!("{at}: line length must be > 0 m, got {length}"));
+        }
+        let n = (length / SPACING * 4.0).ceil().max(1.0) as usize;
+        let (dx, dy) = (self.h.cos(), self.h.sin());
+        let p0 = self.p;
+        for i in 1..=n {
+            let t = length * i as f64 / n as f64;
+            self.pts.push([p0[0] + t * dx, p0[1] + t * dy]);
+        }
+        self.p = *self.pts.last().unwrap();
+        Ok(())
+    }
+
+    /// An arc of `radius` m turning `angle` degrees (> 0 left).
+    fn arc(&mut self, radius: f64, angle: f64, at: &str) -> Result<(), String> {
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(format!("{at}: arc radius must be > 0 m, got {radius}"));
+        }
+        if !(angle.is_finite() && angle != 0.0) {
+            return Err(format!("{at}: arc angle must be non-zero degrees"));
+        }
+        let sign = angle.signum();
+        let sweep = angle.to_radians();
+        // Centre to the left (sign > 0) or right of the heading.
+        let c = [
+            self.p[0] - sign * radius * self.h.sin(),
+            self.p[1] + sign * radius * self.h.cos(),
+        ];
+        let a0 = (self.p[1] - c[1]).atan2(self.p[0] - c[0]);
+        let n = ((radius * sweep.abs()) / SPACING * 4.0).ceil().max(2.0) as usize;
+        for i in 1..=n {
+            let a = a0 + sweep * i as f64 / n as f64;
+            self.pts
+                .push([c[0] + radius * a.cos(), c[1] + radius * a.sin()]);
+        }
+        self.p = *self.pts.last().unwrap();
+        self.h = wrap_angle(self.h + sweep);
+        Ok(())
+    }
+
+    /// A Catmull-Rom spline through `points` (m) from the current point, leaving along the
+    /// current heading and ending along `end_heading` (degrees) or its last chord.
+    fn spline(&mut self, points: &[P2], end_heading: Option<f64>, at: &str) -> Result<(), String> {
+        if points.is_empty() {
+            return Err(format!("{at}: spline needs at least one point"));
+        }
+        let mut knots = vec![self.p];
+        knots.extend(points.iter().copied());
+        let n = knots.len();
+        let chord = |i: usize| norm(sub(knots[i + 1], knots[i]));
+        let end_h = end_heading.map(f64::to_radians).unwrap_or_else(|| {
+            let d = sub(knots[n - 1], knots[n - 2]);
+            d[1].atan2(d[0])
+        });
+        // Tangent directions: the current heading, Catmull-Rom inside, end_heading.
+        let dir = |i: usize| -> f64 {
+            if i == 0 {
+                self.h
+            } else if i == n - 1 {
+                end_h
+            } else {
+                let d = sub(knots[i + 1], knots[i - 1]);
+                d[1].atan2(d[0])
+            }
+        };
+        for i in 0..n - 1 {
+            let (p0, p1) = (knots[i], knots[i + 1]);
+            let l = chord(i);
+            if l < 1e-6 {
+                return Err(format!("{at}: spline points {i} and {} coincide", i + 1));
+            }
+            let (d0, d1) = (dir(i), dir(i + 1));
+            let m0 = [l * d0.cos(), l * d0.sin()];
+            let m1 = [l * d1.cos(), l * d1.sin()];
+            let steps = (l / SPACING * 4.0).ceil().max(4.0) as usize;
+            for k in 1..=steps {
+                let t = k as f64 / steps as f64;
+                let (t2, t3) = (t * t, t * t * t);
+                let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+                let h10 = t3 - 2.0 * t2 + t;
+                let h01 = -2.0 * t3 + 3.0 * t2;
+                let h11 = t3 - t2;
+                self.pts.push([
+                    h00 * p0[0] + h10 * m0[0] + h01 * p1[0] + h11 * m1[0],
+                    h00 * p0[1] + h10 * m0[1] + h01 * p1[1] + h11 * m1[1],
+                ]);
             }
         }
+        self.p = *self.pts.last().unwrap();
+        self.h = end_h;
         Ok(())
     }
 }
@@ -210,7 +222,7 @@ pub fn build(spec: &PathSpec, file: &str, fallback_name: &str) -> Result<Track, 
         line_width: *spec.line_width.get_ref(),
         main,
         branches,
-        start: super::Pose {
+        start: Pose {
             x: start[0],
             y: start[1],
             theta: h0,
@@ -276,7 +288,7 @@ fn build_branch(b: &BranchSpec, main: &Polyline, at: &str) -> Result<Polyline, S
 
 #[cfg(test)]
 mod tests {
-    use crate::track::Track;
+    use crate::track::model::Track;
 
     fn circle(radius: f64) -> String {
         format!(
