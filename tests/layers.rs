@@ -41,7 +41,10 @@ fn sources() -> BTreeMap<PathBuf, String> {
                     .map(|l| l.split("//").next().unwrap_or(""))
                     .collect::<Vec<_>>()
                     .join("\n");
-                out.insert(p.strip_prefix(env!("CARGO_MANIFEST_DIR")).unwrap().into(), code);
+                out.insert(
+                    p.strip_prefix(env!("CARGO_MANIFEST_DIR")).unwrap().into(),
+                    code,
+                );
             }
         }
     }
@@ -104,7 +107,8 @@ fn paths_after<'a>(code: &'a str, prefix: &'a str) -> impl Iterator<Item = Vec<S
 
 /// Code before an inline `mod tests` (where `super::` means the file itself).
 fn without_inline_tests(code: &str) -> &str {
-    code.find("#[cfg(test)]\nmod tests").map_or(code, |i| &code[..i])
+    code.find("#[cfg(test)]\nmod tests")
+        .map_or(code, |i| &code[..i])
 }
 
 fn import_graph(files: &BTreeMap<PathBuf, String>) -> BTreeSet<(PathBuf, PathBuf)> {
@@ -170,20 +174,32 @@ fn layers_only_point_down() {
     }
     upward.sort();
     upward.dedup();
-    assert!(upward.is_empty(), "imports against the flow:\n{}", upward.join("\n"));
+    assert!(
+        upward.is_empty(),
+        "imports against the flow:\n{}",
+        upward.join("\n")
+    );
 }
 
 #[test]
 fn no_two_files_import_each_other() {
     let files = sources();
     let edges = import_graph(&files);
-    assert!(edges.len() > 100, "the scan found only {} imports", edges.len());
+    assert!(
+        edges.len() > 100,
+        "the scan found only {} imports",
+        edges.len()
+    );
     let mutual: Vec<String> = edges
         .iter()
         .filter(|(a, b)| a < b && edges.contains(&(b.clone(), a.clone())))
         .map(|(a, b)| format!("{} <-> {}", a.display(), b.display()))
         .collect();
-    assert!(mutual.is_empty(), "files that import each other:\n{}", mutual.join("\n"));
+    assert!(
+        mutual.is_empty(),
+        "files that import each other:\n{}",
+        mutual.join("\n")
+    );
 }
 
 #[test]
@@ -192,7 +208,11 @@ fn vision_and_control_never_see_the_simulator() {
     for (file, code) in &files {
         let top = &module_of(file)[0];
         if ["vision", "control", "camera"].contains(&top.as_str()) {
-            assert!(!code.contains("crate::sim"), "{} imports the simulator", file.display());
+            assert!(
+                !code.contains("crate::sim"),
+                "{} imports the simulator",
+                file.display()
+            );
         }
     }
 }

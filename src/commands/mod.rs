@@ -163,4 +163,3 @@ pub fn exit_code(err: &anyhow::Error) -> i32 {
     });
     if input { exit::BAD_INPUT } else { exit::FAILED }
 }
-

@@ -1,7 +1,7 @@
 //! `sacpid render`: the camera frame at a point of the main loop.
 
-use crate::error::InputError;
 use crate::config::Config;
+use crate::error::InputError;
 use crate::sim::Renderer;
 use crate::track::Track;
 use anyhow::Result;

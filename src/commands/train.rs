@@ -3,8 +3,8 @@
 //! writes metrics.csv and the progress bar per episode, handles Ctrl-C and `--resume`, and
 //! saves the final model in `models/<name>/`.
 
-use crate::error::InputError;
 use crate::config::Config;
+use crate::error::InputError;
 use crate::report::Progress;
 use crate::report::training::{METRICS_HEADER, plots};
 use crate::sac::training::checkpoint;
@@ -196,8 +196,7 @@ fn train_with_progress(
                 e.updates as f64 / dt,
                 eval.map_or(String::new(), |e| format!(" | eval {:.0}%", 100.0 * e))
             ));
-            bar.item_done(Some(e.success));
-            bar.line_now();
+            bar.item_done_with_line(Some(e.success));
             Ok(())
         })
     })?;

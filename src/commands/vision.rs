@@ -1,9 +1,9 @@
 //! `sacpid vision`: run the pipeline on one frame (rendered at a track pose, or any PNG/JPEG
 //! from a real camera), print the state and write the debug picture.
 
-use crate::error::InputError;
 use crate::camera::Calibration;
 use crate::config::Config;
+use crate::error::InputError;
 use crate::sim::Renderer;
 use crate::track::Track;
 use crate::vision::Pipeline;

@@ -41,6 +41,8 @@ struct Counts {
     successes: u64,
     msg: String,
     last_line: Option<Instant>,
+    /// Items finished since the last plain line.
+    unreported: bool,
 }
 
 /// A progress report over `total` items (episodes, candidates, samples).
@@ -92,6 +94,7 @@ impl Progress {
                 successes: 0,
                 msg: String::new(),
                 last_line: None,
+                unreported: false,
             }),
         }
     }
@@ -124,6 +127,17 @@ impl Progress {
 
     /// One item finished (`success`: `None` where items have no success).
     pub fn item_done(&self, success: Option<bool>) {
+        self.count(success);
+        self.maybe_line(false);
+    }
+
+    /// One item finished, and a plain line for it now (a training episode's end).
+    pub fn item_done_with_line(&self, success: Option<bool>) {
+        self.count(success);
+        self.maybe_line(true);
+    }
+
+    fn count(&self, success: Option<bool>) {
         {
             let mut c = self.counts();
             c.pos += 1;
@@ -131,15 +145,10 @@ impl Progress {
             c.judged += u64::from(success.is_some());
             c.successes += u64::from(success == Some(true));
         }
+        self.counts().unreported = true;
         if let Some(b) = &self.bar {
             b.inc(1);
         }
-        self.maybe_line(false);
-    }
-
-    /// Print a plain line now (plain style only), e.g. at a training episode's end.
-    pub fn line_now(&self) {
-        self.maybe_line(true);
     }
 
     fn maybe_line(&self, force: bool) {
@@ -152,6 +161,7 @@ impl Progress {
             return;
         }
         c.last_line = Some(Instant::now());
+        c.unreported = false;
         eprintln!("{}", self.plain_line(&c));
     }
 
@@ -182,7 +192,7 @@ impl Progress {
         if let Some(b) = &self.bar {
             b.finish_and_clear();
         }
-        if self.style == Style::Plain && self.counts().done > 0 {
+        if self.counts().unreported {
             self.maybe_line(true);
         }
     }
@@ -192,7 +202,7 @@ impl Progress {
         if let Some(b) = &self.bar {
             b.abandon();
         }
-        if self.style == Style::Plain {
+        if self.counts().unreported {
             self.maybe_line(true);
         }
     }

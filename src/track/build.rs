@@ -2,9 +2,9 @@
 //!
 //! Checks that need geometry live here (the loop must close, radii must be positive).
 
+use super::model::{Branch, Pose, Track};
 use super::polyline::{P2, Polyline, norm, sub, wrap_angle};
 use super::spec::{BranchSpec, PathError, PathSpec, SegmentSpec};
-use super::model::{Branch, Pose, Track};
 
 /// Vertex spacing of the sampled geometry, m.
 pub const SPACING: f64 = 0.01;

@@ -217,7 +217,6 @@ impl Track {
             .to_string();
         Self::from_toml(&text, name_or_file, &stem)
     }
-
 }
 
 /// Refuse held-out suite paths for training and tuning unless the user insists.
