@@ -53,6 +53,9 @@ pub struct EpisodeMetrics {
 pub trait Observer {
     /// An episode starts: `env.frame()` is its first frame.
     fn start(&mut self, env: &Env, seed: u64);
+    /// A control period begins: `env.frame()` is the frame the controller is about to answer
+    /// (`sim-robot` sends it to the robot process here).
+    fn frame(&mut self, _env: &Env) {}
     /// The controller answered `out` to `state`, computed from `env.frame()`.
     fn act(&mut self, env: &Env, state: Option<&State>, out: &Output);
     /// The environment's answer to that command.
@@ -123,6 +126,9 @@ pub fn run<'o>(
     }
     let (mut steps, mut ret, mut sum_x4, mut max_x4, mut iter_us) = (0usize, 0.0, 0.0, 0.0f64, 0.0);
     loop {
+        if let Some(o) = obs.as_deref_mut() {
+            o.frame(env);
+        }
         let t0 = Instant::now();
         let out = ctrl.step(state.as_ref());
         let ctrl_us = t0.elapsed().as_secs_f64() * 1e6;

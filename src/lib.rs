@@ -11,6 +11,7 @@ pub mod cli;
 pub mod commands;
 pub mod config;
 pub mod control;
+pub mod deploy;
 pub mod env;
 pub mod episode;
 pub mod error;

@@ -19,6 +19,7 @@ const LAYERS: &[&[&str]] = &[
     &["episode"],
     &["record", "report", "rundir"],
     &["tune", "train", "evaluate"],
+    &["deploy"],
     &["commands"],
     &["cli"],
 ];

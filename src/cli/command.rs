@@ -12,7 +12,7 @@ fn path_list(path: Option<String>) -> String {
 }
 
 impl ConfigArgs {
-    fn overrides(&self) -> Overrides {
+    pub(super) fn overrides(&self) -> Overrides {
         Overrides {
             file: self.config.clone(),
             set: self.set.clone(),
@@ -31,7 +31,7 @@ fn at_least_one_episode(episodes: usize) -> Result<()> {
 }
 
 /// The built-in defaults with `--config` and `--set` applied.
-fn load_config(a: &ConfigArgs) -> Result<Config> {
+pub(super) fn load_config(a: &ConfigArgs) -> Result<Config> {
     Config::load(a.config.as_deref(), &a.set).context("loading the configuration")
 }
 
@@ -46,6 +46,8 @@ pub(super) fn from_cli(cli: Cli) -> Result<Command> {
         Cmd::Eval(a) => eval(a),
         Cmd::Compare(a) => compare(a),
         Cmd::Replay(a) => replay(a),
+        Cmd::Drive(a) => super::deploy::drive(a),
+        Cmd::SimRobot(a) => super::deploy::sim_robot(a),
         Cmd::Tune(a) => tune(a),
         Cmd::Bench(a) => bench(a),
         Cmd::Config(a) => config(a),

@@ -66,6 +66,12 @@ enum Cmd {
     /// command with what was recorded (exit 1 beyond the tolerance, 2 on a bad file); on a
     /// frames-only MCAP (a real robot's camera log) write the commands it would have sent.
     Replay(ReplayCli),
+    /// Drive a robot: frames from a camera, the vision pipeline and a controller, (v, w)
+    /// commands to the robot in JSON lines, behind ramp, clamps, lost-line stop and watchdog.
+    Drive(deploy::DriveCli),
+    /// The simulator as a robot process: camera frames out, commands in, odometry back, and
+    /// the episode's result at the end (stands in for a robot under `sacpid drive`).
+    SimRobot(deploy::SimRobotCli),
     /// Find the best fixed gains for paths (the strongest non-learning baseline) and write a
     /// config that `eval --controller pid --config F` uses.
     Tune(TuneCli),
@@ -392,6 +398,7 @@ struct ConfigCli {
 }
 
 mod command;
+mod deploy;
 use crate::commands::Command;
 use command::from_cli;
 

@@ -5,10 +5,12 @@ mod bench;
 pub mod bench_torch;
 pub mod bench_train;
 pub mod compare;
+pub mod drive;
 pub mod eval;
 mod paths;
 mod render;
 pub mod replay;
+pub mod sim_robot;
 pub mod table1;
 pub mod train;
 pub mod tune;
@@ -87,6 +89,14 @@ pub enum Command {
         config: Config,
         args: replay::ReplayArgs,
     },
+    Drive {
+        config: Config,
+        args: drive::DriveArgs,
+    },
+    SimRobot {
+        config: Config,
+        args: sim_robot::SimRobotArgs,
+    },
 }
 
 /// Run one command.
@@ -122,6 +132,8 @@ pub fn run(cmd: Command) -> Result<()> {
         Command::Compare { config, args } => compare::run(&config, &args),
         Command::Table1 { config, args } => table1::run(&config, &args),
         Command::Replay { config, args } => replay::run(&config, &args),
+        Command::Drive { config, args } => drive::run(&config, &args),
+        Command::SimRobot { config, args } => sim_robot::run(&config, &args),
         Command::Bench {
             config,
             what,

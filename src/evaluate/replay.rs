@@ -200,11 +200,18 @@ pub fn open(cli_cfg: &Config, args: &ReplayArgs) -> Result<(Recording, Session)>
         ))
         .into());
     }
-    let cfg = match reader::config(&rec)? {
-        Some(c) => args
+    // The recording's config; for a robot's log (none recorded) with a model, the model's own
+    // config, as `eval --model` and `drive --model` run it; else the command line's.
+    let cfg = match (reader::config(&rec)?, &args.controller) {
+        (Some(c), _) => args
             .overrides
             .apply(&c, &format!("config of {}", args.file.display()))?,
-        None => cli_cfg.clone(),
+        (None, Some(ControllerChoice::Model(m))) => {
+            let model = crate::sac::Model::open(m)?;
+            let origin = format!("model config {}", model.dir.join("config.toml").display());
+            args.overrides.apply(&model.config, &origin)?
+        }
+        (None, _) => cli_cfg.clone(),
     };
     let choice = choose_controller(&rec, args)?;
     let ctrl = build_controller(&choice, &cfg)?;

@@ -1,0 +1,237 @@
+//! Camera sources for `drive --camera SRC`, each read on its own thread and handed to the
+//! drive loop as [`Event`]s over a small bounded channel (memory stays bounded by a few
+//! frames):
+//!
+//! - `pipe:-`: concatenated PNG or JPEG images on stdin (ffmpeg's `image2pipe`, GStreamer's
+//!   `fdsink`, `rpicam-vid --codec mjpeg -o -`);
+//! - `tcp:HOST:PORT`: the same stream over TCP (drive connects, retrying for a few seconds);
+//! - `dir:FOLDER`: the folder's PNG and JPEG files in name order;
+//! - `mcap:FILE`: the `/camera/image` frames of a recording or a robot's log, with the
+//!   recorded `/robot/velocity` as odometry when present.
+//!
+//! `v4l:` and `ros2:` need the binary built with the matching cargo feature.
+
+use super::frames::{Piece, Splitter};
+use crate::error::InputError;
+use crate::record::msg::Velocity;
+use std::io::Read;
+use std::net::TcpStream;
+use std::path::PathBuf;
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::time::{Duration, Instant};
+
+/// Where frames come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SourceSpec {
+    Pipe,
+    Tcp(String),
+    Dir(PathBuf),
+    Mcap(PathBuf),
+}
+
+impl SourceSpec {
+    /// Parse `--camera`.
+    pub fn parse(s: &str) -> Result<Self, InputError> {
+        let (kind, rest) = s.split_once(':').unwrap_or((s, ""));
+        match (kind, rest) {
+            ("pipe", "-") => Ok(SourceSpec::Pipe),
+            ("tcp", a) if a.contains(':') => Ok(SourceSpec::Tcp(a.to_string())),
+            ("dir", d) if !d.is_empty() => Ok(SourceSpec::Dir(d.into())),
+            ("mcap", f) if !f.is_empty() => Ok(SourceSpec::Mcap(f.into())),
+            ("v4l", _) | ("ros2", _) => Err(InputError(format!(
+                "--camera {s}: this sacpid was built without the `{kind}` feature; rebuild with \
+                 `cargo build --release --features {kind}`, or pipe the camera in: \
+                 `ffmpeg -f v4l2 -i /dev/video0 -f image2pipe -vcodec mjpeg - | sacpid drive --camera pipe:- ...`"
+            ))),
+            _ => Err(InputError(format!(
+                "--camera {s}: expected pipe:-, tcp:HOST:PORT, dir:FOLDER or mcap:FILE"
+            ))),
+        }
+    }
+}
+
+/// What a source delivers.
+#[derive(Debug)]
+pub enum Event {
+    /// One encoded image, when its last byte arrived, with the odometry recorded with it.
+    Frame {
+        bytes: Vec<u8>,
+        at: Instant,
+        odom: Option<Velocity>,
+    },
+    /// Bytes that were no image (skipped garbage, a cut or oversized image).
+    Bad(String),
+    /// The stream ended.
+    End,
+    /// The source failed while reading (the message names it).
+    Failed(String),
+}
+
+/// A running source: its events.
+pub struct Source {
+    pub events: Receiver<Event>,
+}
+
+fn spawn(f: impl FnOnce(SyncSender<Event>) + Send + 'static) -> Source {
+    let (tx, rx) = sync_channel(2);
+    std::thread::Builder::new()
+        .name("sacpid-camera".into())
+        .spawn(move || f(tx))
+        .expect("spawning the camera thread");
+    Source { events: rx }
+}
+
+/// Split a byte stream into frames until it ends or the drive loop goes away.
+fn read_stream(mut r: impl Read, name: String, tx: SyncSender<Event>) {
+    let mut split = Splitter::new();
+    let mut buf = vec![0u8; 64 << 10];
+    loop {
+        let n = match r.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => {
+                let _ = tx.send(Event::Failed(format!("reading {name}: {e}")));
+                return;
+            }
+        };
+        split.push(&buf[..n]);
+        while let Some(p) = split.next_piece() {
+            let ev = match p {
+                Piece::Image(bytes) => Event::Frame {
+                    bytes,
+                    at: Instant::now(),
+                    odom: None,
+                },
+                Piece::Garbage(n) => Event::Bad(format!("{n} bytes of {name} that are no image")),
+            };
+            if tx.send(ev).is_err() {
+                return;
+            }
+        }
+    }
+    if let Some(Piece::Garbage(n)) = split.finish() {
+        let _ = tx.send(Event::Bad(format!(
+            "{n} bytes of a cut image at the end of {name}"
+        )));
+    }
+    let _ = tx.send(Event::End);
+}
+
+/// Connect to `addr`, retrying for `wait` (the camera process may still be starting).
+fn connect(addr: &str, wait: Duration) -> Result<TcpStream, InputError> {
+    let t0 = Instant::now();
+    loop {
+        match TcpStream::connect(addr) {
+            Ok(s) => return Ok(s),
+            Err(e) if t0.elapsed() >= wait => {
+                return Err(InputError(format!(
+                    "--camera tcp:{addr}: cannot connect: {e}"
+                )));
+            }
+            Err(_) => std::thread::sleep(Duration::from_millis(50)),
+        }
+    }
+}
+
+/// The PNG and JPEG files of `dir` in name order.
+fn image_files(dir: &std::path::Path) -> Result<Vec<PathBuf>, InputError> {
+    let rd = std::fs::read_dir(dir)
+        .map_err(|e| InputError(format!("--camera dir:{}: {e}", dir.display())))?;
+    let mut files: Vec<PathBuf> = rd
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension()
+                .and_then(|x| x.to_str())
+                .is_some_and(|x| matches!(x.to_ascii_lowercase().as_str(), "png" | "jpg" | "jpeg"))
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(InputError(format!(
+            "--camera dir:{}: no PNG or JPEG files",
+            dir.display()
+        )));
+    }
+    Ok(files)
+}
+
+/// Open a source: errors (no such folder, nothing listening) come back at once.
+pub fn open(spec: &SourceSpec) -> anyhow::Result<Source> {
+    Ok(match spec.clone() {
+        SourceSpec::Pipe => spawn(|tx| read_stream(std::io::stdin().lock(), "stdin".into(), tx)),
+        SourceSpec::Tcp(addr) => {
+            let s = connect(&addr, Duration::from_secs(5))?;
+            spawn(move |tx| read_stream(s, format!("tcp:{addr}"), tx))
+        }
+        SourceSpec::Dir(dir) => {
+            let files = image_files(&dir)?;
+            spawn(move |tx| {
+                for f in files {
+                    let ev = match std::fs::read(&f) {
+                        Ok(bytes) => Event::Frame {
+                            bytes,
+                            at: Instant::now(),
+                            odom: None,
+                        },
+                        Err(e) => Event::Bad(format!("{}: {e}", f.display())),
+                    };
+                    if tx.send(ev).is_err() {
+                        return;
+                    }
+                }
+                let _ = tx.send(Event::End);
+            })
+        }
+        SourceSpec::Mcap(file) => {
+            let frames = super::mcap_frames::open(&file)?;
+            spawn(move |tx| {
+                for f in frames {
+                    let ev = match f {
+                        Ok((bytes, odom)) => Event::Frame {
+                            bytes,
+                            at: Instant::now(),
+                            odom,
+                        },
+                        Err(e) => Event::Failed(format!("{e:#}")),
+                    };
+                    let failed = matches!(ev, Event::Failed(_));
+                    if tx.send(ev).is_err() || failed {
+                        return;
+                    }
+                }
+                let _ = tx.send(Event::End);
+            })
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specs_parse_and_bad_ones_say_what_is_expected() {
+        assert_eq!(SourceSpec::parse("pipe:-").unwrap(), SourceSpec::Pipe);
+        assert_eq!(
+            SourceSpec::parse("tcp:127.0.0.1:5000").unwrap(),
+            SourceSpec::Tcp("127.0.0.1:5000".into())
+        );
+        assert_eq!(
+            SourceSpec::parse("dir:frames").unwrap(),
+            SourceSpec::Dir("frames".into())
+        );
+        assert!(
+            SourceSpec::parse("webcam")
+                .unwrap_err()
+                .0
+                .contains("expected pipe:-")
+        );
+        assert!(
+            SourceSpec::parse("v4l:/dev/video0")
+                .unwrap_err()
+                .0
+                .contains("--features v4l")
+        );
+    }
+}
