@@ -79,30 +79,67 @@ fn file_of(module: &[String], files: &BTreeMap<PathBuf, String>) -> Option<PathB
     })
 }
 
-/// Identifier-ish path segments after each match of `prefix` (`crate::a::b` -> [a, b]).
+/// Leading identifier of `s` and the rest.
+fn ident(s: &str) -> (&str, &str) {
+    let n = s
+        .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .unwrap_or(s.len());
+    (&s[..n], &s[n..])
+}
+
+/// The module paths a `use` tree names from `rest` on: `a::b::C` -> [[a, b, C]],
+/// `a::{b, c::D}` -> [[a, b], [a, c, D]], `*` -> [[]] (the module itself).
+fn tree(rest: &str) -> Vec<Vec<String>> {
+    if rest.starts_with('*') {
+        return vec![Vec::new()];
+    }
+    if let Some(group) = rest.strip_prefix('{') {
+        // Top-level items up to the matching brace.
+        let (mut depth, mut start, mut out) = (0usize, 0usize, Vec::new());
+        for (k, c) in group.char_indices() {
+            match c {
+                '{' => depth += 1,
+                '}' if depth == 0 => {
+                    out.extend(tree(group[start..k].trim_start()));
+                    return out;
+                }
+                '}' => depth -= 1,
+                ',' if depth == 0 => {
+                    out.extend(tree(group[start..k].trim_start()));
+                    start = k + 1;
+                }
+                _ => {}
+            }
+        }
+        return out;
+    }
+    let (id, after) = ident(rest);
+    if id.is_empty() {
+        return Vec::new();
+    }
+    match after.strip_prefix("::") {
+        Some(more) => {
+            let subs = tree(more);
+            if subs.is_empty() {
+                vec![vec![id.to_string()]]
+            } else {
+                subs.into_iter()
+                    .map(|t| std::iter::once(id.to_string()).chain(t).collect())
+                    .collect()
+            }
+        }
+        None => vec![vec![id.to_string()]],
+    }
+}
+
+/// The module paths named after each match of `prefix` (`crate::`, `super::`).
 fn paths_after<'a>(code: &'a str, prefix: &'a str) -> impl Iterator<Item = Vec<String>> + 'a {
-    code.match_indices(prefix).filter_map(move |(i, _)| {
+    code.match_indices(prefix).flat_map(move |(i, _)| {
         let before = code[..i].chars().last();
         if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == ':') {
-            return None;
+            return Vec::new();
         }
-        let rest = &code[i + prefix.len()..];
-        let mut segs = Vec::new();
-        for piece in rest.split("::") {
-            let id: String = piece
-                .chars()
-                .take_while(|c| c.is_alphanumeric() || *c == '_')
-                .collect();
-            if id.is_empty() {
-                break;
-            }
-            let whole = id.len() == piece.len();
-            segs.push(id);
-            if !whole {
-                break;
-            }
-        }
-        (!segs.is_empty()).then_some(segs)
+        tree(&code[i + prefix.len()..])
     })
 }
 

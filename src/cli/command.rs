@@ -1,23 +1,15 @@
 //! The one place where clap's parsed arguments become typed [`Command`]s (with their resolved
 //! configs): one function per verb.
 
-use super::*;
+use super::args::*;
+use super::common::{PoseArgs, load_config};
 use crate::commands::Command;
-use crate::config::{Config, Layer, Overrides};
+use crate::config::{Config, Layer};
 use anyhow::{Context, Result};
 
 /// `--path P` or, without it, the paper's shipped paths.
 fn path_list(path: Option<String>) -> String {
     path.unwrap_or_else(|| "paper".into())
-}
-
-impl ConfigArgs {
-    pub(super) fn overrides(&self) -> Overrides {
-        Overrides {
-            file: self.config.clone(),
-            set: self.set.clone(),
-        }
-    }
 }
 
 /// `--episodes 0` is bad input, not one episode.
@@ -28,11 +20,6 @@ fn at_least_one_episode(episodes: usize) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// The built-in defaults with `--config` and `--set` applied.
-pub(super) fn load_config(a: &ConfigArgs) -> Result<Config> {
-    Config::load(a.config.as_deref(), &a.set).context("loading the configuration")
 }
 
 pub(super) fn from_cli(cli: Cli) -> Result<Command> {

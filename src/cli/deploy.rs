@@ -1,6 +1,6 @@
 //! The deployment verbs' arguments (`drive`, `sim-robot`) and their typed commands.
 
-use super::ConfigArgs;
+use super::common::{ConfigArgs, load_config};
 use crate::commands::Command;
 use crate::deploy::drive::OdomMode;
 use crate::deploy::sim_robot::{Clock, FramesOut};
@@ -109,7 +109,7 @@ fn address(flag: &str, value: &str, kind: &str) -> Result<String, InputError> {
 }
 
 pub(super) fn drive(a: DriveCli) -> Result<Command> {
-    let config = super::command::load_config(&a.cfg)?;
+    let config = load_config(&a.cfg)?;
     let controller = match (a.model, a.controller.as_deref()) {
         (Some(m), _) => ControllerChoice::Model(m),
         (None, Some("pid")) => ControllerChoice::Pid,
@@ -149,7 +149,7 @@ pub(super) fn drive(a: DriveCli) -> Result<Command> {
 }
 
 pub(super) fn sim_robot(a: SimRobotCli) -> Result<Command> {
-    let config = super::command::load_config(&a.cfg)?;
+    let config = load_config(&a.cfg)?;
     let frames = match a.frames.as_str() {
         "stdout" => FramesOut::Stdout,
         f => FramesOut::Tcp(address("--frames", f, "tcp").context("--frames")?),

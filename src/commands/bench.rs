@@ -84,6 +84,7 @@ pub fn closed_loop_table(cfg: &Config) -> Result<()> {
         black_box(dual.step(black_box(0.001 * (i % 100) as f64), 0.01, &k));
     }
     let dual_us = t0.elapsed().as_secs_f64() * 1e6 / n as f64;
+    let drive_us = drive_step_us(&frames)?;
     let pid_sps = closed_loop(cfg, track.clone(), &mut FixedPid::new(&cfg.control), 5000);
     let fuzzy_sps = closed_loop(cfg, track.clone(), &mut FuzzyPid::new(&cfg.control), 5000);
     println!("sacpid bench (path4, one thread; medians)");
@@ -109,12 +110,76 @@ pub fn closed_loop_table(cfg: &Config) -> Result<()> {
         "fuzzy PID step (2 Mamdani + dual PID)", fuzzy
     );
     println!("{:<40} {:>9.3} us", "dual PID step (mean)", dual_us);
+    match drive_us {
+        Some(us) => println!(
+            "{:<40} {:>9.1} us",
+            "drive: PNG -> command sent (general)", us
+        ),
+        None => println!(
+            "{:<40} {:>12}",
+            "drive: PNG -> command sent", "no models/general"
+        ),
+    }
     println!("{:<40} {:>9.0} steps/s", "closed loop, fixed PID", pid_sps);
     println!(
         "{:<40} {:>9.0} steps/s",
         "closed loop, fuzzy PID", fuzzy_sps
     );
     Ok(())
+}
+
+/// `drive`'s frame-to-command step with the shipped general, median us: decode a 128x72 PNG,
+/// vision, policy and dual PID, the guard, one JSON line sent as a UDP datagram on loopback.
+fn drive_step_us(frames: &[image::RgbImage]) -> Result<Option<f64>> {
+    use crate::deploy::guard::{Guard, Limits, Verdict};
+    use crate::deploy::wire::ToRobot;
+    let Ok(model) = crate::sac::Model::open("general") else {
+        return Ok(None);
+    };
+    let cfg = &model.config;
+    let mut ctrl = model.controller(cfg)?;
+    let pngs: Vec<Vec<u8>> = frames
+        .iter()
+        .map(|f| {
+            let mut c = std::io::Cursor::new(Vec::new());
+            f.write_to(&mut c, image::ImageFormat::Png)
+                .map(|_| c.into_inner())
+        })
+        .collect::<Result<_, _>>()?;
+    let calib = crate::camera::Calibration::from_config(&cfg.camera);
+    let mut pipe = Pipeline::new(calib, &cfg.vision);
+    let rx = std::net::UdpSocket::bind("127.0.0.1:0")?;
+    let tx = std::net::UdpSocket::bind("127.0.0.1:0")?;
+    let to = rx.local_addr()?;
+    let limits = Limits {
+        max_v: 0.7,
+        max_w: 2.44,
+        ramp_s: 0.0,
+        lost_stop: 5,
+    };
+    let mut guard = Guard::new(limits);
+    let mut buf = [0u8; 512];
+    rx.set_nonblocking(true)?;
+    Ok(Some(median_us(3000, |i| {
+        let img = image::load_from_memory(&pngs[i % pngs.len()])
+            .expect("own PNG")
+            .to_rgb8();
+        let p = pipe.process(&img, 0.3, 0.1);
+        let out = ctrl.step(p.state.as_ref());
+        let (v, w) = match guard.decide(i as f64 * 0.1, p.state.is_some(), out.v, out.w) {
+            Verdict::Drive { v, w } => (v, w),
+            Verdict::Stop(_) => (0.0, 0.0),
+        };
+        let m = ToRobot::Command {
+            seq: i as u64,
+            t: 0.0,
+            v,
+            w,
+            frame: Some(i as u64),
+        };
+        let _ = tx.send_to(m.to_line().as_bytes(), to);
+        while rx.recv(&mut buf).is_ok() {}
+    })))
 }
 
 /// The CPU's model name (from /proc/cpuinfo; "unknown" elsewhere).

@@ -2,7 +2,8 @@
 //! `--set key=value` overrides, and the key-by-key difference of two configs (what
 //! `eval --model` prints and refuses).
 
-use super::{CameraConfig, Config, ConfigError};
+use super::run::{Config, ConfigError};
+use super::sections::CameraConfig;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

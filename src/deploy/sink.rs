@@ -1,6 +1,7 @@
-//! Command sinks for `drive --robot SINK`: `stdout` (JSON lines) and `udp:HOST:PORT` (one
-//! datagram per message; the robot's odometry comes back on the same socket). `serial:` and
-//! `ros2:` need the binary built with the matching cargo feature.
+//! Command sinks for `drive --robot SINK`: `stdout` (JSON lines), `udp:HOST:PORT` (one
+//! datagram per message; the robot's odometry comes back on the same socket) and, built with
+//! `--features serial`, `serial:DEV@BAUD` (lines both ways). `ros2:` is not built in: bridge
+//! with `examples/ros2_bridge.py`.
 
 use super::wire::{Odometry, ToRobot, parse_odometry};
 use crate::error::InputError;
@@ -12,6 +13,8 @@ use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
 pub enum SinkSpec {
     Stdout,
     Udp(String),
+    /// Device and baud rate.
+    Serial(String, u32),
 }
 
 impl SinkSpec {
@@ -21,9 +24,22 @@ impl SinkSpec {
         match (kind, rest) {
             ("stdout", "") => Ok(SinkSpec::Stdout),
             ("udp", a) if a.contains(':') => Ok(SinkSpec::Udp(a.to_string())),
-            ("serial", _) | ("ros2", _) => Err(InputError(format!(
-                "--robot {s}: this sacpid was built without the `{kind}` feature; rebuild with \
-                 `cargo build --release --features {kind}`"
+            ("serial", d) if cfg!(feature = "serial") => {
+                let (dev, baud) = d.split_once('@').unwrap_or((d, "115200"));
+                let baud = baud.parse().map_err(|_| {
+                    InputError(format!(
+                        "--robot {s}: expected serial:DEV@BAUD, e.g. serial:/dev/ttyACM0@115200"
+                    ))
+                })?;
+                Ok(SinkSpec::Serial(dev.to_string(), baud))
+            }
+            ("serial", _) => Err(InputError(format!(
+                "--robot {s}: this sacpid was built without the `serial` feature; rebuild with \
+                 `cargo build --release --features serial`"
+            ))),
+            ("ros2", _) => Err(InputError(format!(
+                "--robot {s}: ROS 2 is reached through a bridge: `python3 examples/ros2_bridge.py -- \
+                 sacpid drive ... --camera pipe:- --robot stdout` publishes /cmd_vel"
             ))),
             _ => Err(InputError(format!(
                 "--robot {s}: expected stdout or udp:HOST:PORT"
@@ -35,7 +51,15 @@ impl SinkSpec {
 /// An open sink.
 pub enum Sink {
     Stdout(std::io::Stdout),
-    Udp { socket: UdpSocket, peer: SocketAddr },
+    Udp {
+        socket: UdpSocket,
+        peer: SocketAddr,
+    },
+    #[cfg(feature = "serial")]
+    Serial {
+        port: Box<dyn serialport::SerialPort>,
+        line: Vec<u8>,
+    },
 }
 
 impl Sink {
@@ -61,6 +85,21 @@ impl Sink {
                     .map_err(|e| bad(e.to_string()))?;
                 Ok(Sink::Udp { socket, peer })
             }
+            #[cfg(feature = "serial")]
+            SinkSpec::Serial(dev, baud) => {
+                let port = serialport::new(dev, *baud)
+                    .timeout(std::time::Duration::from_millis(1))
+                    .open()
+                    .map_err(|e| InputError(format!("--robot serial:{dev}@{baud}: {e}")))?;
+                Ok(Sink::Serial {
+                    port,
+                    line: Vec::new(),
+                })
+            }
+            #[cfg(not(feature = "serial"))]
+            SinkSpec::Serial(dev, _) => Err(InputError(format!(
+                "--robot serial:{dev}: built without the `serial` feature"
+            ))),
         }
     }
 
@@ -72,6 +111,12 @@ impl Sink {
                 let mut o = out.lock();
                 writeln!(o, "{line}")?;
                 o.flush()
+            }
+            #[cfg(feature = "serial")]
+            Sink::Serial { port, .. } => {
+                port.write_all(line.as_bytes())?;
+                port.write_all(b"\n")?;
+                port.flush()
             }
             Sink::Udp { socket, peer } => {
                 // A refused datagram (no robot listening yet) is reported by the kernel on a
@@ -86,6 +131,10 @@ impl Sink {
 
     /// The latest odometry received since the last call (UDP only); bad datagrams are counted.
     pub fn poll_odometry(&mut self, bad: &mut u64) -> Option<Odometry> {
+        #[cfg(feature = "serial")]
+        if let Sink::Serial { port, line } = self {
+            return poll_serial(port.as_mut(), line, bad);
+        }
         let Sink::Udp { socket, .. } = self else {
             return None;
         };
@@ -110,4 +159,33 @@ impl Sink {
     pub fn is_stdout(&self) -> bool {
         matches!(self, Sink::Stdout(_))
     }
+}
+
+/// Complete odometry lines read from a serial port so far (the latest wins).
+#[cfg(feature = "serial")]
+fn poll_serial(
+    port: &mut dyn serialport::SerialPort,
+    line: &mut Vec<u8>,
+    bad: &mut u64,
+) -> Option<Odometry> {
+    let mut latest = None;
+    let mut buf = [0u8; 1024];
+    while let Ok(n) = port.read(&mut buf) {
+        if n == 0 {
+            break;
+        }
+        for &b in &buf[..n] {
+            if b == b'\n' {
+                match std::str::from_utf8(line).ok().map(parse_odometry) {
+                    Some(Ok(o)) => latest = Some(o),
+                    _ if line.iter().all(u8::is_ascii_whitespace) => {}
+                    _ => *bad += 1,
+                }
+                line.clear();
+            } else if line.len() < 4096 {
+                line.push(b);
+            }
+        }
+    }
+    latest
 }
