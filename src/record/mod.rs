@@ -16,9 +16,12 @@
 //! A frames-only recording (e.g. from a real robot) needs `/camera/image` and, optionally,
 //! `/robot/velocity` (`sacpid.Velocity`, m/s and rad/s); `sacpid replay` runs a controller on it.
 
+pub mod items;
 pub mod msg;
 pub mod reader;
+pub mod ros2;
 pub mod schema;
+pub mod stream;
 pub mod writer;
 
 use crate::control::Output;

@@ -5,22 +5,13 @@
 //! to its last complete chunk and marked [`Recording::truncated`]; one that is not an MCAP
 //! file, or whose messages do not decode, is an [`InputError`] naming the file.
 
-use super::msg::{self, CompressedImage, EpisodeMsg, StepMsg, Velocity};
+use super::items::{Item, Items, Topics};
+pub use super::items::{RecFrame, RecStep};
+use super::msg::{self, EpisodeMsg};
 use crate::error::InputError;
 use anyhow::{Context, Result};
-use base64::Engine as _;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// One recorded control period with the frame it saw.
-#[derive(Debug, Clone)]
-pub struct RecStep {
-    pub msg: StepMsg,
-    /// Log time of the step in the file, ns.
-    pub log_time: u64,
-    /// Encoded camera frame (PNG or JPEG), if recorded.
-    pub image: Option<Vec<u8>>,
-}
 
 /// One recorded episode.
 #[derive(Debug, Clone)]
@@ -29,16 +20,6 @@ pub struct RecEpisode {
     /// None when the file ended (or Ctrl-C cut the run) before the episode did.
     pub end: Option<EpisodeMsg>,
     pub steps: Vec<RecStep>,
-}
-
-/// A frame of a frames-only recording.
-#[derive(Debug, Clone)]
-pub struct RecFrame {
-    /// Log time, ns.
-    pub log_time: u64,
-    pub image: Vec<u8>,
-    /// The latest `/robot/velocity` at or before the frame (None if there was none).
-    pub velocity: Option<Velocity>,
 }
 
 /// What a file holds.
@@ -64,128 +45,57 @@ impl Recording {
     }
 }
 
-fn bad(path: &Path, what: String) -> anyhow::Error {
-    InputError(format!("{}: {what}", path.display())).into()
-}
-
-fn decode<T: serde::de::DeserializeOwned>(
-    path: &Path,
-    topic: &str,
-    seq: u32,
-    data: &[u8],
-) -> Result<T> {
-    serde_json::from_slice(data).map_err(|e| {
-        bad(
-            path,
-            format!("message {seq} on {topic} does not decode: {e}"),
-        )
-    })
-}
-
-/// Read `path` whole.
+/// Read `path` whole (tests, small files). `replay` and `drive` stream with
+/// [`super::items::Items`] instead.
 pub fn open(path: &Path) -> Result<Recording> {
-    let buf = std::fs::read(path).map_err(|e| bad(path, format!("cannot read recording: {e}")))?;
-    if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
-        return Err(bad(
-            path,
-            "not an MCAP file (no MCAP magic at the start)".into(),
-        ));
-    }
-    let lenient = || mcap::read::Options::IgnoreEndMagic.into();
+    open_with(path, &Topics::default())
+}
+
+/// Read `path` whole, with these topic choices.
+pub fn open_with(path: &Path, topics: &Topics) -> Result<Recording> {
+    let mut items = Items::open(path, topics)?;
     let mut rec = Recording {
         path: path.to_path_buf(),
         ..Default::default()
     };
     // A complete file ends with the magic; otherwise it was cut (killed run, copy cut short).
-    if !buf.ends_with(mcap::MAGIC) {
+    if !super::stream::is_complete(path)? {
         rec.truncated = Some("no MCAP end magic: the file was cut short".into());
     }
-    // Metadata: the records before the first chunk.
-    for r in mcap::read::LinearReader::new_with_options(&buf, lenient())
-        .map_err(|e| bad(path, format!("unreadable MCAP: {e}")))?
-    {
-        match r {
-            Ok(mcap::records::Record::Metadata(m)) if m.name == msg::METADATA => {
-                rec.metadata = m.metadata;
-                break;
-            }
-            Ok(mcap::records::Record::Chunk { .. }) | Err(_) => break,
-            Ok(_) => {}
-        }
-    }
-    let stream = mcap::read::MessageStream::new_with_options(&buf, lenient())
-        .map_err(|e| bad(path, format!("unreadable MCAP: {e}")))?;
-    let b64 = base64::engine::general_purpose::STANDARD;
-    let mut velocity: Option<Velocity> = None;
-    let mut count = 0usize;
-    for m in stream {
-        let m = match m {
-            Ok(m) => m,
-            Err(e) => {
-                let why = format!("after {count} complete messages: {e}");
-                if rec.truncated.is_none() && count == 0 {
-                    return Err(bad(path, format!("corrupt MCAP: {e}")));
-                }
-                rec.truncated = Some(match rec.truncated {
-                    Some(t) => format!("{t}; read {why}"),
-                    None => format!("corrupt data {why}"),
-                });
-                break;
-            }
-        };
-        count += 1;
-        let topic = m.channel.topic.as_str();
-        *rec.topics.entry(topic.to_string()).or_insert(0) += 1;
-        match topic {
-            msg::CAMERA => {
-                let img: CompressedImage = decode(path, topic, m.sequence, &m.data)?;
-                let bytes = b64.decode(img.data.as_bytes()).map_err(|e| {
-                    bad(
-                        path,
-                        format!("message {} on {topic}: bad base64: {e}", m.sequence),
-                    )
-                })?;
-                rec.frames.push(RecFrame {
-                    log_time: m.log_time,
-                    image: bytes,
-                    velocity,
-                });
-            }
-            msg::VELOCITY => velocity = Some(decode(path, topic, m.sequence, &m.data)?),
-            msg::EPISODE => {
-                let e: EpisodeMsg = decode(path, topic, m.sequence, &m.data)?;
-                if e.event == "start" {
-                    rec.episodes.push(RecEpisode {
-                        start: e,
-                        end: None,
-                        steps: Vec::new(),
-                    });
-                } else if let Some(ep) = rec.episodes.last_mut() {
+    while let Some(it) = items.next_item()? {
+        match it {
+            Item::Metadata(m) => rec.metadata = m,
+            Item::EpisodeStart(e) => rec.episodes.push(RecEpisode {
+                start: e,
+                end: None,
+                steps: Vec::new(),
+            }),
+            Item::EpisodeEnd(e) => {
+                if let Some(ep) = rec.episodes.last_mut() {
                     ep.end = Some(e);
                 }
             }
-            msg::STEP => {
-                let s: StepMsg = decode(path, topic, m.sequence, &m.data)?;
-                // The frame the state came from moves into the step (held once, not twice).
-                let image = match rec.frames.last() {
-                    Some(f) if f.log_time == m.log_time => rec.frames.pop().map(|f| f.image),
-                    _ => None,
-                };
+            Item::Step(s) => {
                 let Some(ep) = rec.episodes.last_mut() else {
-                    return Err(bad(
-                        path,
-                        format!("step message {} before any episode start", m.sequence),
-                    ));
+                    return Err(InputError(format!(
+                        "{}: step message {} before any episode start",
+                        path.display(),
+                        s.msg.step
+                    ))
+                    .into());
                 };
-                ep.steps.push(RecStep {
-                    msg: s,
-                    log_time: m.log_time,
-                    image,
-                });
+                ep.steps.push(s);
             }
-            _ => {}
+            Item::Frame(f) => rec.frames.push(f),
         }
     }
+    if let Some(why) = items.cut.take() {
+        rec.truncated = Some(match rec.truncated {
+            Some(t) => format!("{t}; {why}"),
+            None => why,
+        });
+    }
+    rec.topics = std::mem::take(&mut items.topics);
     Ok(rec)
 }
 
