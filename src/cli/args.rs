@@ -300,6 +300,14 @@ pub(super) struct ReplayCli {
     /// Print one JSON object to stdout (the table goes to stderr).
     #[arg(long)]
     pub(super) json: bool,
+    /// The topic of the frames (default: /camera/image, or the one image topic of the file:
+    /// foxglove.CompressedImage, sensor_msgs/msg/CompressedImage or Image).
+    #[arg(long)]
+    pub(super) image_topic: Option<String>,
+    /// The topic of the measured velocity (default: /robot/velocity, or the one velocity
+    /// topic: nav_msgs/msg/Odometry or geometry_msgs/msg/TwistStamped).
+    #[arg(long)]
+    pub(super) velocity_topic: Option<String>,
     #[command(flatten)]
     pub(super) cfg: ConfigArgs,
 }

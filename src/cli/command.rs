@@ -313,6 +313,8 @@ fn replay(
         tolerance,
         allow_truncated,
         json,
+        image_topic,
+        velocity_topic,
         cfg,
     }: ReplayCli,
 ) -> Result<Command> {
@@ -339,6 +341,10 @@ fn replay(
             tolerance,
             allow_truncated,
             overrides: cfg.overrides(),
+            topics: crate::record::items::Topics {
+                image: image_topic,
+                velocity: velocity_topic,
+            },
         },
     })
 }

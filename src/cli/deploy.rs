@@ -55,6 +55,12 @@ pub(super) struct DriveCli {
     /// Send only stops; print the commands it would have sent (check a set-up first).
     #[arg(long)]
     dry_run: bool,
+    /// mcap: camera: the topic of the frames (default: found in the file).
+    #[arg(long)]
+    image_topic: Option<String>,
+    /// mcap: camera: the topic of the measured velocity (default: found in the file).
+    #[arg(long)]
+    velocity_topic: Option<String>,
     /// Print the report as one JSON object (to stderr when the robot is stdout).
     #[arg(long)]
     json: bool,
@@ -129,6 +135,10 @@ pub(super) fn drive(a: DriveCli) -> Result<Command> {
             overrides: a.cfg.overrides(),
             force: a.force,
             camera: SourceSpec::parse(&a.camera)?,
+            topics: crate::record::items::Topics {
+                image: a.image_topic,
+                velocity: a.velocity_topic,
+            },
             robot: SinkSpec::parse(&a.robot)?,
             odom: if a.odom == "cmd" {
                 OdomMode::Cmd

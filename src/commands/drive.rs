@@ -20,6 +20,8 @@ pub struct DriveArgs {
     pub overrides: Overrides,
     pub force: bool,
     pub camera: SourceSpec,
+    /// The topics of an `mcap:` camera.
+    pub topics: crate::record::items::Topics,
     pub robot: SinkSpec,
     pub odom: OdomMode,
     /// m/s and rad/s; None: the robot config's limits.
@@ -52,7 +54,7 @@ pub fn run(cli_cfg: &Config, args: &DriveArgs) -> Result<()> {
     if let Some(m) = &model {
         print_changes(m, &changes);
     }
-    let source = match source::open(&args.camera) {
+    let source = match source::open(&args.camera, &args.topics) {
         Ok(s) => s,
         Err(e) => {
             let _ = wire.stop("error", None);

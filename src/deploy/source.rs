@@ -157,7 +157,7 @@ fn image_files(dir: &std::path::Path) -> Result<Vec<PathBuf>, InputError> {
 }
 
 /// Open a source: errors (no such folder, nothing listening) come back at once.
-pub fn open(spec: &SourceSpec) -> anyhow::Result<Source> {
+pub fn open(spec: &SourceSpec, topics: &crate::record::items::Topics) -> anyhow::Result<Source> {
     Ok(match spec.clone() {
         SourceSpec::Pipe => spawn(|tx| read_stream(std::io::stdin().lock(), "stdin".into(), tx)),
         SourceSpec::Tcp(addr) => {
@@ -184,7 +184,7 @@ pub fn open(spec: &SourceSpec) -> anyhow::Result<Source> {
             })
         }
         SourceSpec::Mcap(file) => {
-            let frames = super::mcap_frames::open(&file)?;
+            let frames = super::mcap_frames::open(&file, topics)?;
             spawn(move |tx| {
                 for f in frames {
                     let ev = match f {

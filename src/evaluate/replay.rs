@@ -1,9 +1,10 @@
-//! Replay as a library: vision and a controller open-loop on a recording's frames.
+//! Replay as a library: vision and a controller open-loop on a recording's frames, read as
+//! a stream (memory bounded by a chunk, not the file; [`crate::record::items`]).
 //!
-//! On a sacpid recording ([`replay_steps`]) each step's frame goes through the vision
+//! On a sacpid recording (`Session::replay_step`) each step's frame goes through the vision
 //! pipeline with the recorded odometry, the controller answers it, and state, gains and
 //! command are compared with what was recorded, field by field ([`Diffs`]). On a frames-only
-//! file (a real robot's log, [`replay_frames`]) the controller runs on every frame; without
+//! file (a real robot's log, `Session::replay_frame`) the controller runs on every frame; without
 //! `/robot/velocity`, the odometry fed to vision is the previous command (as if the robot
 //! tracked it exactly), which only affects e_c through c_robot = w / v.
 
@@ -12,12 +13,13 @@ use crate::camera::Calibration;
 use crate::config::{Config, Overrides};
 use crate::control::{Controller, FixedPid, FuzzyPid};
 use crate::error::InputError;
+use crate::record::items::{Item, Items, RecFrame, RecStep, Topics};
 use crate::record::msg::{Command, EpisodeMsg, StepMsg, Velocity};
-use crate::record::reader::Recording;
-use crate::record::{Recorder, StepJob, reader};
+use crate::record::{Recorder, StepJob, stream};
 use crate::vision::Pipeline;
 use anyhow::{Result, bail};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Options of `sacpid replay`.
@@ -35,6 +37,8 @@ pub struct ReplayArgs {
     pub allow_truncated: bool,
     /// `--config`/`--set`, applied onto the recording's config (or the defaults).
     pub overrides: Overrides,
+    /// `--image-topic`, `--velocity-topic` (None: found in the file).
+    pub topics: Topics,
 }
 
 /// Names of the compared fields, in order.
@@ -166,14 +170,17 @@ pub struct Session {
 }
 
 /// The controller a replay runs: `--model`/`--controller`, else the one the recording names.
-fn choose_controller(rec: &Recording, args: &ReplayArgs) -> Result<ControllerChoice> {
-    let meta = |k: &str| rec.metadata.get(k).map(String::as_str);
-    Ok(match (&args.controller, meta("controller")) {
+fn choose_controller(
+    meta: &BTreeMap<String, String>,
+    args: &ReplayArgs,
+) -> Result<ControllerChoice> {
+    let get = |k: &str| meta.get(k).map(String::as_str);
+    Ok(match (&args.controller, get("controller")) {
         (Some(c), _) => c.clone(),
         (None, Some("pid")) => ControllerChoice::Pid,
         (None, Some("fuzzy")) => ControllerChoice::Fuzzy,
-        (None, Some(_)) if !meta("model").is_none_or(str::is_empty) => {
-            ControllerChoice::Model(rec.metadata["model"].clone())
+        (None, Some(_)) if !get("model").is_none_or(str::is_empty) => {
+            ControllerChoice::Model(meta["model"].clone())
         }
         _ => {
             return Err(InputError(format!(
@@ -186,23 +193,21 @@ fn choose_controller(rec: &Recording, args: &ReplayArgs) -> Result<ControllerCho
     })
 }
 
-/// Step 1: open the recording (refusing a truncated one unless allowed), resolve its config
-/// with the user's overrides, build the controller, vision and the output recording.
-pub fn open(cli_cfg: &Config, args: &ReplayArgs) -> Result<(Recording, Session)> {
-    let rec = reader::open(&args.file)?;
-    if let Some(why) = &rec.truncated
-        && !args.allow_truncated
-    {
-        return Err(InputError(format!(
-            "{} is truncated ({why}); a run killed mid-recording leaves such a file (named \
-             .part): pass --allow-truncated to replay the complete episodes in it",
-            args.file.display()
-        ))
-        .into());
-    }
-    // The recording's config; for a robot's log (none recorded) with a model, the model's own
-    // config, as `eval --model` and `drive --model` run it; else the command line's.
-    let cfg = match (reader::config(&rec)?, &args.controller) {
+/// The resolved config: the recording's; for a robot's log (none recorded) with a model, the
+/// model's own, as `eval --model` and `drive --model` run it; else the command line's.
+fn resolve_config(
+    cli_cfg: &Config,
+    meta: &BTreeMap<String, String>,
+    args: &ReplayArgs,
+) -> Result<Config> {
+    let recorded = match meta.get("config") {
+        Some(text) => {
+            let name = format!("{} (metadata `config`)", args.file.display());
+            Some(Config::from_toml_str(text, &name)?)
+        }
+        None => None,
+    };
+    Ok(match (recorded, &args.controller) {
         (Some(c), _) => args
             .overrides
             .apply(&c, &format!("config of {}", args.file.display()))?,
@@ -212,8 +217,32 @@ pub fn open(cli_cfg: &Config, args: &ReplayArgs) -> Result<(Recording, Session)>
             args.overrides.apply(&model.config, &origin)?
         }
         (None, _) => cli_cfg.clone(),
+    })
+}
+
+/// Step 1: open the recording as a stream (refusing a cut one unless allowed), read its
+/// metadata, resolve the config, build the controller, vision and the output recording.
+/// Returns the stream, the first item after the metadata, and the session.
+pub fn open(cli_cfg: &Config, args: &ReplayArgs) -> Result<(Items, Option<Item>, Session)> {
+    let mut items = Items::open(&args.file, &args.topics)?;
+    if !stream::is_complete(&args.file)? && !args.allow_truncated {
+        return Err(InputError(format!(
+            "{} is truncated (no MCAP end magic: the file was cut short); a run killed \
+             mid-recording leaves such a file (named .part): pass --allow-truncated to replay \
+             the complete episodes in it",
+            args.file.display()
+        ))
+        .into());
+    }
+    let mut meta = BTreeMap::new();
+    let first = loop {
+        match items.next_item()? {
+            Some(Item::Metadata(m)) => meta = m,
+            other => break other,
+        }
     };
-    let choice = choose_controller(&rec, args)?;
+    let cfg = resolve_config(cli_cfg, &meta, args)?;
+    let choice = choose_controller(&meta, args)?;
     let ctrl = build_controller(&choice, &cfg)?;
     let model = match &choice {
         ControllerChoice::Model(m) => Some(m.as_str()),
@@ -237,93 +266,96 @@ pub fn open(cli_cfg: &Config, args: &ReplayArgs) -> Result<(Recording, Session)>
         out,
         file: args.file.clone(),
     };
-    Ok((rec, session))
+    Ok((items, first, session))
 }
 
-/// Step 2a: a sacpid recording, episode by episode: recompute every step and compare.
-pub fn replay_steps(s: &mut Session, rec: &Recording, diffs: &mut Diffs) -> Result<usize> {
-    for ep in &rec.episodes {
-        // An episode the file cut short (truncated) is replayed as far as it goes.
-        s.ctrl.reset();
-        if let Some(o) = s.out.as_mut() {
-            let t0 = ep.steps.first().map_or(0.0, |st| st.log_time as f64 * 1e-9);
-            o.episode(t0, ep.start.clone())?;
+/// Counts of a replay.
+#[derive(Default)]
+struct Counts {
+    episodes: usize,
+    steps: usize,
+    frames: usize,
+    /// An episode start whose first step has not come yet (its log time starts it).
+    pending_start: Option<EpisodeMsg>,
+    /// The velocity fed to vision on a robot's log without one: the previous command.
+    last: Velocity,
+}
+
+impl Session {
+    /// Step 2a: one recorded step: recompute it from its frame and compare.
+    fn replay_step(&mut self, st: &RecStep, c: &mut Counts, diffs: &mut Diffs) -> Result<()> {
+        if let (Some(o), Some(start)) = (self.out.as_mut(), c.pending_start.take()) {
+            o.episode(st.log_time as f64 * 1e-9, start)?;
         }
-        for st in &ep.steps {
-            let what = format!("episode {} step {}", st.msg.episode, st.msg.step);
-            let Some(bytes) = &st.image else {
-                bail!("{}: {what} has no camera frame", s.file.display());
-            };
-            let frame = decode_frame(bytes, &s.calib, &what, &s.file)?;
-            let m = st.msg.measured;
-            let p = s.pipe.process(&frame, m.v_x, m.v_w);
-            let out = s.ctrl.step(p.state.as_ref());
-            let cmd = Command {
-                v_x: out.v,
-                w: out.w,
-            };
-            let got = values(p.state.as_ref().map(|x| &x.0), &out.gains, &cmd);
-            let want = values(st.msg.state.as_ref(), &st.msg.gains, &st.msg.command);
-            diffs.add(&got, &want, p.state.is_some() != st.msg.state.is_some());
-            if let Some(o) = s.out.as_mut() {
-                let msg = StepMsg::from_output(
-                    st.msg.episode,
-                    st.msg.step,
-                    st.msg.t,
-                    m,
-                    p.state.as_ref(),
-                    &out,
-                );
-                o.step(StepJob {
-                    frame: None,
-                    top: None,
-                    log_t: st.log_time as f64 * 1e-9,
-                    msg,
-                })?;
+        let what = format!("episode {} step {}", st.msg.episode, st.msg.step);
+        let Some(bytes) = &st.image else {
+            bail!("{}: {what} has no camera frame", self.file.display());
+        };
+        let frame = decode_frame(bytes, &self.calib, &what, &self.file)?;
+        let m = st.msg.measured;
+        let p = self.pipe.process(&frame, m.v_x, m.v_w);
+        let out = self.ctrl.step(p.state.as_ref());
+        let cmd = Command {
+            v_x: out.v,
+            w: out.w,
+        };
+        let got = values(p.state.as_ref().map(|x| &x.0), &out.gains, &cmd);
+        let want = values(st.msg.state.as_ref(), &st.msg.gains, &st.msg.command);
+        diffs.add(&got, &want, p.state.is_some() != st.msg.state.is_some());
+        c.steps += 1;
+        if let Some(o) = self.out.as_mut() {
+            let msg = StepMsg::from_output(
+                st.msg.episode,
+                st.msg.step,
+                st.msg.t,
+                m,
+                p.state.as_ref(),
+                &out,
+            );
+            o.step(StepJob {
+                frame: None,
+                top: None,
+                log_t: st.log_time as f64 * 1e-9,
+                msg,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Step 2b: one frame of a robot's log: the command the controller would have sent.
+    fn replay_frame(&mut self, f: &RecFrame, t0: u64, c: &mut Counts) -> Result<()> {
+        if c.frames == 0 {
+            self.ctrl.reset();
+            c.episodes = 1;
+            if let Some(o) = self.out.as_mut() {
+                let start = EpisodeMsg {
+                    episode: 1,
+                    event: "start".into(),
+                    path: String::new(),
+                    controller: self.label.clone(),
+                    seed: 0,
+                    metrics: None,
+                };
+                o.episode(0.0, start)?;
             }
         }
-    }
-    Ok(rec.episodes.len())
-}
-
-/// Step 2b: a frames-only recording (a real robot's camera log): the commands the controller
-/// would have sent, one episode. Returns the frames replayed.
-pub fn replay_frames(s: &mut Session, rec: &Recording) -> Result<usize> {
-    if rec.frames.is_empty() {
-        return Err(InputError(format!(
-            "{} holds no frames on {} (topics: {})",
-            s.file.display(),
-            crate::record::msg::CAMERA,
-            rec.topics.keys().cloned().collect::<Vec<_>>().join(", ")
-        ))
-        .into());
-    }
-    s.ctrl.reset();
-    let t0 = rec.frames[0].log_time;
-    let mut last = Velocity::default();
-    if let Some(o) = s.out.as_mut() {
-        let start = EpisodeMsg {
-            episode: 1,
-            event: "start".into(),
-            path: String::new(),
-            controller: s.label.clone(),
-            seed: 0,
-            metrics: None,
-        };
-        o.episode(0.0, start)?;
-    }
-    for (i, f) in rec.frames.iter().enumerate() {
-        let frame = decode_frame(&f.image, &s.calib, &format!("frame {}", i + 1), &s.file)?;
-        let m = f.velocity.unwrap_or(last);
-        let p = s.pipe.process(&frame, m.v_x, m.v_w);
-        let out = s.ctrl.step(p.state.as_ref());
-        last = Velocity {
+        c.frames += 1;
+        let frame = decode_frame(
+            &f.image,
+            &self.calib,
+            &format!("frame {}", c.frames),
+            &self.file,
+        )?;
+        let m = f.velocity.unwrap_or(c.last);
+        let p = self.pipe.process(&frame, m.v_x, m.v_w);
+        let out = self.ctrl.step(p.state.as_ref());
+        c.last = Velocity {
             v_x: out.v,
             v_w: out.w,
         };
-        let t = (f.log_time - t0) as f64 * 1e-9;
-        if let Some(o) = s.out.as_mut() {
-            let msg = StepMsg::from_output(1, i as u32 + 1, t, m, p.state.as_ref(), &out);
+        let t = f.log_time.saturating_sub(t0) as f64 * 1e-9;
+        if let Some(o) = self.out.as_mut() {
+            let msg = StepMsg::from_output(1, c.frames as u32, t, m, p.state.as_ref(), &out);
             o.step(StepJob {
                 frame: None,
                 top: None,
@@ -331,22 +363,50 @@ pub fn replay_frames(s: &mut Session, rec: &Recording) -> Result<usize> {
                 msg,
             })?;
         }
+        Ok(())
     }
-    Ok(rec.frames.len())
 }
 
-/// Replay `args.file`: open, recompute (and compare, on a sacpid recording), close the
-/// output, and report. The caller decides what a failed comparison means.
+/// Replay `args.file` as a stream: recompute (and compare, on a sacpid recording) item by
+/// item, close the output, and report. The caller decides what a failed comparison means.
 pub fn run(cli_cfg: &Config, args: &ReplayArgs) -> Result<Report> {
-    let (rec, mut s) = open(cli_cfg, args)?;
-    let compared = rec.has_steps();
+    let (mut items, first, mut s) = open(cli_cfg, args)?;
     let mut diffs = Diffs::default();
-    let (episodes, steps) = if compared {
-        let e = replay_steps(&mut s, &rec, &mut diffs)?;
-        (e, diffs.steps)
-    } else {
-        (1, replay_frames(&mut s, &rec)?)
-    };
+    let mut c = Counts::default();
+    // The first frame or step decides: a sacpid recording (steps) or a robot's log (frames).
+    let mut compared: Option<bool> = None;
+    let mut t0 = None;
+    let mut next = first;
+    while let Some(it) = next {
+        match it {
+            Item::EpisodeStart(e) => {
+                s.ctrl.reset();
+                c.episodes += 1;
+                c.pending_start = Some(e);
+            }
+            Item::Step(st) if compared != Some(false) => {
+                compared = Some(true);
+                s.replay_step(&st, &mut c, &mut diffs)?;
+            }
+            Item::Frame(f) if compared != Some(true) => {
+                compared = Some(false);
+                let t0 = *t0.get_or_insert(f.log_time);
+                s.replay_frame(&f, t0, &mut c)?;
+            }
+            _ => {}
+        }
+        next = items.next_item()?;
+    }
+    let compared = compared.unwrap_or(false);
+    if !compared && c.frames == 0 {
+        return Err(InputError(format!(
+            "{} holds no frames on {} (topics: {})",
+            args.file.display(),
+            crate::record::msg::CAMERA,
+            items.topics.keys().cloned().collect::<Vec<_>>().join(", ")
+        ))
+        .into());
+    }
     if let Some(o) = s.out.take() {
         let path = o.path().to_path_buf();
         let bytes = o.finish()?;
@@ -354,16 +414,20 @@ pub fn run(cli_cfg: &Config, args: &ReplayArgs) -> Result<Report> {
     }
     let fields = diffs.fields();
     let worst = fields.iter().map(|f| f.1.max).fold(0.0, f64::max);
+    let truncated = (!stream::is_complete(&args.file)?).then(|| {
+        let why = items.cut.clone().unwrap_or_default();
+        format!("no MCAP end magic: the file was cut short; {why}")
+    });
     Ok(Report {
         file: args.file.clone(),
         controller: s.label,
-        episodes,
-        steps,
+        episodes: c.episodes,
+        steps: if compared { c.steps } else { c.frames },
         lost_mismatches: diffs.lost_mismatches,
         pass: !compared || (worst <= args.tolerance && diffs.lost_mismatches == 0),
         compared,
         fields,
         tolerance: args.tolerance,
-        truncated: rec.truncated.clone(),
+        truncated,
     })
 }
