@@ -493,3 +493,24 @@ fn a_source_that_cannot_be_opened_is_bad_input_after_a_stop() {
         assert!(stderr(&o).contains(bad), "{}", stderr(&o));
     }
 }
+
+#[test]
+fn a_drive_recording_replays_without_difference() {
+    let d = tempfile::tempdir().unwrap();
+    let rec = d.path().join("drive.mcap");
+    let rec_s = rec.to_string_lossy().into_owned();
+    let camera = format!("dir:{}/tests/data", env!("CARGO_MANIFEST_DIR"));
+    let o = sacpid(
+        repo(),
+        &[
+            "drive", "--model", "general", "--camera", &camera, "--robot", "stdout", "--record",
+            &rec_s,
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = sacpid(repo(), &["replay", &rec_s, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["steps"], 6, "{r}");
+    assert_eq!(r["pass"], true, "{r}");
+}

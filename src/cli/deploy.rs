@@ -52,6 +52,9 @@ pub(super) struct DriveCli {
     /// End after this many frames.
     #[arg(long)]
     frames: Option<u64>,
+    /// Record every frame with its state, gains and command to this MCAP (replay reads it).
+    #[arg(long, value_name = "FILE.mcap")]
+    record: Option<PathBuf>,
     /// Send only stops; print the commands it would have sent (check a set-up first).
     #[arg(long)]
     dry_run: bool,
@@ -153,6 +156,7 @@ pub(super) fn drive(a: DriveCli) -> Result<Command> {
             frames: a.frames,
             dry_run: a.dry_run,
             json: a.json,
+            record: a.record,
         },
         config,
     })

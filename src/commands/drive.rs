@@ -33,6 +33,7 @@ pub struct DriveArgs {
     pub frames: Option<u64>,
     pub dry_run: bool,
     pub json: bool,
+    pub record: Option<std::path::PathBuf>,
 }
 
 pub fn run(cli_cfg: &Config, args: &DriveArgs) -> Result<()> {
@@ -72,11 +73,13 @@ pub fn run(cli_cfg: &Config, args: &DriveArgs) -> Result<()> {
         watchdog: Duration::from_millis(args.watchdog_ms),
         frames: args.frames,
         dry_run: args.dry_run,
+        record: args.record.clone(),
     };
     crate::interrupt::install();
     let calib = crate::camera::Calibration::from_config(&cfg.camera);
     let to_stdout = !wire.sink().is_stdout();
-    let drive = Drive::new(spec, source, wire, calib, &cfg.vision, ctrl.as_mut());
+    let mut drive = Drive::new(spec, source, wire, calib, &cfg.vision, ctrl.as_mut());
+    drive.record_to(&cfg, model.as_deref())?;
     let report = drive.run(crate::interrupt::flag())?;
     print_report(&report, args.json, to_stdout)?;
     if report.ended == "interrupt" {

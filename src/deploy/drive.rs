@@ -38,6 +38,8 @@ pub struct DriveSpec {
     pub frames: Option<u64>,
     /// Send only stops; print the commands it would have sent.
     pub dry_run: bool,
+    /// Record every frame with its state, gains and command (`sacpid replay` reads it).
+    pub record: Option<std::path::PathBuf>,
 }
 
 /// What a drive did (printed on exit; `--json`).
@@ -165,6 +167,7 @@ pub struct Drive<'a> {
     /// No complete frame within the watchdog period: only stops go out.
     watchdog_fired: bool,
     latency: Vec<f64>,
+    rec: Option<crate::record::Recorder>,
 }
 
 /// What [`Drive::wait`] found.
@@ -196,7 +199,32 @@ impl<'a> Drive<'a> {
             odom: (0.0, 0.0),
             watchdog_fired: false,
             latency: Vec::new(),
+            rec: None,
         }
+    }
+
+    /// Record to `--record` (metadata: the resolved config and the controller).
+    pub fn record_to(
+        &mut self,
+        cfg: &crate::config::Config,
+        model: Option<&str>,
+    ) -> anyhow::Result<()> {
+        if let Some(p) = &self.spec.record {
+            let label = model.map_or_else(|| self.ctrl.label(), str::to_string);
+            let mut r =
+                crate::record::Recorder::create(p, crate::record::metadata(cfg, &label, model))?;
+            let start = crate::record::msg::EpisodeMsg {
+                episode: 1,
+                event: "start".into(),
+                path: String::new(),
+                controller: label,
+                seed: 0,
+                metrics: None,
+            };
+            r.episode(0.0, start)?;
+            self.rec = Some(r);
+        }
+        Ok(())
     }
 
     /// Run until the stream ends, `--frames` are done, Ctrl-C / SIGTERM, or an error.
@@ -299,11 +327,31 @@ impl<'a> Drive<'a> {
         if let (OdomMode::Robot, Some(r)) = (self.spec.odom, recorded) {
             self.odom = (r.v_x, r.v_w);
         }
-        let p = self.pipe.process(&img, self.odom.0, self.odom.1);
+        let (v, w) = self.odom;
+        let p = self.pipe.process(&img, v, w);
         let seen = p.state.is_some();
         self.wire.report.lost_frames += u64::from(!seen);
         let out = self.ctrl.step(p.state.as_ref());
-        Ok(self.send(frame_no, seen, out.v, out.w, at)?)
+        self.send(frame_no, seen, out.v, out.w, at)?;
+        if let Some(r) = self.rec.as_mut() {
+            let t = self.wire.t();
+            let measured = crate::record::msg::Velocity { v_x: v, v_w: w };
+            let msg = crate::record::msg::StepMsg::from_output(
+                1,
+                frame_no as u32 + 1,
+                t,
+                measured,
+                p.state.as_ref(),
+                &out,
+            );
+            r.step(crate::record::StepJob {
+                frame: Some(img),
+                top: None,
+                log_t: t,
+                msg,
+            })?;
+        }
+        Ok(())
     }
 
     /// Step 3: the guard's verdict on (v, w) goes on the wire (a stop in a dry run).
@@ -336,9 +384,18 @@ impl<'a> Drive<'a> {
         Ok(())
     }
 
-    /// Step 4: the final stop and the report.
+    /// Step 4: the final stop, the recording closed, and the report.
     fn finish(&mut self, ended: &str) -> anyhow::Result<DriveReport> {
         self.wire.stop(ended, None)?;
+        if let Some(r) = self.rec.take() {
+            let path = r.path().to_path_buf();
+            let bytes = r.finish()?;
+            eprintln!(
+                "recording: {} ({:.1} MB)",
+                path.display(),
+                bytes as f64 / 1e6
+            );
+        }
         let mut r = self.wire.report.clone();
         r.ended = ended.to_string();
         r.latency_ms = Latency::of(&mut self.latency);
