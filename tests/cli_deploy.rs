@@ -184,43 +184,16 @@ fn a_lockstep_lap_over_the_wire_equals_the_in_process_episode_bit_for_bit() {
     );
 }
 
-/// A frames-only MCAP (no velocity topic) from a recording's first `n` frames.
-fn frames_only(src: &Path, dst: &Path, n: usize) {
-    use base64::Engine as _;
-    use sacpid::record::{msg, reader};
-    let rec = reader::open(src).unwrap();
-    let mut w =
-        mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(dst).unwrap())).unwrap();
-    let none = std::collections::BTreeMap::new();
-    let img = w
-        .add_schema("foxglove.CompressedImage", "jsonschema", b"{}")
-        .unwrap();
-    let ci = w.add_channel(img, msg::CAMERA, "json", &none).unwrap();
-    for (k, s) in rec.episodes[0].steps.iter().take(n).enumerate() {
-        let t = msg::nanos(s.msg.t);
-        let header = mcap::records::MessageHeader {
-            channel_id: ci,
-            sequence: k as u32,
-            log_time: t,
-            publish_time: t,
-        };
-        let data = base64::engine::general_purpose::STANDARD.encode(s.image.as_ref().unwrap());
-        let m = serde_json::json!({"timestamp": msg::Time::from_nanos(t), "frame_id": "cam", "data": data, "format": "png"});
-        w.write_to_known_channel(&header, &serde_json::to_vec(&m).unwrap())
-            .unwrap();
-    }
-    w.finish().unwrap();
-}
-
 #[test]
 fn drive_on_a_recording_sends_exactly_the_commands_replay_computes() {
     use sacpid::record::reader;
     let d = tempfile::tempdir().unwrap();
     let log = d.path().join("robot.mcap");
-    frames_only(
+    common::frames_only(
         &repo().join("tests/data/recordings/path4-model4.mcap"),
         &log,
         150,
+        false,
     );
     let cmds = d.path().join("cmds.mcap");
     let (log_s, cmds_s) = (

@@ -218,49 +218,12 @@ fn replay_with_another_controller_reports_the_difference_and_exits_1() {
     );
 }
 
-/// A frames-only MCAP (camera + measured velocity topics, no sacpid metadata), as a real
-/// robot's log would be, made from a sacpid recording's frames.
-fn frames_only(src: &Path, dst: &Path) -> Vec<reader::RecStep> {
-    use base64::Engine as _;
-    let rec = reader::open(src).unwrap();
-    let steps = rec.episodes[0].steps.clone();
-    let mut w =
-        mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(dst).unwrap())).unwrap();
-    let none = std::collections::BTreeMap::new();
-    let img = w
-        .add_schema("foxglove.CompressedImage", "jsonschema", b"{}")
-        .unwrap();
-    let vel = w
-        .add_schema("sacpid.Velocity", "jsonschema", b"{}")
-        .unwrap();
-    let ci = w.add_channel(img, msg::CAMERA, "json", &none).unwrap();
-    let cv = w.add_channel(vel, msg::VELOCITY, "json", &none).unwrap();
-    for (k, s) in steps.iter().enumerate() {
-        let t = msg::nanos(s.msg.t);
-        let header = |channel_id| mcap::records::MessageHeader {
-            channel_id,
-            sequence: k as u32,
-            log_time: t,
-            publish_time: t,
-        };
-        let v = serde_json::to_vec(&s.msg.measured).unwrap();
-        w.write_to_known_channel(&header(cv), &v).unwrap();
-        let data = base64::engine::general_purpose::STANDARD.encode(s.image.as_ref().unwrap());
-        let m = serde_json::json!({"timestamp": msg::Time::from_nanos(t), "frame_id": "cam",
-            "data": data, "format": "png"});
-        w.write_to_known_channel(&header(ci), &serde_json::to_vec(&m).unwrap())
-            .unwrap();
-    }
-    w.finish().unwrap();
-    steps
-}
-
 #[test]
 fn a_frames_only_log_gets_the_commands_the_controller_would_have_sent() {
     let d = tempfile::tempdir().unwrap();
     let f = record_segment(d.path(), "pid.mcap", &["--controller", "pid"]);
     let frames = d.path().join("robot.mcap");
-    let steps = frames_only(&f, &frames);
+    let steps = common::frames_only(&f, &frames, usize::MAX, true);
     let out = d.path().join("commands.mcap");
     let fr = frames.to_string_lossy().into_owned();
     // No controller named in a frames-only file: exit 2 and say what to pass.

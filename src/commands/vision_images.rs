@@ -60,16 +60,8 @@ fn read_labels(file: &Path) -> Result<serde_json::Map<String, serde_json::Value>
 
 /// The PNG and JPEG files of `dir`, in name order.
 fn frame_files(dir: &Path) -> Result<Vec<PathBuf>> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| InputError(format!("cannot read image folder {}: {e}", dir.display())))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.extension()
-                .and_then(|x| x.to_str())
-                .is_some_and(|x| matches!(x.to_ascii_lowercase().as_str(), "png" | "jpg" | "jpeg"))
-        })
-        .collect();
-    files.sort();
+    let files = crate::deploy::source::image_files(dir)
+        .map_err(|e| InputError(format!("cannot read image folder {}: {e}", dir.display())))?;
     if files.is_empty() {
         return Err(InputError(format!("no PNG or JPEG frames in {}", dir.display())).into());
     }

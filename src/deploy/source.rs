@@ -134,11 +134,9 @@ fn connect(addr: &str, wait: Duration) -> Result<TcpStream, InputError> {
     }
 }
 
-/// The PNG and JPEG files of `dir` in name order.
-fn image_files(dir: &std::path::Path) -> Result<Vec<PathBuf>, InputError> {
-    let rd = std::fs::read_dir(dir)
-        .map_err(|e| InputError(format!("--camera dir:{}: {e}", dir.display())))?;
-    let mut files: Vec<PathBuf> = rd
+/// The PNG and JPEG files of `dir` in name order (also `vision-eval --images`).
+pub fn image_files(dir: &std::path::Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.extension()
@@ -147,12 +145,6 @@ fn image_files(dir: &std::path::Path) -> Result<Vec<PathBuf>, InputError> {
         })
         .collect();
     files.sort();
-    if files.is_empty() {
-        return Err(InputError(format!(
-            "--camera dir:{}: no PNG or JPEG files",
-            dir.display()
-        )));
-    }
     Ok(files)
 }
 
@@ -165,7 +157,12 @@ pub fn open(spec: &SourceSpec, topics: &crate::record::items::Topics) -> anyhow:
             spawn(move |tx| read_stream(s, format!("tcp:{addr}"), tx))
         }
         SourceSpec::Dir(dir) => {
-            let files = image_files(&dir)?;
+            let files = image_files(&dir)
+                .map_err(|e| InputError(format!("--camera dir:{}: {e}", dir.display())))?;
+            if files.is_empty() {
+                let e = format!("--camera dir:{}: no PNG or JPEG files", dir.display());
+                return Err(InputError(e).into());
+            }
             spawn(move |tx| {
                 for f in files {
                     let ev = match std::fs::read(&f) {
