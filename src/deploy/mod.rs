@@ -11,6 +11,8 @@ pub mod drive;
 pub mod frames;
 pub mod guard;
 pub mod mcap_frames;
+#[cfg(feature = "ros2")]
+pub mod ros2;
 pub mod sim_robot;
 pub mod sink;
 pub mod source;

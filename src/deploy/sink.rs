@@ -15,6 +15,8 @@ pub enum SinkSpec {
     Udp(String),
     /// Device and baud rate.
     Serial(String, u32),
+    /// A ROS 2 velocity topic, `,stamped` for TwistStamped.
+    Ros2(String),
 }
 
 impl SinkSpec {
@@ -37,9 +39,12 @@ impl SinkSpec {
                 "--robot {s}: this sacpid was built without the `serial` feature; rebuild with \
                  `cargo build --release --features serial`"
             ))),
+            ("ros2", t) if cfg!(feature = "ros2") && t.starts_with('/') => {
+                Ok(SinkSpec::Ros2(t.into()))
+            }
             ("ros2", _) => Err(InputError(format!(
-                "--robot {s}: ROS 2 is reached through a bridge: `python3 examples/ros2_bridge.py -- \
-                 sacpid drive ... --camera pipe:- --robot stdout` publishes /cmd_vel"
+                "--robot {s}: expected ros2:/cmd_vel[,stamped] in a sacpid built with `--features ros2`; \
+                 without it, bridge: `python3 examples/ros2_bridge.py -- sacpid drive ... --robot stdout`"
             ))),
             _ => Err(InputError(format!(
                 "--robot {s}: expected stdout or udp:HOST:PORT"
@@ -55,6 +60,8 @@ pub enum Sink {
         socket: UdpSocket,
         peer: SocketAddr,
     },
+    #[cfg(feature = "ros2")]
+    Ros2(Box<super::ros2::Ros2Sink>),
     #[cfg(feature = "serial")]
     Serial {
         port: Box<dyn serialport::SerialPort>,
@@ -100,6 +107,12 @@ impl Sink {
             SinkSpec::Serial(dev, _) => Err(InputError(format!(
                 "--robot serial:{dev}: built without the `serial` feature"
             ))),
+            #[cfg(feature = "ros2")]
+            SinkSpec::Ros2(t) => Ok(Sink::Ros2(Box::new(super::ros2::Ros2Sink::open(t)?))),
+            #[cfg(not(feature = "ros2"))]
+            SinkSpec::Ros2(t) => Err(InputError(format!(
+                "--robot ros2:{t}: built without `ros2`"
+            ))),
         }
     }
 
@@ -111,6 +124,11 @@ impl Sink {
                 let mut o = out.lock();
                 writeln!(o, "{line}")?;
                 o.flush()
+            }
+            #[cfg(feature = "ros2")]
+            Sink::Ros2(r) => {
+                let (v, w) = m.velocity();
+                r.send(v, w)
             }
             #[cfg(feature = "serial")]
             Sink::Serial { port, .. } => {
@@ -131,6 +149,10 @@ impl Sink {
 
     /// The latest odometry received since the last call (UDP only); bad datagrams are counted.
     pub fn poll_odometry(&mut self, bad: &mut u64) -> Option<Odometry> {
+        #[cfg(feature = "ros2")]
+        if let Sink::Ros2(r) = self {
+            return r.poll_odometry();
+        }
         #[cfg(feature = "serial")]
         if let Sink::Serial { port, line } = self {
             return poll_serial(port.as_mut(), line, bad);

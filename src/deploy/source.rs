@@ -9,7 +9,10 @@
 //! - `mcap:FILE`: the `/camera/image` frames of a recording or a robot's log, with the
 //!   recorded `/robot/velocity` as odometry when present.
 //!
-//! `v4l:` and `ros2:` need the binary built with the matching cargo feature.
+//! - `v4l:/dev/videoN` (built with `--features v4l`): a V4L2 camera's MJPEG frames.
+//!
+//! - `ros2:/TOPIC` (built with `--features ros2`): a ROS 2 camera topic
+//!   ([`super`]`::ros2`); without the feature, `examples/ros2_bridge.py` feeds `pipe:-`.
 
 use super::frames::{Piece, Splitter};
 use crate::error::InputError;
@@ -27,6 +30,10 @@ pub enum SourceSpec {
     Tcp(String),
     Dir(PathBuf),
     Mcap(PathBuf),
+    /// A V4L2 device (`--features v4l`).
+    V4l(PathBuf),
+    /// A ROS 2 camera topic (`--features ros2`).
+    Ros2(String),
 }
 
 impl SourceSpec {
@@ -38,10 +45,18 @@ impl SourceSpec {
             ("tcp", a) if a.contains(':') => Ok(SourceSpec::Tcp(a.to_string())),
             ("dir", d) if !d.is_empty() => Ok(SourceSpec::Dir(d.into())),
             ("mcap", f) if !f.is_empty() => Ok(SourceSpec::Mcap(f.into())),
-            ("v4l", _) | ("ros2", _) => Err(InputError(format!(
-                "--camera {s}: this sacpid was built without the `{kind}` feature; rebuild with \
-                 `cargo build --release --features {kind}`, or pipe the camera in: \
-                 `ffmpeg -f v4l2 -i /dev/video0 -f image2pipe -vcodec mjpeg - | sacpid drive --camera pipe:- ...`"
+            ("v4l", d) if cfg!(feature = "v4l") && !d.is_empty() => Ok(SourceSpec::V4l(d.into())),
+            ("v4l", _) => Err(InputError(format!(
+                "--camera {s}: this sacpid was built without the `v4l` feature; rebuild with \
+                 `cargo build --release --features v4l`, or pipe the camera in: \
+                 `ffmpeg -f v4l2 -i /dev/video0 -f image2pipe -c:v mjpeg - | sacpid drive --camera pipe:- ...`"
+            ))),
+            ("ros2", t) if cfg!(feature = "ros2") && t.starts_with('/') => {
+                Ok(SourceSpec::Ros2(t.into()))
+            }
+            ("ros2", _) => Err(InputError(format!(
+                "--camera {s}: expected ros2:/TOPIC in a sacpid built with `--features ros2`; \
+                 without it, bridge: `python3 examples/ros2_bridge.py --image TOPIC -- sacpid drive --camera pipe:- ...`"
             ))),
             _ => Err(InputError(format!(
                 "--camera {s}: expected pipe:-, tcp:HOST:PORT, dir:FOLDER or mcap:FILE"
@@ -180,6 +195,13 @@ pub fn open(spec: &SourceSpec, topics: &crate::record::items::Topics) -> anyhow:
                 let _ = tx.send(Event::End);
             })
         }
+        SourceSpec::V4l(dev) => v4l::open(&dev)?,
+        #[cfg(feature = "ros2")]
+        SourceSpec::Ros2(topic) => super::ros2::open_source(&topic)?,
+        #[cfg(not(feature = "ros2"))]
+        SourceSpec::Ros2(topic) => {
+            return Err(InputError(format!("--camera ros2:{topic}: built without `ros2`")).into());
+        }
         SourceSpec::Mcap(file) => {
             let frames = super::mcap_frames::open(&file, topics)?;
             spawn(move |tx| {
@@ -201,6 +223,76 @@ pub fn open(spec: &SourceSpec, topics: &crate::record::items::Topics) -> anyhow:
             })
         }
     })
+}
+
+/// V4L2 capture with the pure-Rust `linuxvideo` crate: MJPEG (or JPEG) at the camera's
+/// current size, one frame per dequeued buffer.
+#[cfg(feature = "v4l")]
+mod v4l {
+    use super::{Event, Source, spawn};
+    use crate::error::InputError;
+    use linuxvideo::format::{PixFormat, PixelFormat};
+    use linuxvideo::{BufType, Device};
+    use std::path::Path;
+    use std::time::Instant;
+
+    pub fn open(dev: &Path) -> anyhow::Result<Source> {
+        let bad = |e: String| InputError(format!("--camera v4l:{}: {e}", dev.display()));
+        let device = Device::open(dev).map_err(|e| bad(e.to_string()))?;
+        let formats: Vec<PixelFormat> = device
+            .formats(BufType::VIDEO_CAPTURE)
+            .filter_map(|f| f.ok().map(|f| f.pixel_format()))
+            .collect();
+        let fmt = [PixelFormat::MJPG, PixelFormat::JPEG]
+            .into_iter()
+            .find(|f| formats.contains(f))
+            .ok_or_else(|| {
+                bad(format!(
+                    "the camera offers no MJPEG ({formats:?}); convert with ffmpeg into pipe:-"
+                ))
+            })?;
+        let current = device
+            .format(BufType::VIDEO_CAPTURE)
+            .map_err(|e| bad(e.to_string()))?;
+        let (w, h) = match current {
+            linuxvideo::format::Format::VideoCapture(p) => (p.width(), p.height()),
+            _ => (640, 480),
+        };
+        let capture = device
+            .video_capture(PixFormat::new(w, h, fmt))
+            .map_err(|e| bad(e.to_string()))?;
+        let mut stream = capture.into_stream().map_err(|e| bad(e.to_string()))?;
+        let name = dev.display().to_string();
+        Ok(spawn(move |tx| {
+            loop {
+                let got = stream.dequeue(|buf| Ok((buf.is_error(), buf.to_vec())));
+                let ev = match got {
+                    Ok((false, bytes)) => Event::Frame {
+                        bytes,
+                        at: Instant::now(),
+                        odom: None,
+                    },
+                    Ok((true, _)) => Event::Bad(format!("a buffer of {name} flagged as an error")),
+                    Err(e) => Event::Failed(format!("reading {name}: {e}")),
+                };
+                let failed = matches!(ev, Event::Failed(_));
+                if tx.send(ev).is_err() || failed {
+                    return;
+                }
+            }
+        }))
+    }
+}
+
+#[cfg(not(feature = "v4l"))]
+mod v4l {
+    pub fn open(dev: &std::path::Path) -> anyhow::Result<super::Source> {
+        Err(crate::error::InputError(format!(
+            "--camera v4l:{}: built without the `v4l` feature",
+            dev.display()
+        ))
+        .into())
+    }
 }
 
 #[cfg(test)]
