@@ -8,6 +8,7 @@
 //! simulator as a robot process: frames out, commands in, odometry back.
 
 pub mod drive;
+pub mod event;
 pub mod frames;
 pub mod guard;
 pub mod mcap_frames;

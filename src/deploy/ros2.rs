@@ -4,7 +4,7 @@
 //! and `/cmd_vel` out (`geometry_msgs/msg/Twist`, or `TwistStamped` with `,stamped`; a stop
 //! is a zero Twist), with the robot's odometry from `/odom` (`nav_msgs/msg/Odometry`).
 
-use super::source::{Event, Source};
+use super::event::{Event, Source};
 use super::wire::Odometry;
 use crate::error::InputError;
 use ros2_client::{Context, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};

@@ -14,13 +14,14 @@
 //! - `ros2:/TOPIC` (built with `--features ros2`): a ROS 2 camera topic
 //!   ([`super`]`::ros2`); without the feature, `examples/ros2_bridge.py` feeds `pipe:-`.
 
+use super::event::spawn;
+pub use super::event::{Event, Source};
 use super::frames::{Piece, Splitter};
 use crate::error::InputError;
-use crate::record::msg::Velocity;
 use std::io::Read;
 use std::net::TcpStream;
 use std::path::PathBuf;
-use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::sync::mpsc::SyncSender;
 use std::time::{Duration, Instant};
 
 /// Where frames come from.
@@ -63,37 +64,6 @@ impl SourceSpec {
             ))),
         }
     }
-}
-
-/// What a source delivers.
-#[derive(Debug)]
-pub enum Event {
-    /// One encoded image, when its last byte arrived, with the odometry recorded with it.
-    Frame {
-        bytes: Vec<u8>,
-        at: Instant,
-        odom: Option<Velocity>,
-    },
-    /// Bytes that were no image (skipped garbage, a cut or oversized image).
-    Bad(String),
-    /// The stream ended.
-    End,
-    /// The source failed while reading (the message names it).
-    Failed(String),
-}
-
-/// A running source: its events.
-pub struct Source {
-    pub events: Receiver<Event>,
-}
-
-fn spawn(f: impl FnOnce(SyncSender<Event>) + Send + 'static) -> Source {
-    let (tx, rx) = sync_channel(2);
-    std::thread::Builder::new()
-        .name("sacpid-camera".into())
-        .spawn(move || f(tx))
-        .expect("spawning the camera thread");
-    Source { events: rx }
 }
 
 /// Split a byte stream into frames until it ends or the drive loop goes away.
@@ -229,7 +199,7 @@ pub fn open(spec: &SourceSpec, topics: &crate::record::items::Topics) -> anyhow:
 /// current size, one frame per dequeued buffer.
 #[cfg(feature = "v4l")]
 mod v4l {
-    use super::{Event, Source, spawn};
+    use super::super::event::{Event, Source, spawn};
     use crate::error::InputError;
     use linuxvideo::format::{PixFormat, PixelFormat};
     use linuxvideo::{BufType, Device};
