@@ -4,6 +4,7 @@
 //! episode's training path.
 
 pub mod sampling;
+pub mod stats;
 pub mod trainer;
 
 pub use trainer::{EpisodeStats, RunEnd, Trainer};

@@ -15,6 +15,8 @@
 //! and the checkpoint holds that state, so `--resume` replays the dropped episode exactly.
 
 use super::sampling::{failure_weights, pick_weighted};
+pub use super::stats::EpisodeStats;
+use super::stats::{EpisodeAcc, Exploring};
 use crate::config::{Config, Exploration, PathSampling, RobotModel};
 use crate::control::Controller;
 use crate::env::{Env, Step};
@@ -36,29 +38,6 @@ use rand_distr::{Distribution, StandardNormal};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-
-/// What one finished training episode did.
-#[derive(Debug, Clone)]
-pub struct EpisodeStats {
-    pub path: String,
-    pub reversed: bool,
-    pub status: Status,
-    pub success: bool,
-    pub steps: usize,
-    pub ret: f64,
-    /// m
-    pub distance: f64,
-    /// m/s
-    pub velocity: f64,
-    pub x4_abs_mean: f64,
-    /// Mean losses over the episode's updates.
-    pub losses: Losses,
-    /// Mean gains chosen.
-    pub gains: [f64; 6],
-    /// Environment steps and updates in this episode.
-    pub env_steps: u64,
-    pub updates: u64,
-}
 
 /// How [`Trainer::run`] ended.
 pub enum RunEnd {
@@ -475,69 +454,5 @@ impl Trainer {
         }
         self.checkpoint()?;
         Ok(RunEnd::Done)
-    }
-}
-
-/// Exploration state of one episode: the noise, its RNG and the last observation seen.
-struct Exploring {
-    eps: [f64; ACT],
-    rng: StdRng,
-    last_obs: Option<Vec<f32>>,
-}
-
-impl Exploring {
-    fn new(mut rng: StdRng) -> Self {
-        let eps: [f64; ACT] = std::array::from_fn(|_| StandardNormal.sample(&mut rng));
-        Self {
-            eps,
-            rng,
-            last_obs: None,
-        }
-    }
-}
-
-/// Running sums of one episode, for [`EpisodeStats`].
-struct EpisodeAcc {
-    steps0: u64,
-    upd0: u64,
-    steps: usize,
-    ret: f64,
-    sum_x4: f64,
-    loss_sum: Losses,
-    n_loss: usize,
-    gain_sum: [f64; 6],
-}
-
-impl EpisodeAcc {
-    fn new(steps0: u64, upd0: u64) -> Self {
-        Self {
-            steps0,
-            upd0,
-            steps: 0,
-            ret: 0.0,
-            sum_x4: 0.0,
-            loss_sum: Losses::default(),
-            n_loss: 0,
-            gain_sum: [0.0; 6],
-        }
-    }
-
-    fn add(&mut self, step: &Step, d: &Decision) {
-        self.steps += 1;
-        self.ret += step.reward;
-        if let Some(s) = &step.state {
-            self.sum_x4 += s.x4().abs();
-        }
-        for (g, v) in self.gain_sum.iter_mut().zip(d.out.gains) {
-            *g += v;
-        }
-    }
-
-    fn add_losses(&mut self, l: &Losses) {
-        self.loss_sum.value += l.value;
-        self.loss_sum.critic += l.critic;
-        self.loss_sum.actor += l.actor;
-        self.loss_sum.log_prob += l.log_prob;
-        self.n_loss += 1;
     }
 }

@@ -7,6 +7,7 @@ pub mod adam;
 pub mod agent;
 pub mod checkpoint;
 pub mod replay;
+pub mod sides;
 pub mod steps;
 
 #[cfg(test)]

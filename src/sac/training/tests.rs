@@ -1,9 +1,10 @@
 //! Behaviour tests of the SAC pieces: the squashed-Gaussian log-density, Polyak averaging,
 //! checkpoint round trips, and learning on a trivial task.
 
-use super::agent::{Agent, squashed_sample};
+use super::agent::Agent;
 use super::checkpoint;
 use super::replay::{Batch, OBS, Replay};
+use super::sides::squashed_sample;
 use crate::config::{Config, SacAlgo, SacConfig};
 use crate::sac::ACT;
 use crate::sac::nets::flat_params;
