@@ -88,6 +88,22 @@ fn loop_points(track: &Track) -> Vec<(f64, f64)> {
     main
 }
 
+/// The start arrow's polyline: 0.6 m along the start heading, with a 0.2 m head.
+fn start_arrow(track: &Track) -> Vec<(f64, f64)> {
+    let st = track.start;
+    let (dx, dy) = (st.theta.cos() * 0.6, st.theta.sin() * 0.6);
+    let tip = (st.x + dx, st.y + dy);
+    let (lx, ly) = (st.theta + 2.6).sin_cos();
+    let (rx, ry) = (st.theta - 2.6).sin_cos();
+    vec![
+        (st.x, st.y),
+        tip,
+        (tip.0 + ry * 0.2, tip.1 + rx * 0.2),
+        tip,
+        (tip.0 + ly * 0.2, tip.1 + lx * 0.2),
+    ]
+}
+
 /// Top view of a track: main loop, branches, start arrow, and optional trajectories.
 pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<()> {
     let (x0, x1, y0, y1) = extent(track, 0.6);
@@ -145,22 +161,9 @@ pub fn track_png(track: &Track, traces: &[Trace<'_>], output: &Path) -> Result<(
                 .label(t.label)
                 .legend(swatch(c.stroke_width(2)));
         }
-        // Start arrow.
-        let st = track.start;
-        let (dx, dy) = (st.theta.cos() * 0.6, st.theta.sin() * 0.6);
-        let tip = (st.x + dx, st.y + dy);
-        let (lx, ly) = (st.theta + 2.6).sin_cos();
-        let (rx, ry) = (st.theta - 2.6).sin_cos();
-        let arrow = vec![
-            (st.x, st.y),
-            tip,
-            (tip.0 + ry * 0.2, tip.1 + rx * 0.2),
-            tip,
-            (tip.0 + ly * 0.2, tip.1 + lx * 0.2),
-        ];
         chart
             .draw_series(std::iter::once(PathElement::new(
-                arrow,
+                start_arrow(track),
                 RGBColor(0, 150, 60).stroke_width(4),
             )))
             .map_err(e)?
