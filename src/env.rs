@@ -177,12 +177,7 @@ impl Env {
     /// average velocity, otherwise the stability term on |x4| at t, t-1, t-2.
     fn reward(&self, status: Status, truth: &Truth, step_distance: f64) -> f64 {
         let r = &self.cfg.reward;
-        let avg_v = if truth.time > 0.0 {
-            truth.distance / truth.time
-        } else {
-            0.0
-        };
-        let episode = r.zeta_s * truth.distance + r.zeta_v * avg_v;
+        let episode = r.zeta_s * truth.distance + r.zeta_v * truth.average_velocity();
         match status {
             Status::Goal => episode + r.g,
             Status::OffLine => episode - r.g,

@@ -171,11 +171,7 @@ pub fn run<'o>(
                 steps,
                 time: t.time,
                 distance: t.distance,
-                velocity: if t.time > 0.0 {
-                    t.distance / t.time
-                } else {
-                    0.0
-                },
+                velocity: t.average_velocity(),
                 x4_abs_mean: sum_x4 / steps as f64,
                 x4_abs_max: max_x4,
                 ret,

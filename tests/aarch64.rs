@@ -92,6 +92,8 @@ fn the_arm_binary_sees_drives_and_evaluates_as_the_native_one() {
         .collect();
     assert!(lines.len() >= 7, "{lines:?}");
     assert!(lines.last().unwrap().contains("\"stop\":true"), "{lines:?}");
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("eval").to_string_lossy().into_owned();
     let args = [
         "eval",
         "--controller",
@@ -104,7 +106,7 @@ fn the_arm_binary_sees_drives_and_evaluates_as_the_native_one() {
         "1",
         "--json",
         "--out",
-        "/tmp/sacpid-arm-eval",
+        &out,
     ];
     let (arm, x86) = (json(&run(false, &args)), json(&run(true, &args)));
     let (a, b) = (&arm["rows"][0], &x86["rows"][0]);

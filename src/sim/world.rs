@@ -41,6 +41,17 @@ pub struct Truth {
     pub status: Status,
 }
 
+impl Truth {
+    /// Average velocity so far: distance driven over simulated time, m/s (0 before any time).
+    pub fn average_velocity(&self) -> f64 {
+        if self.time > 0.0 {
+            self.distance / self.time
+        } else {
+            0.0
+        }
+    }
+}
+
 /// Robot + physics + bookkeeping.
 pub struct World {
     physics: PhysicsWorld,

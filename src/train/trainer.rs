@@ -324,11 +324,7 @@ impl Trainer {
             steps,
             ret: acc.ret,
             distance: t.distance,
-            velocity: if t.time > 0.0 {
-                t.distance / t.time
-            } else {
-                0.0
-            },
+            velocity: t.average_velocity(),
             x4_abs_mean: acc.sum_x4 / steps as f64,
             losses: Losses {
                 value: acc.loss_sum.value / nl,
