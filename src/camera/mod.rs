@@ -4,5 +4,7 @@
 //! either, so a real robot's calibration loads the same way (`--config cam.toml`).
 
 pub mod calibration;
+pub mod frame;
+pub mod realism;
 
 pub use calibration::Calibration;

@@ -80,6 +80,10 @@ pub(super) struct RenderCli {
     /// Apply the appearance randomisation of camera.randomize (seeded).
     #[arg(long)]
     pub(super) randomize: bool,
+    /// Then pass the frame through this realism condition (e.g. vignette, low_res_80x48,
+    /// mixed; see vision-eval --realism); --offset 50 renders a bare floor.
+    #[arg(long)]
+    pub(super) realism: Option<String>,
     /// Seed of the randomisation (default: the config seed).
     #[arg(long)]
     pub(super) seed: Option<u64>,
@@ -136,6 +140,15 @@ pub(super) struct VisionEvalCli {
     /// Turn on the camera appearance randomisation.
     #[arg(long)]
     pub(super) randomize: bool,
+    /// Instead: the realism generator's conditions (vignetting, blur, low resolution, 4:3,
+    /// dark and textured floors, glare, JPEG, shadows, noise, mixed), --samples tape frames
+    /// and as many bare floors each: line-presence precision and recall, x4 error (paths
+    /// default to suite/train).
+    #[arg(long, conflicts_with = "randomize")]
+    pub(super) realism: bool,
+    /// With --realism: only these conditions (comma-separated names).
+    #[arg(long, requires = "realism", value_delimiter = ',')]
+    pub(super) condition: Vec<String>,
     /// Instead: score the pipeline on the PNG/JPEG frames of this folder (e.g. a real
     /// robot's), padded to the pipeline's aspect, with a contact sheet of debug views.
     #[arg(long, conflicts_with_all = ["path", "all", "randomize"])]
@@ -181,6 +194,10 @@ pub(super) struct TrainCli {
     /// Folder that holds models (default models).
     #[arg(long, default_value = "models")]
     pub(super) models_dir: PathBuf,
+    /// Where the SAC updates run (overrides sac.device): cpu, or wgpu / cuda in a build
+    /// with that cargo feature.
+    #[arg(long, value_parser = ["cpu", "wgpu", "cuda"])]
+    pub(super) device: Option<String>,
     #[command(flatten)]
     pub(super) cfg: ConfigArgs,
 }
@@ -369,6 +386,9 @@ pub(super) struct BenchCli {
     /// compare-torch: PyTorch threads (default: one per core, as sacpid's pool).
     #[arg(long)]
     pub(super) threads: Option<usize>,
+    /// `train`: where the SAC updates run (overrides sac.device): cpu, wgpu, cuda.
+    #[arg(long, value_parser = ["cpu", "wgpu", "cuda"])]
+    pub(super) device: Option<String>,
     #[command(flatten)]
     pub(super) cfg: ConfigArgs,
 }

@@ -4,7 +4,7 @@
 use super::args::*;
 use super::common::{PoseArgs, load_config};
 use crate::commands::Command;
-use crate::config::{Config, Layer};
+use crate::config::{Config, Layer, SacDevice};
 use anyhow::{Context, Result};
 
 /// `--path P` or, without it, the paper's shipped paths.
@@ -56,21 +56,29 @@ fn render(
             heading,
         },
         randomize,
+        realism,
         seed,
         output,
         cfg,
     }: RenderCli,
 ) -> Result<Command> {
     let config = load_config(&cfg)?;
+    let realism = match realism {
+        Some(n) => Some(realism_conditions(&[n])?[0]),
+        None => None,
+    };
     Ok(Command::Render {
-        seed: seed.unwrap_or(config.seed),
+        args: crate::commands::render::RenderArgs {
+            seed: seed.unwrap_or(config.seed),
+            path,
+            at,
+            offset,
+            heading_deg: heading,
+            randomize,
+            realism,
+            output,
+        },
         config,
-        path,
-        at,
-        offset,
-        heading_deg: heading,
-        randomize,
-        output,
     })
 }
 
@@ -133,6 +141,8 @@ fn vision_eval(
         samples,
         seed,
         randomize,
+        realism,
+        condition,
         images,
         labels,
         out,
@@ -141,6 +151,19 @@ fn vision_eval(
     }: VisionEvalCli,
 ) -> Result<Command> {
     let config = load_config(&cfg)?;
+    if realism {
+        let conditions = realism_conditions(&condition)?;
+        return Ok(Command::VisionRealism {
+            args: crate::commands::vision_eval::RealismArgs {
+                paths: path.unwrap_or_else(|| "suite/train".into()),
+                conditions,
+                samples,
+                seed: seed.unwrap_or(config.seed),
+                json,
+            },
+            config,
+        });
+    }
     if let Some(dir) = images {
         return Ok(Command::VisionImages {
             config,
@@ -164,6 +187,27 @@ fn vision_eval(
     })
 }
 
+/// `--condition a,b`: the realism conditions by name (all of them when empty).
+fn realism_conditions(names: &[String]) -> Result<Vec<crate::camera::realism::Condition>> {
+    use crate::camera::realism::Condition;
+    if names.is_empty() {
+        return Ok(Condition::ALL.to_vec());
+    }
+    names
+        .iter()
+        .map(|n| {
+            Condition::parse(n).ok_or_else(|| {
+                let all: Vec<&str> = Condition::ALL.iter().map(|c| c.name()).collect();
+                crate::error::InputError(format!(
+                    "unknown realism condition '{n}' (one of: {})",
+                    all.join(", ")
+                ))
+                .into()
+            })
+        })
+        .collect()
+}
+
 /// `sacpid train`.
 fn train(
     TrainCli {
@@ -175,6 +219,7 @@ fn train(
         resume,
         out,
         models_dir,
+        device,
         cfg,
     }: TrainCli,
 ) -> Result<Command> {
@@ -201,6 +246,7 @@ fn train(
             episodes,
             models_dir,
             allow_heldout,
+            device: device.as_deref().and_then(SacDevice::parse),
         },
     })
 }
@@ -391,6 +437,7 @@ fn bench(
         script,
         iters,
         threads,
+        device,
         cfg,
     }: BenchCli,
 ) -> Result<Command> {
@@ -405,7 +452,10 @@ fn bench(
         )
         .into());
     }
-    let config = load_config(&cfg)?;
+    let mut config = load_config(&cfg)?;
+    if let Some(d) = device.as_deref().and_then(SacDevice::parse) {
+        config.sac.device = d;
+    }
     if what == "compare-torch" {
         return Ok(Command::BenchTorch {
             config,

@@ -5,7 +5,7 @@
 //! prints one object with every row.
 
 use super::bench::{cpu_name, median, median_us};
-use crate::config::{Config, SacAlgo, SacConfig};
+use crate::config::{Config, SacAlgo, SacConfig, SacDevice};
 use crate::control::{Controller, DualPid};
 use crate::env::Env;
 use crate::sac::training::agent::{Agent, BatchTensors};
@@ -15,7 +15,7 @@ use crate::sim::Renderer;
 use crate::track::Track;
 use crate::vision::Pipeline;
 use anyhow::Result;
-use burn::tensor::Tensor;
+use burn::tensor::{Device, Tensor};
 use serde::Serialize;
 use std::hint::black_box;
 use std::sync::Arc;
@@ -130,8 +130,11 @@ fn env_rates(cfg: &Config, track: &Arc<Track>, agent: &mut Agent, replay: &Repla
     (acting, training)
 }
 
-fn configs() -> Vec<(String, SacConfig)> {
-    let paper = SacConfig::default();
+fn configs(device: SacDevice) -> Vec<(String, SacConfig)> {
+    let paper = SacConfig {
+        device,
+        ..SacConfig::default()
+    };
     let fast = Config::load(Some(std::path::Path::new("configs/fast.toml")), &[])
         .map(|c| c.sac)
         .unwrap_or_else(|_| SacConfig {
@@ -139,6 +142,7 @@ fn configs() -> Vec<(String, SacConfig)> {
             batch_size: 128,
             ..paper.clone()
         });
+    let fast = SacConfig { device, ..fast };
     let mut out = Vec::new();
     for (name, sc) in [("paper", paper), ("fast", fast)] {
         for algo in [SacAlgo::SacV1, SacAlgo::SacV2] {
@@ -153,8 +157,8 @@ fn configs() -> Vec<(String, SacConfig)> {
 }
 
 /// The 512x512 GEMM in its three layouts: (layout, ms, GFLOP/s).
-fn gemm_rows() -> Vec<(String, f64, f64)> {
-    let dev = crate::sac::backend::device().inner();
+fn gemm_rows(dev: &Device) -> Vec<(String, f64, f64)> {
+    let dev = dev.clone().inner();
     let a = Tensor::<2>::ones([512, 512], &dev);
     let b = Tensor::<2>::ones([512, 512], &dev);
     // Forward passes multiply A B; backward passes A^T B (weight gradients) and A B^T (input
@@ -211,7 +215,8 @@ fn round(
     agents: &mut [(String, SacConfig, Agent)],
     replay: &Replay,
 ) -> Result<TrainBench> {
-    let gemm = gemm_rows();
+    let dev = agents[0].2.device.clone();
+    let gemm = gemm_rows(&dev);
     let track = Arc::new(Track::load("path4")?);
     let (control_step_us, vision_us) = control_step(cfg, &agents[0].2, &track);
     // The part of an update that does not scale with the batch: the same 2x512 nets at
@@ -219,7 +224,7 @@ fn round(
     let update_batch8_ms = update_ms(&mut agents[0].2, replay, 8, 20, cfg.seed);
     let mut rng = rng_for(cfg.seed, 9, 0);
     let mut batch = Batch::default();
-    let bdev = crate::sac::backend::device();
+    let bdev = dev;
     let replay_upload_us = median_us(200, |_| {
         replay.sample(512, &mut rng, &mut batch);
         black_box(BatchTensors::upload(&batch, &bdev));
@@ -248,7 +253,7 @@ fn round(
     }
     Ok(TrainBench {
         cpu: cpu_name(),
-        backend: crate::sac::backend::NAME.to_string(),
+        backend: crate::sac::backend::describe(cfg.sac.device),
         threads: rayon::current_num_threads(),
         repeat: 1,
         gemm,
@@ -287,10 +292,11 @@ fn combine(rounds: Vec<TrainBench>) -> TrainBench {
 pub fn measure(cfg: &Config, repeat: usize) -> Result<TrainBench> {
     let mut rng = rng_for(cfg.seed, 7, 0);
     let replay = Replay::random(20_000, &mut rng);
-    let mut agents: Vec<(String, SacConfig, Agent)> = configs()
+    let dev = crate::sac::backend::training_device(cfg.sac.device)?;
+    let mut agents: Vec<(String, SacConfig, Agent)> = configs(cfg.sac.device)
         .into_iter()
         .map(|(l, sc)| {
-            let a = Agent::new(&sc, cfg.seed);
+            let a = Agent::new(&sc, cfg.seed).to_device(&dev);
             (l, sc, a)
         })
         .collect();
@@ -304,7 +310,7 @@ pub fn measure(cfg: &Config, repeat: usize) -> Result<TrainBench> {
 
 pub fn print(b: &TrainBench) {
     println!(
-        "sacpid bench train ({}; burn {} CPU backend, {} threads; medians of {} interleaved round(s))",
+        "sacpid bench train ({}; updates on {}, {} CPU threads; medians of {} interleaved round(s))",
         b.cpu, b.backend, b.threads, b.repeat
     );
     for (label, ms, gf) in &b.gemm {

@@ -8,7 +8,7 @@ pub mod compare;
 pub mod drive;
 pub mod eval;
 mod paths;
-mod render;
+pub mod render;
 pub mod replay;
 pub mod sim_robot;
 pub mod table1;
@@ -32,13 +32,7 @@ pub enum Command {
     },
     Render {
         config: Config,
-        path: String,
-        at: f64,
-        offset: f64,
-        heading_deg: f64,
-        randomize: bool,
-        seed: u64,
-        output: PathBuf,
+        args: render::RenderArgs,
     },
     Config {
         config: Config,
@@ -77,6 +71,10 @@ pub enum Command {
         config: Config,
         args: table1::Table1Args,
     },
+    VisionRealism {
+        config: Config,
+        args: vision_eval::RealismArgs,
+    },
     VisionEval {
         config: Config,
         args: vision_eval::VisionEvalArgs,
@@ -104,27 +102,10 @@ pub fn run(cmd: Command) -> Result<()> {
     match cmd {
         Command::Paths => paths::list(),
         Command::Show { path, output } => paths::show(&path, &output),
-        Command::Render {
-            config,
-            path,
-            at,
-            offset,
-            heading_deg,
-            randomize,
-            seed,
-            output,
-        } => render::render(
-            &config,
-            &path,
-            at,
-            offset,
-            heading_deg,
-            randomize,
-            seed,
-            &output,
-        ),
+        Command::Render { config, args } => render::render(&config, &args),
         Command::Vision { config, args } => vision::run(&config, &args),
         Command::VisionEval { config, args } => vision_eval::run(&config, &args),
+        Command::VisionRealism { config, args } => vision_eval::realism(&config, &args),
         Command::VisionImages { config, args } => vision_images::run(&config, &args),
         Command::Eval { config, args } => eval::run(&config, &args),
         Command::Train { config, args } => train::run(&config, &args),

@@ -6,20 +6,37 @@ use crate::sim::Renderer;
 use crate::track::Track;
 use anyhow::Result;
 use rand::SeedableRng;
-use std::path::Path;
+use crate::camera::realism::Condition;
+use std::path::PathBuf;
 
-#[allow(clippy::too_many_arguments)]
-pub fn render(
-    cfg: &Config,
-    path: &str,
-    at: f64,
-    offset: f64,
-    heading_deg: f64,
-    randomize: bool,
-    seed: u64,
-    output: &Path,
-) -> Result<()> {
-    let track = Track::load(path)?;
+/// Options of `sacpid render`.
+#[derive(Debug, Clone)]
+pub struct RenderArgs {
+    pub path: String,
+    /// Arc length along the main loop, m.
+    pub at: f64,
+    /// Lateral offset from the line, m (far off the loop: a bare floor).
+    pub offset: f64,
+    pub heading_deg: f64,
+    pub randomize: bool,
+    /// A realism condition applied after rendering (the frame then has that camera's size).
+    pub realism: Option<Condition>,
+    pub seed: u64,
+    pub output: PathBuf,
+}
+
+pub fn render(cfg: &Config, args: &RenderArgs) -> Result<()> {
+    let RenderArgs {
+        path,
+        at,
+        offset,
+        heading_deg,
+        randomize,
+        realism,
+        seed,
+        output,
+    } = args.clone();
+    let track = Track::load(&path)?;
     if !at.is_finite() || !offset.is_finite() || !heading_deg.is_finite() {
         return Err(
             InputError("--at, --offset and --heading must be finite numbers".into()).into(),
@@ -32,7 +49,10 @@ pub fn render(
     let mut img = r.blank();
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
     r.render_random(&pose, &mut img, &mut rng);
-    crate::atomic::write_png(output, &img)?;
+    if let Some(c) = realism {
+        img = crate::camera::realism::apply(&img, c, &mut rng);
+    }
+    crate::atomic::write_png(&output, &img)?;
     eprintln!(
         "wrote {} ({}x{}) at s={at} m of {} (pose x={:.3} y={:.3} heading={:.1} deg)",
         output.display(),

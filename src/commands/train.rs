@@ -32,6 +32,9 @@ pub struct TrainArgs {
     pub models_dir: PathBuf,
     /// Allow training on held-out suite paths.
     pub allow_heldout: bool,
+    /// `--device`: where the updates run (overrides `sac.device`, also when resuming; a
+    /// resumed run repeats the uninterrupted one exactly only on the same device).
+    pub device: Option<crate::config::SacDevice>,
 }
 
 /// One metrics.csv row (columns of [`METRICS_HEADER`]).
@@ -113,10 +116,21 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
     crate::track::refuse_heldout(&tracks, args.allow_heldout, "train")?;
     let names: Vec<String> = tracks.iter().map(|t| t.name.clone()).collect();
     let tracks: Vec<Arc<Track>> = tracks.into_iter().map(Arc::new).collect();
-    let (mut cfg, dir) = open_run(cli_cfg, args)?;
+    let mut cli_cfg = cli_cfg.clone();
+    if let Some(d) = args.device {
+        cli_cfg.sac.device = d;
+    }
+    // An unavailable device is bad input too: checked before the run folder exists.
+    crate::sac::backend::training_device(cli_cfg.sac.device)?;
+    let (mut cfg, dir) = open_run(&cli_cfg, args)?;
     if let Some(n) = args.episodes {
         cfg.train.episodes = n;
     }
+    if let Some(d) = args.device {
+        cfg.sac.device = d;
+    }
+    let device = crate::sac::backend::describe(cfg.sac.device);
+    eprintln!("training on {device}");
     crate::atomic::write(&dir.join("config.toml"), cfg.to_toml().as_bytes())?;
     let default_name = if names.len() == 1 {
         format!("model-{}", names[0])
@@ -143,7 +157,7 @@ pub fn run(cli_cfg: &Config, args: &TrainArgs) -> Result<()> {
         .into());
     }
     plots(&dir, &rows, &name)?;
-    ship(&mut trainer, args, &cfg, &names, &dir, &name)
+    ship(&mut trainer, args, &cfg, &names, &dir, &name, &device)
 }
 
 /// A resumed run's metrics.csv rows up to its checkpoint (later rows belong to episodes the
@@ -215,6 +229,7 @@ fn ship(
     names: &[String],
     dir: &Path,
     name: &str,
+    device: &str,
 ) -> Result<()> {
     let shipped = trainer.shipped_policy().clone();
     let final_eval = trainer
@@ -237,6 +252,7 @@ fn ship(
             "eval_x4_abs_mean": b.x4_abs_mean,
         })),
         "algo": cfg.sac.algo,
+        "device": device,
         "run_dir": dir,
     });
     crate::atomic::write(

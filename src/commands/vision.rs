@@ -56,16 +56,18 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
                 .map_err(|e| InputError(format!("cannot read image {}: {e}", file.display())))?
                 .to_rgb8();
             let aspect = cfg.camera.width as f64 / cfg.camera.height as f64;
-            let (padded, factor) = crate::vision::frame::pad_to_aspect(&img, aspect);
-            k = factor;
-            padded
+            k = crate::camera::frame::pad_to_aspect(&img, aspect).1;
+            img
         }
     };
+    // The pipeline pads a frame of another aspect itself; the debug picture shows it padded.
+    let aspect = cfg.camera.width as f64 / cfg.camera.height as f64;
+    let shown = crate::camera::frame::pad_to_aspect(&frame, aspect).0;
     let calib = Calibration::from_config(&cfg.camera);
     let mut pipe = Pipeline::new(calib, &cfg.vision);
     let p = pipe.process_still(&frame, args.v, args.w);
     if let Some(out) = &args.output {
-        let dbg = crate::report::vision_debug::compose(&frame, &pipe, &p);
+        let dbg = crate::report::vision_debug::compose(&shown, &pipe, &p);
         crate::atomic::write_png(out, &dbg)?;
         eprintln!("wrote {}", out.display());
     }
@@ -86,12 +88,25 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             "threshold": pipe.mask().threshold,
             "fork_pixels": pipe.trace().forks.len(),
             "top_fork_pixels": pipe.top_trace().forks.len(),
+            "presence": p.presence.map(|v| serde_json::json!({
+                "rows": v.rows, "contrast": v.contrast, "sharpness": v.sharpness,
+                "width_m": v.width_m, "smooth": v.smooth,
+                "rejected": v.rejected.map(|r| format!("{r:?}")),
+            })),
+            "spans": pipe.trace().spans.iter().map(|s| (s.row, s.left, s.right, s.fitted)).collect::<Vec<_>>(),
             "top_spans": pipe.top_trace().spans.iter().map(|s| (s.row, s.left, s.right, s.fitted)).collect::<Vec<_>>(),
         });
         println!("{obj}");
     } else {
         match p.state {
-            None => println!("line lost (no tape found in the bottom third of the frame)"),
+            None => match p.presence.and_then(|v| v.rejected.map(|r| (v, r))) {
+                Some((v, r)) => println!(
+                    "line lost: the traced region is not tape ({r:?}: {} rows, contrast {:.2}, \
+                     sharpness {:.2}, width {:.3} m, smooth edges {:.2})",
+                    v.rows, v.contrast, v.sharpness, v.width_m, v.smooth
+                ),
+                None => println!("line lost (no tape found in the bottom third of the frame)"),
+            },
             Some(s) => {
                 for (n, v) in names.iter().zip(s.0.iter()) {
                     println!("{n:>4} = {v:+.4}");

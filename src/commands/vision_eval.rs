@@ -71,3 +71,63 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// Options of `sacpid vision-eval --realism`.
+#[derive(Debug, Clone)]
+pub struct RealismArgs {
+    pub paths: String,
+    pub conditions: Vec<crate::camera::realism::Condition>,
+    /// Tape frames, and as many bare floors, per condition.
+    pub samples: usize,
+    pub seed: u64,
+    pub json: bool,
+}
+
+pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
+    let tracks = crate::track::load_many(&args.paths)?;
+    let bar = crate::report::Progress::stderr(
+        "vision-eval --realism",
+        "conditions",
+        args.conditions.len() as u64,
+    );
+    let rows = crate::evaluate::realism::eval_realism(
+        cfg,
+        &tracks,
+        &args.conditions,
+        args.samples,
+        args.seed,
+        |r| {
+            bar.set_message(format!("{}: recall {:.1}%", r.condition, 100.0 * r.recall));
+            bar.item_done(None);
+        },
+    );
+    bar.finish();
+    if args.json {
+        println!("{}", serde_json::json!({ "paths": args.paths, "conditions": rows }));
+        return Ok(());
+    }
+    println!(
+        "{:<16} {:>6} {:>8} {:>6} {:>9} {:>9} {:>9} {:>8} {:>8} {:>6}  {:<16} {:<16}",
+        "condition", "tape", "recall", "bare", "false", "false_%", "precision", "x4_med", "x4_p95", "wrong",
+        "tape_rej s/c/e/w/r", "bare_rej s/c/e/w/r"
+    );
+    for r in &rows {
+        let rej = |r: &[usize; 5]| format!("{}/{}/{}/{}/{}", r[0], r[1], r[2], r[3], r[4]);
+        println!(
+            "{:<16} {:>6} {:>7.1}% {:>6} {:>9} {:>8.2}% {:>8.2}% {:>8.4} {:>8.4} {:>6}  {:<16} {:<16}",
+            r.condition,
+            r.tape_frames,
+            100.0 * r.recall,
+            r.bare_frames,
+            r.false_lines,
+            100.0 * r.false_line_rate,
+            100.0 * r.precision,
+            r.x4_err_median,
+            r.x4_err_p95,
+            r.wrong_place,
+            rej(&r.tape_rejected),
+            rej(&r.bare_rejected)
+        );
+    }
+    Ok(())
+}

@@ -41,6 +41,20 @@ pub struct FrameRow {
     pub right: Option<bool>,
     /// State entries x1..y5 outside [-1, 1].
     pub out_of_range: usize,
+    /// The presence check's measures of the traced region (None: nothing traced).
+    pub presence: Option<PresenceRow>,
+}
+
+/// [`crate::vision::presence::Verdict`] for the results file.
+#[derive(Debug, Clone, Serialize)]
+pub struct PresenceRow {
+    pub rows: usize,
+    pub contrast: f64,
+    pub sharpness: f64,
+    pub width_m: f64,
+    pub smooth: f64,
+    /// Why the region was not taken for tape (None: it was).
+    pub rejected: Option<String>,
 }
 
 fn read_labels(file: &Path) -> Result<serde_json::Map<String, serde_json::Value>> {
@@ -79,8 +93,9 @@ fn score_frame(
     let img = image::open(f)
         .map_err(|e| InputError(format!("cannot read image {}: {e}", f.display())))?
         .to_rgb8();
-    let (padded, k) = crate::vision::frame::pad_to_aspect(&img, aspect);
-    let p = pipe.process(&padded, 0.3, 0.0);
+    let (padded, k) = crate::camera::frame::pad_to_aspect(&img, aspect);
+    // The pipeline pads the frame itself (and knows where the padding is).
+    let p = pipe.process(&img, 0.3, 0.0);
     let name = f
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -108,6 +123,14 @@ fn score_frame(
         label_x4,
         right,
         out_of_range,
+        presence: p.presence.map(|v| PresenceRow {
+            rows: v.rows,
+            contrast: v.contrast,
+            sharpness: v.sharpness,
+            width_m: v.width_m,
+            smooth: v.smooth,
+            rejected: v.rejected.map(|r| format!("{r:?}")),
+        }),
     };
     Ok((row, padded, p))
 }
@@ -173,7 +196,7 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
 
 fn print_table(rows: &[FrameRow]) {
     println!(
-        "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}",
+        "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}  presence",
         "frame", "size", "x4", "label", "right", "outside_1"
     );
     for r in rows {
@@ -182,8 +205,19 @@ fn print_table(rows: &[FrameRow]) {
             (Some(true), Some([a, b])) => format!("[{a:+.2}, {b:+.2}]"),
             _ => "-".to_string(),
         };
+        let presence = r.presence.as_ref().map_or("-".to_string(), |p| {
+            format!(
+                "rows {} contrast {:.2} sharp {:.2} width {:.3} m smooth {:.2}{}",
+                p.rows,
+                p.contrast,
+                p.sharpness,
+                p.width_m,
+                p.smooth,
+                p.rejected.as_ref().map_or(String::new(), |r| format!(": {r}"))
+            )
+        });
         println!(
-            "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}",
+            "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}  {presence}",
             r.file,
             format!("{}x{}", r.width, r.height),
             r.x4.map_or("lost".into(), |x| format!("{x:+.3}")),

@@ -14,6 +14,48 @@ pub enum SacAlgo {
     SacV2,
 }
 
+/// Where the SAC update runs (`train --device`, `[sac] device`). Inference (the control
+/// step in eval, replay and drive) always runs on the CPU: one 13-input forward per 0.1 s is
+/// faster there than a GPU round trip.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SacDevice {
+    /// burn's CPU backend (flex; ndarray with `--features ndarray`).
+    #[default]
+    Cpu,
+    /// burn's wgpu backend (Vulkan, Metal, DX12): a build with `--features wgpu`.
+    Wgpu,
+    /// burn's CUDA backend: a build with `--features cuda`.
+    Cuda,
+}
+
+impl SacDevice {
+    /// The lower-case name used in configs, on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            SacDevice::Cpu => "cpu",
+            SacDevice::Wgpu => "wgpu",
+            SacDevice::Cuda => "cuda",
+        }
+    }
+
+    /// Parse a command-line or config name.
+    pub fn parse(s: &str) -> Option<Self> {
+        [SacDevice::Cpu, SacDevice::Wgpu, SacDevice::Cuda]
+            .into_iter()
+            .find(|d| d.name() == s)
+    }
+
+    /// Whether this build has the cargo feature the device needs.
+    pub fn built_in(self) -> bool {
+        match self {
+            SacDevice::Cpu => true,
+            SacDevice::Wgpu => cfg!(feature = "wgpu"),
+            SacDevice::Cuda => cfg!(feature = "cuda"),
+        }
+    }
+}
+
 /// SAC hyper-parameters (paper Appendix A).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -82,6 +124,10 @@ pub struct SacConfig {
     /// episode's first frame), so that jumps of e_c and x4 between frames (a fork bending
     /// the fitted centreline, an oscillating yaw rate) are visible to the policy.
     pub obs_history: bool,
+    /// Where the gradient updates run: `cpu` (default), `wgpu` or `cuda` (a GPU backend
+    /// built in with the cargo feature of the same name). Not in the paper (it trained on
+    /// CUDA); the CPU backend gives the shipped models' numbers.
+    pub device: SacDevice,
 }
 
 impl SacConfig {
@@ -137,6 +183,7 @@ impl Default for SacConfig {
             anchor_weight: 10.0,
             log_std_init: -1.5,
             obs_history: false,
+            device: SacDevice::Cpu,
         }
     }
 }

@@ -9,6 +9,7 @@ mod layers;
 mod learning;
 mod run;
 mod sections;
+mod vision;
 pub mod tuned;
 
 pub use layers::{Change, Layer, Overrides, changes_policy_meaning, diff};
@@ -16,6 +17,7 @@ use layers::{apply_override, merge};
 pub use learning::*;
 pub use run::{Config, ConfigError};
 pub use sections::*;
+pub use vision::*;
 use std::path::Path;
 
 impl Config {

@@ -1,9 +1,8 @@
 //! The whole configuration of a run, and the errors of reading one.
 
 use super::learning::{SacConfig, TrainConfig};
-use super::sections::{
-    CameraConfig, ControlConfig, RewardConfig, RobotConfig, SimConfig, VisionConfig,
-};
+use super::sections::{CameraConfig, ControlConfig, RewardConfig, RobotConfig, SimConfig};
+use super::vision::VisionConfig;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 

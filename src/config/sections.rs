@@ -168,7 +168,7 @@ pub struct Intrinsics {
 
 impl Intrinsics {
     /// (fx, fy, cx, cy) in the pipeline's `w` x `h` frame: frames narrower than w:h are padded
-    /// left and right equally, wider ones at the top (see `vision::frame::pad_to_aspect`),
+    /// left and right equally, wider ones at the top (see `camera::frame::pad_to_aspect`),
     /// then scaled.
     pub fn in_frame(&self, w: u32, h: u32) -> (f64, f64, f64, f64) {
         let (w0, h0) = (self.width as f64, self.height as f64);
@@ -236,93 +236,6 @@ impl Default for Randomize {
             noise_std: 6.0,
             blur_prob: 0.3,
             floor_texture: 0.08,
-        }
-    }
-}
-
-/// How the grey frame is binarised.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ThresholdMethod {
-    /// Otsu's threshold per frame, capped by `threshold_cap` (robust to brightness changes).
-    Otsu,
-    /// The fixed `threshold`.
-    Fixed,
-}
-
-/// Perception parameters (paper section 3.1, state representations).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct VisionConfig {
-    pub threshold_method: ThresholdMethod,
-    /// Fixed threshold, grey level 0..255 (pixels darker are tape).
-    pub threshold: u8,
-    /// Upper cap on the Otsu threshold, grey level 0..255.
-    pub threshold_cap: u8,
-    /// Minimum contrast between Otsu's two class means for a frame to contain tape, grey levels.
-    pub min_contrast: f64,
-    /// Lower fork threshold tau1 (paper section 4.1: 41), in the window-sum scale below.
-    pub tau1: u32,
-    /// Upper fork threshold tau2 (paper section 4.1: 82).
-    pub tau2: u32,
-    /// Value a floor (white) pixel contributes to the 5x5 window sum; tape pixels contribute 0.
-    /// With 8, a full window sums to 200 and the paper's 41..82 marks boundary pixels with 6..10
-    /// floor pixels of 25 as fork pixels, >= 11 as normal boundary pixels (see vision/fork.rs).
-    pub floor_value: u32,
-    /// Rows used by the polynomial extension of the boundaries across a fork.
-    pub fit_rows: usize,
-    /// Max rows bridged by the polynomial before the line is declared ended.
-    pub max_bridge_rows: usize,
-    /// Top view: size, px (paper: 72 x 72).
-    pub topview_size: u32,
-    /// Top view: nearest floor distance ahead of the robot centre, m.
-    pub topview_near: f64,
-    /// Top view: farthest floor distance ahead of the robot centre, m.
-    pub topview_far: f64,
-    /// Curvature normalisation: e_c in the state = (c_r - c_l) / ec_scale clamped to [-1, 1], 1/m.
-    pub ec_scale: f64,
-    /// Minimum speed used for the robot curvature c_r = w / v, m/s.
-    pub min_speed_for_curvature: f64,
-    /// How c_l comes from the top-view centreline: `quadratic` (the curvature of a fitted
-    /// y(x) parabola at the nearest point) or `circle` (of the least-squares circle: exact on
-    /// any arc, also where the bend leaves the view at a steep angle).
-    pub curvature_fit: CurvatureFit,
-    /// The heading rule at junctions (see `vision/junction.rs`), px per degree: where several
-    /// runs could be the line (at the bottom row, where the tape splits, where a bridge over a
-    /// fork ends), each scores its distance (px) + `heading_weight` x |its heading on the
-    /// floor - the heading the line is expected to have| (degrees). 0: the paper's rule (the
-    /// run nearest the image centre or the prediction, the narrowest). 0.5 was the best of
-    /// 0.3-1 on the training suite (README).
-    pub heading_weight: f64,
-}
-
-/// See [`VisionConfig::curvature_fit`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CurvatureFit {
-    Quadratic,
-    Circle,
-}
-
-impl Default for VisionConfig {
-    fn default() -> Self {
-        Self {
-            threshold_method: ThresholdMethod::Otsu,
-            threshold: 100,
-            threshold_cap: 180,
-            min_contrast: 50.0,
-            tau1: 41,
-            tau2: 82,
-            floor_value: 8,
-            fit_rows: 8,
-            max_bridge_rows: 24,
-            topview_size: 72,
-            topview_near: 0.45,
-            topview_far: 1.35,
-            ec_scale: 2.0,
-            min_speed_for_curvature: 0.05,
-            curvature_fit: CurvatureFit::Quadratic,
-            heading_weight: 0.0,
         }
     }
 }

@@ -311,12 +311,7 @@ impl<'a> Drive<'a> {
         self.watchdog_fired = false;
         let frame_no = self.wire.report.frames;
         self.wire.report.frames += 1;
-        let (cw, ch) = (self.calib.width, self.calib.height);
-        let img = if img.dimensions() == (cw, ch) {
-            img
-        } else {
-            crate::vision::frame::pad_to_aspect(&img, cw as f64 / ch as f64).0
-        };
+        // A frame of another size or aspect is padded and resized by the pipeline.
         let mut bad = 0;
         if let (OdomMode::Robot, Some(o)) =
             (self.spec.odom, self.wire.sink().poll_odometry(&mut bad))

@@ -5,6 +5,7 @@
 //! [`plots`]).
 
 pub mod plots;
+pub mod realism;
 pub mod replay;
 pub mod results;
 pub mod vision;

@@ -86,20 +86,12 @@ fn values(state: Option<&[f32; 13]>, gains: &[f64; 6], cmd: &Command) -> [Option
     v
 }
 
-fn decode_frame(
-    bytes: &[u8],
-    calib: &Calibration,
-    what: &str,
-    file: &Path,
-) -> Result<image::RgbImage> {
+fn decode_frame(bytes: &[u8], what: &str, file: &Path) -> Result<image::RgbImage> {
     let img = image::load_from_memory(bytes)
         .map_err(|e| InputError(format!("{}: {what}: bad image: {e}", file.display())))?
         .to_rgb8();
-    if img.dimensions() == (calib.width, calib.height) {
-        return Ok(img);
-    }
-    // Frames of another aspect are padded, never stretched (as `vision --image`).
-    Ok(crate::vision::frame::pad_to_aspect(&img, calib.width as f64 / calib.height as f64).0)
+    // Frames of another aspect are padded, never stretched, by the pipeline.
+    Ok(img)
 }
 
 fn build_controller(choice: &ControllerChoice, cfg: &Config) -> Result<Box<dyn Controller>> {
@@ -163,7 +155,6 @@ pub struct Session {
     pub cfg: Config,
     pub label: String,
     ctrl: Box<dyn Controller>,
-    calib: Calibration,
     pipe: Pipeline,
     out: Option<Recorder>,
     file: PathBuf,
@@ -259,7 +250,6 @@ pub fn open(cli_cfg: &Config, args: &ReplayArgs) -> Result<(Items, Option<Item>,
     let calib = Calibration::from_config(&cfg.camera);
     let session = Session {
         pipe: Pipeline::new(calib, &cfg.vision),
-        calib,
         cfg,
         label,
         ctrl,
@@ -291,7 +281,7 @@ impl Session {
         let Some(bytes) = &st.image else {
             bail!("{}: {what} has no camera frame", self.file.display());
         };
-        let frame = decode_frame(bytes, &self.calib, &what, &self.file)?;
+        let frame = decode_frame(bytes, &what, &self.file)?;
         let m = st.msg.measured;
         let p = self.pipe.process(&frame, m.v_x, m.v_w);
         let out = self.ctrl.step(p.state.as_ref());
@@ -340,12 +330,7 @@ impl Session {
             }
         }
         c.frames += 1;
-        let frame = decode_frame(
-            &f.image,
-            &self.calib,
-            &format!("frame {}", c.frames),
-            &self.file,
-        )?;
+        let frame = decode_frame(&f.image, &format!("frame {}", c.frames), &self.file)?;
         let m = f.velocity.unwrap_or(c.last);
         let p = self.pipe.process(&frame, m.v_x, m.v_w);
         let out = self.ctrl.step(p.state.as_ref());

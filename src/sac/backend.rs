@@ -1,19 +1,22 @@
-//! The one place that chooses where SAC tensors live: burn's pure-Rust CPU backend (flex,
-//! with simd, rayon and runtime-detected AVX-512 kernels) with autodiff. Building with
-//! `--features ndarray` switches to burn's NdArray CPU backend for comparison
-//! (`cargo run --release --features ndarray -- bench train`). A GPU backend is a change here
-//! plus the matching burn cargo feature (`cuda`/`wgpu`): nothing else names a backend.
+//! The one place that chooses where SAC tensors live. Inference and initialisation use
+//! burn's pure-Rust CPU backend (flex, with simd, rayon and runtime-detected AVX-512
+//! kernels; `--features ndarray` switches to burn's NdArray for comparison). The gradient
+//! updates run where `[sac] device` (`train --device`) says: the CPU backend, or a GPU
+//! backend built in with `--features wgpu` (Vulkan, Metal, DX12) or `--features cuda`.
+//! Nothing else names a backend.
 
+use crate::config::SacDevice;
+use crate::error::InputError;
 use burn::tensor::Device;
 
-/// Name of the backend in use (for bench tables).
+/// Name of the CPU backend in use (for bench tables).
 pub const NAME: &str = if cfg!(feature = "ndarray") {
     "ndarray"
 } else {
     "flex"
 };
 
-/// The training device (autodiff over the CPU backend).
+/// The CPU device with autodiff: inference, initial weights, and `--device cpu` training.
 pub fn device() -> Device {
     #[cfg(feature = "ndarray")]
     {
@@ -23,6 +26,126 @@ pub fn device() -> Device {
     #[cfg(not(feature = "ndarray"))]
     {
         Device::flex().autodiff()
+    }
+}
+
+/// The autodiff device the updates of `choice` run on, or why there is none: a build
+/// without the device's cargo feature, or (GPU) no adapter found when it is opened.
+pub fn training_device(choice: SacDevice) -> anyhow::Result<Device> {
+    if !choice.built_in() {
+        return Err(InputError(format!(
+            "sac.device = \"{0}\" needs a build with the {0} backend: cargo build --release \
+             --features {0} (this binary has: {1})",
+            choice.name(),
+            built_in_names().join(", ")
+        ))
+        .into());
+    }
+    match choice {
+        SacDevice::Cpu => Ok(device()),
+        SacDevice::Wgpu => gpu::wgpu(),
+        SacDevice::Cuda => gpu::cuda(),
+    }
+}
+
+/// The devices this binary can train on.
+pub fn built_in_names() -> Vec<&'static str> {
+    [SacDevice::Cpu, SacDevice::Wgpu, SacDevice::Cuda]
+        .into_iter()
+        .filter(|d| d.built_in())
+        .map(SacDevice::name)
+        .collect()
+}
+
+/// A human name of the device the updates of `choice` run on (run folders, bench tables):
+/// `cpu (flex)`, or the GPU backend with its adapter's name, e.g. `wgpu (llvmpipe (LLVM
+/// 15.0.6, 256 bits))`.
+pub fn describe(choice: SacDevice) -> String {
+    match choice {
+        SacDevice::Cpu => format!("cpu ({NAME})"),
+        gpu => format!("{} ({})", gpu.name(), gpu::adapter_name(gpu)),
+    }
+}
+
+/// Whether `dev` is the CPU device (where the weights already are after initialisation).
+pub fn is_cpu(dev: &Device) -> bool {
+    *dev == device()
+}
+
+#[cfg(any(feature = "wgpu", feature = "cuda"))]
+mod gpu {
+    use super::SacDevice;
+    use burn::tensor::Device;
+    use std::sync::OnceLock;
+
+    /// The wgpu device, opened once (burn's runtime can be initialised only once).
+    #[cfg(feature = "wgpu")]
+    pub fn wgpu() -> anyhow::Result<Device> {
+        static DEV: OnceLock<Result<Device, String>> = OnceLock::new();
+        DEV.get_or_init(|| {
+            Device::wgpu_options()
+                .init()
+                .map(Device::autodiff)
+                .map_err(|e| {
+                    format!(
+                        "no wgpu adapter (Vulkan, Metal or DX12 device) could be opened: {e}; \
+                         on Linux install the GPU's Vulkan driver (or mesa-vulkan-drivers for \
+                         the software device) and check with vulkaninfo --summary"
+                    )
+                })
+        })
+        .clone()
+        .map_err(anyhow::Error::msg)
+    }
+
+    #[cfg(not(feature = "wgpu"))]
+    pub fn wgpu() -> anyhow::Result<Device> {
+        unreachable!("checked by built_in")
+    }
+
+    /// The first CUDA device.
+    #[cfg(feature = "cuda")]
+    pub fn cuda() -> anyhow::Result<Device> {
+        Ok(Device::cuda(0usize).autodiff())
+    }
+
+    #[cfg(not(feature = "cuda"))]
+    pub fn cuda() -> anyhow::Result<Device> {
+        unreachable!("checked by built_in")
+    }
+
+    /// The adapter's own name (opens the device), or why it cannot be opened.
+    pub fn adapter_name(choice: SacDevice) -> String {
+        let dev = match choice {
+            SacDevice::Wgpu => wgpu(),
+            _ => cuda(),
+        };
+        match dev {
+            Ok(d) => d
+                .inner()
+                .identity()
+                .map(|i| i.name)
+                .unwrap_or_else(|| "unnamed adapter".into()),
+            Err(e) => format!("unavailable: {e}"),
+        }
+    }
+}
+
+#[cfg(not(any(feature = "wgpu", feature = "cuda")))]
+mod gpu {
+    use super::SacDevice;
+    use burn::tensor::Device;
+
+    pub fn wgpu() -> anyhow::Result<Device> {
+        unreachable!("checked by built_in")
+    }
+
+    pub fn cuda() -> anyhow::Result<Device> {
+        unreachable!("checked by built_in")
+    }
+
+    pub fn adapter_name(_: SacDevice) -> String {
+        "not built in".into()
     }
 }
 

@@ -11,7 +11,6 @@ use super::policy::mean_action;
 use crate::config::{ControlConfig, SacConfig};
 use crate::control::{Controller, DualPid, Gains, Output};
 use crate::vision::State;
-use burn::module::Module;
 
 /// What one period decided: the observation acted on (none when the line is lost), the
 /// action and the command.
@@ -38,7 +37,7 @@ impl SacPid {
     pub fn new(name: String, policy: &Mlp, sac: &SacConfig, control: &ControlConfig) -> Self {
         Self {
             name,
-            policy: policy.valid(),
+            policy: policy.inference_copy(),
             sac: sac.clone(),
             pid: DualPid::new(control),
             last: gains_from_action(&[0.0; ACT], sac),
@@ -48,7 +47,7 @@ impl SacPid {
 
     /// Act with these weights from now on (training: the policy after its latest update).
     pub fn set_policy(&mut self, policy: &Mlp) {
-        self.policy = policy.valid();
+        self.policy = policy.inference_copy();
     }
 
     /// The observation the next step would act on for state `s` (training: the s' stored

@@ -83,6 +83,18 @@ impl Mlp {
         }
     }
 
+    /// A copy for inference: no autodiff, on the CPU device (where the policy acts one
+    /// observation at a time, whichever device trains it).
+    pub fn inference_copy(&self) -> Mlp {
+        let cpu = super::backend::device().inner();
+        let m = self.valid();
+        if m.devices().first() == Some(&cpu) {
+            m
+        } else {
+            m.to_device(&cpu)
+        }
+    }
+
     /// Initialise every (lazily initialised) parameter now, in forward order: per layer the
     /// weight, then the bias. burn draws a parameter's initial values from the seeded device
     /// RNG on first access, so the order of first accesses decides which net gets which

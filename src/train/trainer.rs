@@ -31,7 +31,6 @@ use crate::seed::rng_for;
 use crate::sim::Status;
 use crate::track::Track;
 use anyhow::{Result, bail};
-use burn::module::Module;
 use rand::Rng;
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -113,6 +112,7 @@ impl Trainer {
                 TrainState::default(),
             )
         };
+        let agent = agent.to_device(&crate::sac::backend::training_device(cfg.sac.device)?);
         // One (episodes, failures) count per lane; a checkpoint from before the counts has none.
         st.lane_stats.resize(lanes.len(), (0, 0));
         let wall0 = st.wall_s;
@@ -391,7 +391,7 @@ impl Trainer {
         let e = self.evaluate_policy(&self.agent.policy, self.cfg.train.eval_episodes, seed)?;
         if self.cfg.train.keep_best && self.st.best.is_none_or(|b| e.beats(&b)) {
             self.st.best = Some(e);
-            self.best_policy = Some(self.agent.policy.valid());
+            self.best_policy = Some(self.agent.policy.inference_copy());
         }
         Ok(e.success)
     }

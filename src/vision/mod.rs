@@ -13,11 +13,11 @@
 
 pub mod binarize;
 pub mod fork;
-pub mod frame;
 #[cfg(test)]
 mod heading_tests;
 pub mod junction;
 pub mod polyfit;
+pub mod presence;
 pub mod region;
 pub mod span;
 pub mod topview;
@@ -71,6 +71,9 @@ pub struct Perception {
     pub c_line: Option<f64>,
     /// Robot curvature w / v, 1/m.
     pub c_robot: f64,
+    /// The line-presence measures of the traced region (None with `vision.presence` off or
+    /// nothing traced); a rejected region leaves `state` None.
+    pub presence: Option<presence::Verdict>,
 }
 
 /// The vision pipeline with its reusable buffers.
@@ -80,6 +83,12 @@ pub struct Pipeline {
     calib: Calibration,
     top: TopView,
     grey: Vec<u8>,
+    /// The grey frame before the lighting is flattened (for the presence check's contrast).
+    raw_grey: Vec<u8>,
+    /// Columns of the frame that hold the camera's image, first and last (a frame of
+    /// another aspect is padded at the sides: the padding is no evidence of floor).
+    content: (usize, usize),
+    padded: Option<RgbImage>,
     mask: Mask,
     trace: Trace,
     top_grey: Vec<u8>,
@@ -102,6 +111,9 @@ impl Pipeline {
             cfg: cfg.clone(),
             calib,
             grey: Vec::new(),
+            raw_grey: Vec::new(),
+            content: (0, calib.width.max(1) as usize - 1),
+            padded: None,
             mask: Mask::default(),
             trace: Trace::default(),
             top_grey: Vec::new(),
@@ -141,6 +153,7 @@ impl Pipeline {
     pub fn process(&mut self, frame: &RgbImage, v: f64, w: f64) -> Perception {
         self.binarize_frame(frame);
         self.trace_image();
+        let presence = self.check_presence();
         self.trace_top_view();
         let fitted = self.top.curvature(&self.top_trace, self.cfg.curvature_fit);
         let c_line = fitted.as_ref().map(|f| f.0);
@@ -153,12 +166,62 @@ impl Pipeline {
             rows,
             c_line,
             c_robot,
+            presence,
         }
+    }
+
+    /// Step 2b: is the traced region tape ([`presence`])? A region that is not is taken out
+    /// of the mask and the line grown again from what is left (a vignette's corner or a
+    /// crossing band nearer the centre than the line), at most twice; after that the line is
+    /// lost. Returns the verdict on the region finally traced.
+    fn check_presence(&mut self) -> Option<presence::Verdict> {
+        if !self.cfg.presence.enabled || self.trace.spans.is_empty() {
+            return None;
+        }
+        let mut verdict = None;
+        for attempt in 0..3 {
+            if self.trace.spans.is_empty() {
+                break;
+            }
+            let g = presence::Grey {
+                data: &self.raw_grey,
+                width: self.mask.width,
+                height: self.mask.height,
+                content: self.content,
+            };
+            let v = presence::judge(&g, &self.mask, &self.trace, &self.calib, &self.cfg.presence);
+            verdict = Some(v);
+            if v.is_tape() {
+                return verdict;
+            }
+            presence::erase(&mut self.mask, &self.trace);
+            self.trace.clear();
+            self.trace_floor.clear();
+            if attempt < 2 {
+                self.trace_image();
+            }
+        }
+        self.trace.clear();
+        self.trace_floor.clear();
+        verdict
     }
 
     /// Step 1: the frame at the calibration's size (resized if it is not), grey, binarised.
     fn binarize_frame(&mut self, frame: &RgbImage) {
         let (cw, ch) = (self.calib.width, self.calib.height);
+        self.content = (0, cw as usize - 1);
+        let (aspect, (fw, fh)) = (cw as f64 / ch as f64, frame.dimensions());
+        let frame = if fh > 0 && (fw as f64 / fh as f64 - aspect).abs() > 1e-9 {
+            // Padded, never stretched (crate::camera::frame); 4:3 at the sides.
+            let (padded, k) = crate::camera::frame::pad_to_aspect(frame, aspect);
+            if k > 1.0 {
+                let lo = ((1.0 - 1.0 / k) / 2.0 * cw as f64).ceil() as usize;
+                self.content = (lo.min(cw as usize / 2), (cw as usize - 1 - lo).max(cw as usize / 2));
+            }
+            &*self.padded.insert(padded)
+        } else {
+            frame
+        };
         let rgb: &[u8] = if frame.dimensions() != (cw, ch) {
             let r = image::imageops::resize(frame, cw, ch, image::imageops::FilterType::Triangle);
             self.resized.insert(r).as_raw()
@@ -166,6 +229,9 @@ impl Pipeline {
             frame.as_raw()
         };
         binarize::grey_from_rgb(rgb, &mut self.grey);
+        if self.cfg.presence.enabled {
+            self.raw_grey.clone_from(&self.grey);
+        }
         let (wd, ht) = (cw as usize, ch as usize);
         binarize::binarize(&mut self.grey, wd, ht, &self.cfg, &mut self.mask);
     }

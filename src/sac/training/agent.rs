@@ -176,6 +176,28 @@ impl Agent {
         }
     }
 
+    /// The same agent with its networks on `dev` (a [`backend::training_device`]). The
+    /// weights are always made on the CPU backend from the seed, so a seed gives the same
+    /// initial weights on every device; only the updates' float order differs there.
+    pub fn to_device(mut self, dev: &Device) -> Self {
+        if *dev == self.device {
+            return self;
+        }
+        let plain = dev.clone().inner();
+        // fork: a fresh leaf on `dev` that keeps requiring gradients.
+        let train = |m: Mlp| m.fork(dev);
+        let target = |m: Mlp| m.to_device(&plain);
+        self.policy = train(self.policy);
+        self.q1 = train(self.q1);
+        self.q2 = train(self.q2);
+        self.v = self.v.map(train);
+        self.v_target = self.v_target.map(target);
+        self.q1_target = self.q1_target.map(target);
+        self.q2_target = self.q2_target.map(target);
+        self.device = dev.clone();
+        self
+    }
+
     pub fn alpha(&self) -> f64 {
         self.log_alpha.exp()
     }
@@ -192,7 +214,7 @@ impl Agent {
     /// squashed to (-1, 1)^6 (tests and benches; the trainer acts through
     /// [`crate::sac::SacPid::step_with`]).
     pub fn act(&self, obs: &[f32], deterministic: bool, rng: &mut StdRng) -> [f32; ACT] {
-        let (mean, log_std) = policy_out(&self.policy.valid(), obs);
+        let (mean, log_std) = policy_out(&self.policy.inference_copy(), obs);
         let eps: [f64; ACT] = if deterministic {
             [0.0; ACT]
         } else {

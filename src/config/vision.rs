@@ -1,0 +1,150 @@
+//! The `[vision]` section: how a frame is binarised, grown, bridged and fitted (paper section
+//! 3.1), and `[vision.presence]`, the checks a traced region must pass to be reported as tape.
+
+use serde::{Deserialize, Serialize};
+
+/// How the grey frame is binarised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ThresholdMethod {
+    /// Otsu's threshold per frame, capped by `threshold_cap` (robust to brightness changes).
+    Otsu,
+    /// The fixed `threshold`.
+    Fixed,
+}
+
+/// Perception parameters (paper section 3.1, state representations).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VisionConfig {
+    pub threshold_method: ThresholdMethod,
+    /// Fixed threshold, grey level 0..255 (pixels darker are tape).
+    pub threshold: u8,
+    /// Upper cap on the Otsu threshold, grey level 0..255.
+    pub threshold_cap: u8,
+    /// Minimum contrast between Otsu's two class means for a frame to contain tape, grey levels.
+    pub min_contrast: f64,
+    /// Lower fork threshold tau1 (paper section 4.1: 41), in the window-sum scale below.
+    pub tau1: u32,
+    /// Upper fork threshold tau2 (paper section 4.1: 82).
+    pub tau2: u32,
+    /// Value a floor (white) pixel contributes to the 5x5 window sum; tape pixels contribute 0.
+    /// With 8, a full window sums to 200 and the paper's 41..82 marks boundary pixels with 6..10
+    /// floor pixels of 25 as fork pixels, >= 11 as normal boundary pixels (see vision/fork.rs).
+    pub floor_value: u32,
+    /// Rows used by the polynomial extension of the boundaries across a fork.
+    pub fit_rows: usize,
+    /// Max rows bridged by the polynomial before the line is declared ended.
+    pub max_bridge_rows: usize,
+    /// Top view: size, px (paper: 72 x 72).
+    pub topview_size: u32,
+    /// Top view: nearest floor distance ahead of the robot centre, m.
+    pub topview_near: f64,
+    /// Top view: farthest floor distance ahead of the robot centre, m.
+    pub topview_far: f64,
+    /// Curvature normalisation: e_c in the state = (c_r - c_l) / ec_scale clamped to [-1, 1], 1/m.
+    pub ec_scale: f64,
+    /// Minimum speed used for the robot curvature c_r = w / v, m/s.
+    pub min_speed_for_curvature: f64,
+    /// How c_l comes from the top-view centreline: `quadratic` (the curvature of a fitted
+    /// y(x) parabola at the nearest point) or `circle` (of the least-squares circle: exact on
+    /// any arc, also where the bend leaves the view at a steep angle).
+    pub curvature_fit: CurvatureFit,
+    /// The heading rule at junctions (see `vision/junction.rs`), px per degree: where several
+    /// runs could be the line (at the bottom row, where the tape splits, where a bridge over a
+    /// fork ends), each scores its distance (px) + `heading_weight` x |its heading on the
+    /// floor - the heading the line is expected to have| (degrees). 0: the paper's rule (the
+    /// run nearest the image centre or the prediction, the narrowest). 0.5 was the best of
+    /// 0.3-1 on the training suite (README).
+    pub heading_weight: f64,
+    /// When a traced region counts as tape (see `vision/presence.rs`): a line is reported
+    /// only where one does.
+    pub presence: PresenceConfig,
+}
+
+/// See [`VisionConfig::curvature_fit`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CurvatureFit {
+    Quadratic,
+    Circle,
+}
+
+impl Default for VisionConfig {
+    fn default() -> Self {
+        Self {
+            threshold_method: ThresholdMethod::Otsu,
+            threshold: 100,
+            threshold_cap: 180,
+            min_contrast: 50.0,
+            tau1: 41,
+            tau2: 82,
+            floor_value: 8,
+            fit_rows: 8,
+            max_bridge_rows: 24,
+            topview_size: 72,
+            topview_near: 0.45,
+            topview_far: 1.35,
+            ec_scale: 2.0,
+            min_speed_for_curvature: 0.05,
+            curvature_fit: CurvatureFit::Quadratic,
+            heading_weight: 0.0,
+            presence: PresenceConfig::default(),
+        }
+    }
+}
+
+
+/// `[vision.presence]`: what a traced region must look like to be reported as a line. Tape
+/// is a band darker than the floor on either side of it, of a plausible width on the floor,
+/// growing from the lowest rows with smooth edges; vignetting, frame-edge darkening, shadow
+/// edges, dark textured floors and glare rings fail one of these. Not in the paper (its
+/// frames were all of tape); chosen on the realism generator's frames of the training paths
+/// and the development part of the shared real frames (docs/vision.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PresenceConfig {
+    /// Off: every traced region is the line (the paper's pipeline).
+    pub enabled: bool,
+    /// Rows the region must span (seen or bridged), as a fraction of the image height.
+    pub min_rows: f64,
+    /// Median contrast of the region against the floor beside it, 1 - tape / floor (grey
+    /// of the frame), on the side of the region with less of it: a shadow's or a vignette's
+    /// edge is darker than the floor on one side only.
+    pub min_contrast: f64,
+    /// Median sharpness of the region's inner edges, (floor - edge) / (floor - tape) one
+    /// pixel inside the edge: tape's edge is a step (about 1, 0.5 under strong blur), a
+    /// vignette's or a soft shadow's a ramp.
+    pub min_sharpness: f64,
+    /// `min_contrast` and `min_sharpness` for a region most of whose rows touch the frame's
+    /// left or right edge (floor on one side only: where vignetting and a lens's dark rim
+    /// lie; tape there still has its full contrast and a sharp inner edge).
+    pub min_contrast_at_border: f64,
+    pub min_sharpness_at_border: f64,
+    /// Median width of the region across its floor heading, m: [min, max] (tape is 19-60 mm;
+    /// the band allows for an uncalibrated camera).
+    pub width: [f64; 2],
+    /// Edge points within `edge_tolerance` of the line through their 7-row neighbourhood,
+    /// and rows whose run continues the one below (overlapping, width within 30 % + 2 px),
+    /// fractions, the lesser of the two (texture blobs and speckle are ragged, tape smooth).
+    pub min_smooth_edges: f64,
+    /// Edge tolerance, px at the 128-px-wide image scale, widened by half the edge's local
+    /// slope in px per row.
+    pub edge_tolerance: f64,
+}
+
+impl Default for PresenceConfig {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            min_rows: 0.02,
+            min_contrast: 0.45,
+            min_sharpness: 0.6,
+            min_contrast_at_border: 0.65,
+            min_sharpness_at_border: 0.8,
+            width: [0.006, 0.2],
+            min_smooth_edges: 0.6,
+            edge_tolerance: 1.5,
+        }
+    }
+}

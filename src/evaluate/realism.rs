@@ -1,0 +1,203 @@
+//! `vision-eval --realism`: the pipeline on frames of the realism generator
+//! ([`crate::camera::realism`]), per condition: tape frames (poses along the paths, tape
+//! 19-60 mm wide, the line truly in the bottom third of the view) and bare floors (no tape
+//! anywhere in view). Line presence: recall on tape frames, the rate of lines reported on
+//! bare floors, precision over both; and the x4 error where the line was found.
+
+use crate::camera::realism::{Condition, apply};
+use crate::config::Config;
+use crate::sim::{Renderer, truth};
+use crate::track::{Pose, Track};
+use crate::vision::Pipeline;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use serde::Serialize;
+
+/// Tape widths drawn for tape frames, m (19 mm electrical tape to 60 mm floor tape).
+pub const TAPE_WIDTHS: [f64; 5] = [0.019, 0.025, 0.035, 0.048, 0.060];
+
+/// One condition's row.
+#[derive(Debug, Clone, Serialize)]
+pub struct RealismRow {
+    pub condition: String,
+    pub tape_frames: usize,
+    /// Tape frames where a line was reported.
+    pub found: usize,
+    pub bare_frames: usize,
+    /// Bare floors where a line was reported (must be none).
+    pub false_lines: usize,
+    /// found / tape_frames.
+    pub recall: f64,
+    /// found / (found + false_lines).
+    pub precision: f64,
+    /// false_lines / bare_frames.
+    pub false_line_rate: f64,
+    pub x4_err_median: f64,
+    pub x4_err_p95: f64,
+    /// Found tape frames with |x4 error| > 0.2 (another line, or none of the tape's).
+    pub wrong_place: usize,
+    /// Regions traced but not taken for tape, by the presence check that failed: too short,
+    /// low contrast, soft edges, width, ragged edges; on tape frames and on bare floors.
+    pub tape_rejected: [usize; 5],
+    pub bare_rejected: [usize; 5],
+}
+
+fn count_rejection(p: &crate::vision::Perception, into: &mut [usize; 5]) {
+    use crate::vision::presence::Rejection;
+    if let Some(r) = p.presence.and_then(|v| v.rejected) {
+        into[match r {
+            Rejection::TooShort => 0,
+            Rejection::LowContrast => 1,
+            Rejection::SoftEdges => 2,
+            Rejection::Width => 3,
+            Rejection::RaggedEdges => 4,
+        }] += 1;
+    }
+}
+
+/// The renderers of one path: one per tape width.
+struct Scene {
+    track: Track,
+    renderers: Vec<Renderer>,
+}
+
+fn scenes(cfg: &Config, tracks: &[Track]) -> Vec<Scene> {
+    let mut cam = cfg.camera.clone();
+    cam.randomize.enabled = false;
+    tracks
+        .iter()
+        .map(|t| Scene {
+            track: t.clone(),
+            renderers: TAPE_WIDTHS
+                .iter()
+                .map(|&w| {
+                    let mut tw = t.clone();
+                    tw.line_width = w;
+                    Renderer::new(&tw, &cam)
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+/// A tape frame: a pose whose line crosses the bottom third of the view; (renderer index,
+/// arc length, pose).
+fn tape_pose(scene: &Scene, rng: &mut StdRng) -> (usize, f64, Pose) {
+    let t = &scene.track;
+    let calib = &scene.renderers[0].calib;
+    let h = calib.height as usize;
+    let junctions = t.junctions();
+    loop {
+        let s = if !junctions.is_empty() && rng.random_bool(0.3) {
+            junctions[rng.random_range(0..junctions.len())] - rng.random_range(0.35..1.3)
+        } else {
+            rng.random_range(0.0..t.main.length)
+        };
+        let s = t.main.wrap_s(s);
+        let pose = t.pose_at(
+            s,
+            rng.random_range(-0.05..0.05),
+            rng.random_range(-8.0f64..8.0).to_radians(),
+        );
+        let visible = [h - 1, h - 1 - h / 6, h - h / 3]
+            .iter()
+            .all(|&r| truth::x_at_row(t, &pose, s, calib, r).is_some());
+        if visible {
+            return (rng.random_range(0..scene.renderers.len()), s, pose);
+        }
+    }
+}
+
+/// A pose far from any tape.
+fn bare_pose(rng: &mut StdRng) -> Pose {
+    Pose {
+        x: 500.0 + rng.random_range(0.0..100.0),
+        y: 500.0 + rng.random_range(0.0..100.0),
+        theta: rng.random_range(0.0..std::f64::consts::TAU),
+    }
+}
+
+fn quantile(v: &mut [f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() as f64 * q).ceil() as usize).clamp(1, v.len()) - 1]
+}
+
+/// Evaluate one condition on `samples` tape frames and `samples` bare floors.
+fn eval_condition(
+    cfg: &Config,
+    scenes: &[Scene],
+    cond: Condition,
+    samples: usize,
+    seed: u64,
+) -> RealismRow {
+    let calib = scenes[0].renderers[0].calib;
+    let mut pipe = Pipeline::new(calib, &cfg.vision);
+    let mut rng = StdRng::seed_from_u64(seed);
+    let (mut found, mut false_lines, mut wrong) = (0, 0, 0);
+    let mut errs = Vec::new();
+    let (mut tape_rejected, mut bare_rejected) = ([0; 5], [0; 5]);
+    for i in 0..samples {
+        let scene = &scenes[i % scenes.len()];
+        let (k, s, pose) = tape_pose(scene, &mut rng);
+        let frame = apply(&scene.renderers[k].render(&pose), cond, &mut rng);
+        let p = pipe.process_still(&frame, 0.3, 0.0);
+        count_rejection(&p, &mut tape_rejected);
+        if let Some(st) = p.state {
+            found += 1;
+            match truth::x_at_row(&scene.track, &pose, s, &calib, p.rows[3]) {
+                Some(x) => {
+                    let e = (st.x4() - x).abs();
+                    wrong += usize::from(e > 0.2);
+                    errs.push(e);
+                }
+                None => wrong += 1,
+            }
+        }
+        let bare = scenes[i % scenes.len()].renderers[0].render(&bare_pose(&mut rng));
+        let frame = apply(&bare, cond, &mut rng);
+        let p = pipe.process_still(&frame, 0.3, 0.0);
+        count_rejection(&p, &mut bare_rejected);
+        false_lines += usize::from(p.state.is_some());
+    }
+    let ratio = |a: usize, b: usize| if b == 0 { 1.0 } else { a as f64 / b as f64 };
+    RealismRow {
+        condition: cond.name().to_string(),
+        tape_frames: samples,
+        found,
+        bare_frames: samples,
+        false_lines,
+        recall: ratio(found, samples),
+        precision: ratio(found, found + false_lines),
+        false_line_rate: ratio(false_lines, samples),
+        x4_err_median: quantile(&mut errs, 0.5),
+        x4_err_p95: quantile(&mut errs, 0.95),
+        wrong_place: wrong,
+        tape_rejected,
+        bare_rejected,
+    }
+}
+
+/// Every condition of `conds` on the paths `tracks`, `samples` frames of each kind; the
+/// seed of condition k is `seed + k`. `done` is called after each condition.
+pub fn eval_realism(
+    cfg: &Config,
+    tracks: &[Track],
+    conds: &[Condition],
+    samples: usize,
+    seed: u64,
+    mut done: impl FnMut(&RealismRow),
+) -> Vec<RealismRow> {
+    let scenes = scenes(cfg, tracks);
+    conds
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| {
+            let row = eval_condition(cfg, &scenes, c, samples, seed.wrapping_add(k as u64));
+            done(&row);
+            row
+        })
+        .collect()
+}

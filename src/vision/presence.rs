@@ -1,0 +1,450 @@
+//! Line presence: is the region the image trace grew tape? Region growing follows whatever
+//! dark region touches the lowest rows; on a bare floor that is a texture blob, the dark
+//! corner of a vignette, a shadow or the ring around a glare. Tape is a band darker than the
+//! floor on either side of it (contrast), of a plausible width on the floor (width), over
+//! enough rows from the bottom (rows), with edges that follow a smooth curve (edges). A
+//! region failing any of these is "line lost": the robot stops rather than follows it.
+//!
+//! Measured on the lighting-flattened grey image (floor about 230) the mask was cut from.
+
+use super::binarize::Mask;
+use super::polyfit::fit;
+use super::span::{Span, Trace};
+use crate::camera::Calibration;
+use crate::config::PresenceConfig;
+
+/// Why a region was not taken for tape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rejection {
+    TooShort,
+    LowContrast,
+    SoftEdges,
+    Width,
+    RaggedEdges,
+}
+
+/// The measures of one traced region and the verdict.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Verdict {
+    /// Rows of the region (seen and bridged).
+    pub rows: usize,
+    /// Median over the seen rows of 1 - tape / floor beside it, on its weaker side.
+    pub contrast: f64,
+    /// Median sharpness of the inner edges (1: a step, low: a ramp).
+    pub sharpness: f64,
+    /// Median width across the floor heading, m (NaN without a calibration ray).
+    pub width_m: f64,
+    /// The lesser of: the fraction of edge points within the tolerance of their local line,
+    /// and the fraction of consecutive rows whose runs continue each other (1 with too few).
+    pub smooth: f64,
+    /// Most of its rows touch the frame's left or right edge.
+    pub border: bool,
+    /// None: tape.
+    pub rejected: Option<Rejection>,
+}
+
+impl Verdict {
+    pub fn is_tape(&self) -> bool {
+        self.rejected.is_none()
+    }
+}
+
+/// The flattened grey image the mask was cut from.
+pub struct Grey<'a> {
+    pub data: &'a [u8],
+    pub width: usize,
+    pub height: usize,
+    /// First and last column of the camera's image (the rest is padding).
+    pub content: (usize, usize),
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The floor beside a run on one side: the brightest mean of `k` pixels starting 2 to
+/// `reach` pixels out from the run's edge `edge` (a glare spot or a hole inside wide tape is
+/// skipped over to the floor beyond it); None where the image has no such pixels.
+fn beside(row: &[u8], content: (usize, usize), edge: isize, dir: isize, k: isize, reach: isize) -> Option<f64> {
+    let (lo, hi) = (content.0 as isize, content.1 as isize);
+    let mut best: Option<f64> = None;
+    let mut d = 2;
+    while d <= reach {
+        let (a, b) = if dir < 0 { (edge - d - k + 1, edge - d) } else { (edge + d, edge + d + k - 1) };
+        let (a, b) = (a.max(lo), b.min(hi));
+        if b >= a {
+            let px = &row[a as usize..=b as usize];
+            let m = px.iter().map(|&v| v as f64).sum::<f64>() / px.len() as f64;
+            best = Some(best.map_or(m, |x: f64| x.max(m)));
+        }
+        d += k;
+    }
+    best
+}
+
+/// Contrast, edge sharpness and (for a run against the frame edge) interior evenness of one
+/// run against the floor beside it (windows of about the run's width, 2-6 px):
+/// - contrast: 1 - dark / beside on the side with less of it (a band darker than the floor on
+///   one side only is a shadow's edge, not tape), where the image has both sides; dark is
+///   the mean of the darker half of the run;
+/// - sharpness: per inner edge, (beside - edge) / (beside - dark) with `edge` the grey one
+///   pixel inside the boundary: about 1 for tape, low for the slow ramp of a vignette;
+///   on a run against the frame edge, reduced by how much darker its darker half is than its
+///   brighter half relative to the contrast (tape is evenly dark, a vignette deepens toward
+///   the edge).
+///
+/// None for a run across the whole row.
+fn span_measures(g: &Grey, s: &Span, steep: [bool; 2]) -> Option<(f64, Option<f64>)> {
+    let (lo, hi) = (g.content.0 as isize, g.content.1 as isize);
+    let (l, r) = (s.left.max(0.0) as isize, (s.right as isize).min(g.width as isize - 1));
+    if r < l || (l <= lo && r >= hi) {
+        return None;
+    }
+    let width = r - l + 1;
+    let k = (width / 2).clamp(2, 3);
+    let reach = 2 * width + 6;
+    let row = &g.data[s.row * g.width..(s.row + 1) * g.width];
+    let mut px: Vec<u8> = row[l as usize..=r as usize].to_vec();
+    px.sort_unstable();
+    let mean = |v: &[u8]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
+    let half = px.len().div_ceil(2);
+    let dark = mean(&px[..half]);
+    let bright = mean(&px[px.len() - half..]);
+    // Per side: (direction, the run's edge column, the column one pixel inside it).
+    let sides = [(-1isize, l, l + 1, steep[0]), (1, r, r - 1, steep[1])];
+    let open = |dir: isize, edge: isize| if dir < 0 { edge > lo } else { edge < hi };
+    let one_sided = sides.iter().filter(|(d, e, _, _)| open(*d, *e)).count() == 1;
+    let mut contrast = f64::INFINITY;
+    let mut sharp = Vec::new();
+    for (dir, edge, inner, steep) in sides {
+        if !open(dir, edge) {
+            continue;
+        }
+        let Some(b) = beside(row, g.content, edge, dir, k, reach) else {
+            continue;
+        };
+        contrast = contrast.min(if b > 0.0 { 1.0 - dark / b } else { 0.0 });
+        // The boundary itself on a run of 1-2 px.
+        let inner = if width >= 3 { inner } else { edge };
+        let depth = b - dark;
+        // Along a row an edge is a step only where it crosses the row steeply; a shallow one
+        // (a band seen nearly along the row) ramps over several pixels whatever it is.
+        if depth <= 1.0 || !steep {
+            continue;
+        }
+        let mut sh = ((b - row[inner as usize] as f64) / depth).clamp(0.0, 1.0);
+        // The floor beside tape is flat; beside a vignette's or a soft shadow's edge it keeps
+        // brightening away from the region.
+        let near_far = (
+            beside(row, g.content, edge, dir, k, 2),
+            beside(row, g.content, edge, dir, k, 2 + k),
+        );
+        if let (Some(near), Some(far)) = near_far {
+            sh -= ((far - near) / depth).clamp(0.0, 1.0);
+        }
+        if one_sided && width >= 4 {
+            sh -= ((bright - dark) / depth).clamp(0.0, 1.0);
+        }
+        sharp.push(sh.max(0.0));
+    }
+    if contrast.is_infinite() {
+        return None;
+    }
+    let sharpness = (!sharp.is_empty()).then(|| sharp.iter().sum::<f64>() / sharp.len() as f64);
+    Some((contrast.max(0.0), sharpness))
+}
+
+/// Median width of the seen spans across the line's heading on the floor, m.
+fn floor_width(spans: &[&Span], calib: &Calibration) -> f64 {
+    let pts: Vec<([f64; 2], [f64; 2], [f64; 2])> = spans
+        .iter()
+        .filter_map(|s| {
+            let v = s.row as f64 + 0.5;
+            Some((
+                calib.unproject(s.left, v)?,
+                calib.unproject(s.right + 1.0, v)?,
+                calib.unproject(s.centre() + 0.5, v)?,
+            ))
+        })
+        .collect();
+    if pts.is_empty() {
+        return f64::NAN;
+    }
+    // The line's heading on the floor: a straight fit of the centres (lateral against ahead).
+    let xs: Vec<f64> = pts.iter().map(|p| p.2[0]).collect();
+    let ys: Vec<f64> = pts.iter().map(|p| p.2[1]).collect();
+    let slope = fit(&xs, &ys, 1).map_or(0.0, |p| p.d1(0.0));
+    let cos = 1.0 / (1.0 + slope * slope).sqrt();
+    let mut w: Vec<f64> = pts
+        .iter()
+        .map(|(a, b, _)| ((a[0] - b[0]).hypot(a[1] - b[1])) * cos)
+        .collect();
+    median(&mut w)
+}
+
+/// Fraction of the inner edge points (not on the image border) within `tol` px of the line
+/// fitted to their 7-row neighbourhood, the tolerance widened by half the local slope (px per
+/// row: a bend leaving the view sideways moves its edge by several px per row); 1 with
+/// fewer than 7 points on both edges.
+fn smoothness(spans: &[&Span], width: usize, tol: f64) -> f64 {
+    let edge = |pick: &dyn Fn(&Span) -> Option<f64>| -> (usize, usize) {
+        let pts: Vec<(f64, f64)> = spans
+            .iter()
+            .filter_map(|s| pick(s).map(|x| (s.row as f64, x)))
+            .collect();
+        if pts.len() < 7 {
+            return (0, 0);
+        }
+        let mut near = 0;
+        for i in 3..pts.len() - 3 {
+            let win = &pts[i - 3..=i + 3];
+            let (rows, xs): (Vec<f64>, Vec<f64>) = win.iter().copied().unzip();
+            let Some(p) = fit(&rows, &xs, 1) else { continue };
+            let slope = p.d1(pts[i].0).abs();
+            near += usize::from((p.eval(pts[i].0) - pts[i].1).abs() <= tol * (1.0 + slope / 2.0));
+        }
+        (near, pts.len() - 6)
+    };
+    let w = width as f64;
+    let (a, n) = edge(&|s| (s.left > 0.0).then_some(s.left));
+    let (b, m) = edge(&|s| (s.right < w - 1.0).then_some(s.right));
+    if n + m == 0 {
+        1.0
+    } else {
+        (a + b) as f64 / (n + m) as f64
+    }
+}
+
+/// Fraction of consecutive rows whose runs overlap and differ in width by at most 30 % + 2 px:
+/// tape is one band from row to row, speckle on a noisy dark floor a different run each row.
+fn continuity(runs: &[&Span]) -> f64 {
+    if runs.len() < 3 {
+        return 1.0;
+    }
+    let ok = runs
+        .windows(2)
+        .filter(|p| {
+            let (a, b) = (p[0], p[1]);
+            let overlap = a.left <= b.right + 1.0 && b.left <= a.right + 1.0;
+            overlap && (a.width() - b.width()).abs() <= 0.3 * a.width().max(b.width()) + 2.0
+        })
+        .count();
+    ok as f64 / (runs.len() - 1) as f64
+}
+
+/// Whether the left and right edges of run `i` move by at most 2 px per row against the
+/// rows next to it (an edge that crosses the rows steeply).
+fn steep_edges(runs: &[&Span], i: usize) -> [bool; 2] {
+    let (a, b) = (runs[i.saturating_sub(1)], runs[(i + 1).min(runs.len() - 1)]);
+    let dy = (a.row as f64 - b.row as f64).abs().max(1.0);
+    [
+        (a.left - b.left).abs() / dy <= 2.0,
+        (a.right - b.right).abs() / dy <= 2.0,
+    ]
+}
+
+/// The mask's run of tape through the centre of `s` (the whole band, where a bridge or a
+/// narrow start left the traced span inside it); None where the centre is floor.
+fn run_through(mask: &Mask, s: &Span) -> Option<Span> {
+    let row = &mask.data[s.row * mask.width..(s.row + 1) * mask.width];
+    let c = (s.centre().round().max(0.0) as usize).min(mask.width - 1);
+    if row[c] == 0 {
+        return None;
+    }
+    let (mut l, mut r) = (c, c);
+    while l > 0 && row[l - 1] == 1 {
+        l -= 1;
+    }
+    while r + 1 < row.len() && row[r + 1] == 1 {
+        r += 1;
+    }
+    Some(Span::seen(s.row, (l, r)))
+}
+
+/// Take the region of `trace` out of `mask`: the mask's run through every traced span (a
+/// region judged not to be tape, so that growing again finds something else).
+pub fn erase(mask: &mut Mask, trace: &Trace) {
+    for s in &trace.spans {
+        if let Some(r) = run_through(mask, s) {
+            let row = r.row * mask.width;
+            mask.data[row + r.left as usize..=row + r.right as usize].fill(0);
+        }
+    }
+}
+
+/// Judge the region of `trace` in `mask` (see the module docs).
+pub fn judge(
+    g: &Grey,
+    mask: &Mask,
+    trace: &Trace,
+    calib: &Calibration,
+    cfg: &PresenceConfig,
+) -> Verdict {
+    // Measured on the mask's runs through the traced centres: across a fork or along wide
+    // tape with glare inside it the traced span can be a narrow bridge inside the band.
+    let runs: Vec<Span> = trace.spans.iter().filter_map(|s| run_through(mask, s)).collect();
+    let seen: Vec<&Span> = runs.iter().collect();
+    let measures: Vec<(f64, Option<f64>)> =
+        seen.iter().enumerate().filter_map(|(i, s)| span_measures(g, s, steep_edges(&seen, i))).collect();
+    let mut contrasts: Vec<f64> = measures.iter().map(|m| m.0).collect();
+    let contrast = if contrasts.is_empty() { 0.0 } else { median(&mut contrasts) };
+    let mut sharps: Vec<f64> = measures.iter().filter_map(|m| m.1).collect();
+    let sharpness = if sharps.is_empty() { 1.0 } else { median(&mut sharps) };
+    // Width and edges of the traced spans themselves (seen, not bridged): the mask's runs
+    // widen where a branch or a crossbar joins.
+    let traced: Vec<&Span> = trace.spans.iter().filter(|s| !s.fitted).collect();
+    let width_m = floor_width(&traced, calib);
+    let scale = g.width as f64 / 128.0;
+    let smooth = smoothness(&traced, g.width, cfg.edge_tolerance * scale).min(continuity(&seen));
+    // A region along the frame's edge has floor on one side only: it is held to the stricter
+    // thresholds, since a vignette or a lens's dark rim lies exactly there.
+    // (A run across the whole image, a crossbar, counts for neither side.)
+    let (lo, hi) = (g.content.0 as f64, g.content.1 as f64);
+    let partial: Vec<&&Span> = seen.iter().filter(|s| s.left > lo || s.right < hi).collect();
+    let at_border = partial.iter().filter(|s| s.left <= lo || s.right >= hi).count();
+    let border = at_border * 2 > partial.len();
+    let (min_contrast, min_sharpness) = if border {
+        (cfg.min_contrast_at_border, cfg.min_sharpness_at_border)
+    } else {
+        (cfg.min_contrast, cfg.min_sharpness)
+    };
+    let min_rows = (cfg.min_rows * g.height as f64).ceil() as usize;
+    let rejected = if trace.spans.len() < min_rows.max(2) || seen.is_empty() {
+        Some(Rejection::TooShort)
+    } else if !(contrast >= min_contrast) {
+        Some(Rejection::LowContrast)
+    } else if sharpness < min_sharpness {
+        Some(Rejection::SoftEdges)
+    } else if width_m.is_finite() && !(cfg.width[0]..=cfg.width[1]).contains(&width_m) {
+        Some(Rejection::Width)
+    } else if smooth < cfg.min_smooth_edges {
+        Some(Rejection::RaggedEdges)
+    } else {
+        None
+    };
+    Verdict {
+        rows: trace.spans.len(),
+        contrast,
+        sharpness,
+        width_m,
+        smooth,
+        border,
+        rejected,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spans(rows: std::ops::Range<usize>, f: impl Fn(usize) -> (f64, f64)) -> Trace {
+        Trace {
+            spans: rows
+                .rev()
+                .map(|row| {
+                    let (left, right) = f(row);
+                    Span {
+                        row,
+                        left,
+                        right,
+                        fitted: false,
+                    }
+                })
+                .collect(),
+            ..Default::default()
+        }
+    }
+
+    fn image(f: impl Fn(usize, usize) -> u8) -> Vec<u8> {
+        (0..128 * 72).map(|i| f(i % 128, i / 128)).collect()
+    }
+
+    /// The verdict on grey image `data` with the traced spans of `t` (mask: grey < `cut`).
+    fn verdict(data: &[u8], cut: u8, t: &Trace) -> Verdict {
+        let mask = Mask {
+            width: 128,
+            height: 72,
+            data: data.iter().map(|&g| u8::from(g < cut)).collect(),
+            threshold: Some(cut),
+        };
+        let g = Grey { data, width: 128, height: 72, content: (0, 127) };
+        let calib = Calibration::from_config(&crate::config::CameraConfig::default());
+        judge(&g, &mask, t, &calib, &PresenceConfig::default())
+    }
+
+    #[test]
+    fn a_dark_band_with_floor_on_both_sides_is_tape() {
+        let data = image(|x, _| if (60..64).contains(&x) { 40 } else { 200 });
+        let v = verdict(&data, 120, &spans(30..72, |_| (60.0, 63.0)));
+        assert!(v.is_tape(), "{v:?}");
+        assert!(v.contrast > 0.75 && v.sharpness > 0.9, "{v:?}");
+    }
+
+    #[test]
+    fn tape_against_the_frame_edge_is_tape() {
+        let data = image(|x, _| if x < 10 { 40 } else { 200 });
+        let v = verdict(&data, 120, &spans(30..72, |_| (0.0, 9.0)));
+        assert!(v.is_tape(), "{v:?}");
+    }
+
+    #[test]
+    fn a_faint_region_is_not_tape() {
+        // The dark side of a texture: 150 against a floor of 190.
+        let data = image(|x, _| if (60..64).contains(&x) { 150 } else { 190 });
+        let v = verdict(&data, 170, &spans(30..72, |_| (60.0, 63.0)));
+        assert_eq!(v.rejected, Some(Rejection::LowContrast), "{v:?}");
+    }
+
+    #[test]
+    fn a_band_darker_than_the_floor_on_one_side_only_is_a_shadow_edge() {
+        // Floor 200 left of x = 60, the shadow (90) to the right. Flattening divides the
+        // shadow's inside back to floor, leaving a band along its edge in the mask.
+        let data = image(|x, _| if x < 60 { 200 } else { 90 });
+        let mask = Mask {
+            width: 128,
+            height: 72,
+            data: (0..128 * 72).map(|i| u8::from((60..66).contains(&(i % 128)))).collect(),
+            threshold: Some(120),
+        };
+        let g = Grey { data: &data, width: 128, height: 72, content: (0, 127) };
+        let calib = Calibration::from_config(&crate::config::CameraConfig::default());
+        let t = spans(30..72, |_| (60.0, 65.0));
+        let v = judge(&g, &mask, &t, &calib, &PresenceConfig::default());
+        assert_eq!(v.rejected, Some(Rejection::LowContrast), "{v:?}");
+    }
+
+    #[test]
+    fn a_vignette_ramp_against_the_frame_edge_is_not_tape() {
+        // Darkening from 60 at the left edge to the floor's 200 over 30 px.
+        let data = image(|x, _| (60 + (x.min(30) * 140 / 30)) as u8);
+        let v = verdict(&data, 120, &spans(30..72, |_| (0.0, 12.0)));
+        assert!(v.border && !v.is_tape() && v.sharpness < 0.6, "{v:?}");
+    }
+
+    #[test]
+    fn a_region_with_ragged_edges_is_not_tape() {
+        let left = |y: usize| 50 + 4 * (y % 2);
+        let right = |y: usize| left(y) + 5 + if y % 3 == 0 { 3 } else { 0 };
+        let data = image(|x, y| if x >= left(y) && x <= right(y) { 40 } else { 200 });
+        let v = verdict(&data, 120, &spans(30..72, |y| (left(y) as f64, right(y) as f64)));
+        assert_eq!(v.rejected, Some(Rejection::RaggedEdges), "{v:?}");
+    }
+
+    #[test]
+    fn a_half_frame_dark_region_is_too_wide_for_tape() {
+        let data = image(|x, _| if x < 64 { 40 } else { 200 });
+        let v = verdict(&data, 120, &spans(30..72, |_| (0.0, 63.0)));
+        assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
+    }
+
+    #[test]
+    fn a_one_row_stub_is_too_short() {
+        let data = image(|x, _| if (60..64).contains(&x) { 40 } else { 200 });
+        let v = verdict(&data, 120, &spans(71..72, |_| (60.0, 63.0)));
+        assert_eq!(v.rejected, Some(Rejection::TooShort), "{v:?}");
+    }
+}
