@@ -24,7 +24,29 @@ fn quiet_broken_pipe() {
     }));
 }
 
+/// Mesa's Vulkan drivers (and so wgpu on Linux) probe for a Wayland display through
+/// libwayland-client, which prints "error: XDG_RUNTIME_DIR is invalid or not set in the
+/// environment." once per probe where the variable is unset (a headless machine, a CI job,
+/// a Slurm task). An empty private folder answers the probe quietly: there is no display.
+/// Returns the folder made (removed again at exit).
+#[cfg(all(unix, feature = "wgpu"))]
+fn quiet_wayland_probe() -> Option<std::path::PathBuf> {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return None;
+    }
+    let dir = std::env::temp_dir().join(format!("sacpid-xdg-{}", std::process::id()));
+    use std::os::unix::fs::DirBuilderExt;
+    if std::fs::DirBuilder::new().mode(0o700).create(&dir).is_ok() {
+        // SAFETY: called first thing in main, before any other thread exists.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+        return Some(dir);
+    }
+    None
+}
+
 fn main() {
+    #[cfg(all(unix, feature = "wgpu"))]
+    let xdg = quiet_wayland_probe();
     quiet_broken_pipe();
     let code = match sacpid::cli::parse().and_then(sacpid::commands::run) {
         Ok(()) => sacpid::error::exit::OK,
@@ -33,5 +55,9 @@ fn main() {
             sacpid::commands::exit_code(&err)
         }
     };
+    #[cfg(all(unix, feature = "wgpu"))]
+    if let Some(d) = xdg {
+        let _ = std::fs::remove_dir(d);
+    }
     std::process::exit(code);
 }

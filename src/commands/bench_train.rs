@@ -16,6 +16,7 @@ use crate::track::Track;
 use crate::vision::Pipeline;
 use anyhow::Result;
 use burn::tensor::{Device, Tensor};
+use rand::Rng;
 use serde::Serialize;
 use std::hint::black_box;
 use std::sync::Arc;
@@ -159,8 +160,13 @@ fn configs(device: SacDevice) -> Vec<(String, SacConfig)> {
 /// The 512x512 GEMM in its three layouts: (layout, ms, GFLOP/s).
 fn gemm_rows(dev: &Device) -> Vec<(String, f64, f64)> {
     let dev = dev.clone().inner();
-    let a = Tensor::<2>::ones([512, 512], &dev);
-    let b = Tensor::<2>::ones([512, 512], &dev);
+    // Seeded random operands (constant ones let a lazy GPU backend skip the work).
+    let mut rng = rng_for(1, 9, 1);
+    let mut operand = || {
+        let v: Vec<f32> = (0..512 * 512).map(|_| rng.random_range(-1.0..1.0)).collect();
+        Tensor::<2>::from_data(burn::tensor::TensorData::new(v, [512, 512]), &dev)
+    };
+    let (a, b) = (operand(), operand());
     // Forward passes multiply A B; backward passes A^T B (weight gradients) and A B^T (input
     // gradients), which the GEMM reads through strided views.
     type Gemm = fn(&Tensor<2>, &Tensor<2>) -> Tensor<2>;
@@ -172,8 +178,13 @@ fn gemm_rows(dev: &Device) -> Vec<(String, f64, f64)> {
     layouts
         .iter()
         .map(|(label, f)| {
-            let us = median_us(50, |_| {
-                black_box(f(&a, &b).into_data());
+            // A new left operand each time (an added scalar, negligible next to the GEMM), so
+            // that no backend can hand back a result it computed before.
+            let us = median_us(50, |i| {
+                let ai = a.clone().add_scalar(i as f32 * 1e-3);
+                let c = f(&ai, &b).into_data();
+                let _ = dev.sync();
+                black_box(c.as_slice::<f32>().map(|v| v[0]).unwrap_or(0.0));
             });
             (
                 label.to_string(),

@@ -225,6 +225,11 @@ pub struct Randomize {
     pub blur_prob: f64,
     /// Floor texture (speckle) amplitude, reflectance units.
     pub floor_texture: f64,
+    /// Probability per frame of passing it through one condition of the realism generator
+    /// (`camera::realism`: vignetting, blur, a low-resolution or 4:3 camera, dark or
+    /// textured floor, glare, JPEG, shadow, noise, or several at once), drawn uniformly;
+    /// the result is padded and scaled back to the render's size. 0: off.
+    pub realism: f64,
 }
 
 impl Default for Randomize {
@@ -236,6 +241,7 @@ impl Default for Randomize {
             noise_std: 6.0,
             blur_prob: 0.3,
             floor_texture: 0.08,
+            realism: 0.0,
         }
     }
 }

@@ -76,11 +76,11 @@ pub fn is_cpu(dev: &Device) -> bool {
 mod gpu {
     use super::SacDevice;
     use burn::tensor::Device;
-    use std::sync::OnceLock;
 
     /// The wgpu device, opened once (burn's runtime can be initialised only once).
     #[cfg(feature = "wgpu")]
     pub fn wgpu() -> anyhow::Result<Device> {
+        use std::sync::OnceLock;
         static DEV: OnceLock<Result<Device, String>> = OnceLock::new();
         DEV.get_or_init(|| {
             Device::wgpu_options()

@@ -2,6 +2,7 @@
 //! front-camera renderer (through [`crate::camera::Calibration`]). The simulator knows ground truth; the
 //! vision pipeline and the controllers never read it.
 
+pub mod appearance;
 pub mod render;
 pub mod robot;
 pub mod truth;

@@ -13,6 +13,7 @@ use crate::track::{P2, Pose, Track};
 use image::RgbImage;
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
+use super::appearance::{box_blur3, hash_noise, realistic};
 
 /// Cell size of the coverage map, m.
 const CELL: f64 = 0.005;
@@ -278,6 +279,9 @@ impl Renderer {
                 *c = v.clamp(0.0, 255.0) as u8;
             }
         }
+        if rz.realism > 0.0 && rng.random_bool(rz.realism.clamp(0.0, 1.0)) {
+            realistic(out, rng);
+        }
     }
 
     fn render_core(&self, pose: &Pose, out: &mut RgbImage, speckle: f32) {
@@ -350,39 +354,6 @@ impl Renderer {
         let mut img = self.blank();
         self.render_into(pose, &mut img);
         img
-    }
-}
-
-/// Cheap deterministic value in [-0.5, 0.5) from an integer.
-fn hash_noise(k: u64) -> f32 {
-    let mut x = k ^ 0x9E37_79B9_7F4A_7C15;
-    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    x ^= x >> 31;
-    (x >> 40) as f32 / (1u64 << 24) as f32 - 0.5
-}
-
-fn box_blur3(img: &mut RgbImage) {
-    let src = img.clone();
-    let (w, h) = (img.width() as i64, img.height() as i64);
-    for y in 0..h {
-        for x in 0..w {
-            let mut s = [0u32; 3];
-            let mut n = 0;
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    let (xx, yy) = (x + dx, y + dy);
-                    if xx >= 0 && yy >= 0 && xx < w && yy < h {
-                        let p = src.get_pixel(xx as u32, yy as u32).0;
-                        for k in 0..3 {
-                            s[k] += p[k] as u32;
-                        }
-                        n += 1;
-                    }
-                }
-            }
-            img.put_pixel(x as u32, y as u32, image::Rgb(s.map(|v| (v / n) as u8)));
-        }
     }
 }
 

@@ -8,7 +8,6 @@
 //! Measured on the lighting-flattened grey image (floor about 230) the mask was cut from.
 
 use super::binarize::Mask;
-use super::polyfit::fit;
 use super::span::{Span, Trace};
 use crate::camera::Calibration;
 use crate::config::PresenceConfig;
@@ -160,8 +159,11 @@ fn span_measures(g: &Grey, s: &Span, steep: [bool; 2]) -> Option<(f64, Option<f6
 
 /// Median width of the seen spans across the line's heading on the floor, m.
 fn floor_width(spans: &[&Span], calib: &Calibration) -> f64 {
+    // At most 16 rows, evenly spread (three rays each).
+    let step = spans.len().div_ceil(16).max(1);
     let pts: Vec<([f64; 2], [f64; 2], [f64; 2])> = spans
         .iter()
+        .step_by(step)
         .filter_map(|s| {
             let v = s.row as f64 + 0.5;
             Some((
@@ -177,13 +179,29 @@ fn floor_width(spans: &[&Span], calib: &Calibration) -> f64 {
     // The line's heading on the floor: a straight fit of the centres (lateral against ahead).
     let xs: Vec<f64> = pts.iter().map(|p| p.2[0]).collect();
     let ys: Vec<f64> = pts.iter().map(|p| p.2[1]).collect();
-    let slope = fit(&xs, &ys, 1).map_or(0.0, |p| p.d1(0.0));
+    let pts_xy: Vec<(f64, f64)> = xs.iter().copied().zip(ys.iter().copied()).collect();
+    let slope = line_at(&pts_xy, 0.0).0;
     let cos = 1.0 / (1.0 + slope * slope).sqrt();
     let mut w: Vec<f64> = pts
         .iter()
         .map(|(a, b, _)| ((a[0] - b[0]).hypot(a[1] - b[1])) * cos)
         .collect();
     median(&mut w)
+}
+
+/// The least-squares line through `pts` (row, x): its slope and its value at row `r`.
+fn line_at(pts: &[(f64, f64)], r: f64) -> (f64, f64) {
+    let n = pts.len() as f64;
+    let (mr, mx) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for p in pts {
+        sxy += (p.0 - mr) * (p.1 - mx);
+        sxx += (p.0 - mr) * (p.0 - mr);
+    }
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    (slope, mx + slope * (r - mr))
 }
 
 /// Fraction of the inner edge points (not on the image border) within `tol` px of the line
@@ -201,11 +219,8 @@ fn smoothness(spans: &[&Span], width: usize, tol: f64) -> f64 {
         }
         let mut near = 0;
         for i in 3..pts.len() - 3 {
-            let win = &pts[i - 3..=i + 3];
-            let (rows, xs): (Vec<f64>, Vec<f64>) = win.iter().copied().unzip();
-            let Some(p) = fit(&rows, &xs, 1) else { continue };
-            let slope = p.d1(pts[i].0).abs();
-            near += usize::from((p.eval(pts[i].0) - pts[i].1).abs() <= tol * (1.0 + slope / 2.0));
+            let (slope, at) = line_at(&pts[i - 3..=i + 3], pts[i].0);
+            near += usize::from((at - pts[i].1).abs() <= tol * (1.0 + slope.abs() / 2.0));
         }
         (near, pts.len() - 6)
     };
@@ -288,8 +303,12 @@ pub fn judge(
     // tape with glare inside it the traced span can be a narrow bridge inside the band.
     let runs: Vec<Span> = trace.spans.iter().filter_map(|s| run_through(mask, s)).collect();
     let seen: Vec<&Span> = runs.iter().collect();
-    let measures: Vec<(f64, Option<f64>)> =
-        seen.iter().enumerate().filter_map(|(i, s)| span_measures(g, s, steep_edges(&seen, i))).collect();
+    // Contrast and sharpness on at most 24 rows, evenly spread (their medians are the test).
+    let step = seen.len().div_ceil(24).max(1);
+    let measures: Vec<(f64, Option<f64>)> = (0..seen.len())
+        .step_by(step)
+        .filter_map(|i| span_measures(g, seen[i], steep_edges(&seen, i)))
+        .collect();
     let mut contrasts: Vec<f64> = measures.iter().map(|m| m.0).collect();
     let contrast = if contrasts.is_empty() { 0.0 } else { median(&mut contrasts) };
     let mut sharps: Vec<f64> = measures.iter().filter_map(|m| m.1).collect();
