@@ -12,7 +12,8 @@
 # /usr/share/vulkan/icd.d or /etc/vulkan/icd.d. cuda needs the CUDA toolkit (nvcc, libcuda)
 # and burn's LLVM bundle, which its build script downloads once (see docs/gpu.md to prepare
 # an offline machine); where neither is present the cuda build is skipped with the reason.
-# After the build it takes under 5 minutes on a GPU (the bench's rounds are fixed).
+# The checks after the build took 7 min on Mesa's software device here (2-core VM); on a GPU
+# the update rows take far less (not yet measured: no GPU has been lent).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -36,26 +37,38 @@ if command -v nvidia-smi >/dev/null 2>&1; then
     gpu_name="$(nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader | head -1)"
 fi
 
+# (Outputs captured first: under pipefail, `grep -q` closing a pipe early would read as failure.)
 vulkan_ok() {
     if command -v vulkaninfo >/dev/null 2>&1; then
-        vulkaninfo --summary 2>/dev/null | grep -q deviceName
+        grep -q deviceName <<<"$(vulkaninfo --summary 2>/dev/null || true)"
     else
-        ldconfig -p 2>/dev/null | grep -q libvulkan.so.1 &&
+        grep -q libvulkan.so.1 <<<"$(ldconfig -p 2>/dev/null || true)" &&
             ls /usr/share/vulkan/icd.d/*.json /etc/vulkan/icd.d/*.json >/dev/null 2>&1
     fi
 }
 
 cuda_ok() {
     command -v nvcc >/dev/null 2>&1 || [ -e /usr/local/cuda/bin/nvcc ] || return 1
-    ldconfig -p 2>/dev/null | grep -q libcuda.so || return 1
+    grep -q libcuda.so <<<"$(ldconfig -p 2>/dev/null || true)"
+}
+
+# Build with these features and copy the binary cargo reports to target/release/sacpid-NAME
+# (the path from cargo itself: target/release/sacpid is shared by every feature set).
+build_as() {
+    local name=$1 features=$2 exe
+    exe="$(cargo build --release --features "$features" --message-format=json 2>/dev/null |
+        python3 -c 'import json,sys
+exe=[m["executable"] for m in map(json.loads, sys.stdin) if m.get("reason")=="compiler-artifact" and m.get("executable") and m["target"]["name"]=="sacpid"]
+print(exe[-1] if exe else "")')"
+    [ -n "$exe" ] || return 1
+    cp "$exe" "target/release/sacpid-$name"
 }
 
 devices=()
 if [ "$want" = "" ] || [ "$want" = "cuda" ]; then
     if cuda_ok; then
         echo "gpu-check: building --features cuda (burn's build script fetches its LLVM bundle once)" >&2
-        if cargo build --release --features cuda 2>&1 | tail -3 >&2; then
-            cp target/release/sacpid target/release/sacpid-cuda
+        if build_as cuda cuda; then
             devices+=(cuda)
         else
             echo "gpu-check: the cuda build failed (offline without the LLVM bundle? docs/gpu.md)" >&2
@@ -67,8 +80,7 @@ fi
 if [ "$want" = "wgpu" ] || { [ "$want" = "" ] && [ ${#devices[@]} -eq 0 ]; }; then
     if vulkan_ok; then
         echo "gpu-check: building --features wgpu" >&2
-        cargo build --release --features wgpu 2>&1 | tail -3 >&2
-        cp target/release/sacpid target/release/sacpid-wgpu
+        build_as wgpu wgpu || { echo "gpu-check: the wgpu build failed" >&2; exit 1; }
         devices+=(wgpu)
     else
         echo "gpu-check: no Vulkan device (vulkaninfo --summary finds none): wgpu skipped" >&2
