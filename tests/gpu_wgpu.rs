@@ -26,7 +26,10 @@ fn cfg(algo: SacAlgo) -> SacConfig {
 fn max_diff(a: &Mlp, b: &Mlp) -> f32 {
     let (a, b) = (flat_params(a), flat_params(b));
     assert_eq!(a.len(), b.len());
-    a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max)
+    a.iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f32::max)
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -63,7 +66,14 @@ fn compare_updates(algo: SacAlgo) {
     let c = cfg(algo);
     let mut cpu = Agent::new(&c, 7);
     let dev = backend::training_device(SacDevice::Wgpu).expect("a wgpu adapter");
-    let mut gpu = Agent::new(&SacConfig { device: SacDevice::Wgpu, ..c.clone() }, 7).to_device(&dev);
+    let mut gpu = Agent::new(
+        &SacConfig {
+            device: SacDevice::Wgpu,
+            ..c.clone()
+        },
+        7,
+    )
+    .to_device(&dev);
     assert_eq!(flat_params(&cpu.policy), flat_params(&gpu.policy));
     assert_eq!(flat_params(&cpu.q1), flat_params(&gpu.q1));
     let mut rng = StdRng::seed_from_u64(3);
@@ -73,7 +83,9 @@ fn compare_updates(algo: SacAlgo) {
         replay.sample(c.batch_size, &mut rng, &mut batch);
         let (lc, lg) = (cpu.update(&batch), gpu.update(&batch));
         let d = loss_diff(&lc, &lg);
-        eprintln!("{algo:?} update {k}: cpu {lc:?}\n{algo:?} update {k}: wgpu {lg:?} (max rel diff {d:.2e})");
+        eprintln!(
+            "{algo:?} update {k}: cpu {lc:?}\n{algo:?} update {k}: wgpu {lg:?} (max rel diff {d:.2e})"
+        );
         assert!(d <= LOSS_REL_TOL, "update {k}: losses differ by {d:.2e}");
     }
     let nets = [
@@ -124,9 +136,16 @@ fn a_seeded_training_run_on_wgpu_reaches_the_goal() {
     assert!(summary["device"].as_str().unwrap().starts_with("wgpu ("));
     assert!(summary["updates"].as_u64().unwrap() > 0);
     let metrics = std::fs::read_to_string(dir.join("run/metrics.csv")).unwrap();
-    let successes: Vec<&str> = metrics.lines().skip(1).map(|l| l.split(',').nth(3).unwrap()).collect();
+    let successes: Vec<&str> = metrics
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap())
+        .collect();
     assert_eq!(successes.len(), 3);
-    assert!(successes.iter().all(|s| *s == "1"), "episodes: {successes:?}");
+    assert!(
+        successes.iter().all(|s| *s == "1"),
+        "episodes: {successes:?}"
+    );
     assert_eq!(summary["final_eval_success"].as_f64(), Some(1.0));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -25,7 +25,7 @@ pub enum Condition {
     LensBlur,
     /// Motion blur along a line of 3-9 px, mostly along the view (robot moving and turning).
     MotionBlur,
-    /// An 80x48 camera (the frame scaled down to it).
+    /// An 80x48 camera (5:3: the render's centre 120x72, scaled down).
     LowRes80x48,
     /// A 160x120 camera: 4:3, scaled.
     LowRes160x120,
@@ -112,23 +112,7 @@ impl Condition {
 pub fn apply<R: Rng>(frame: &RgbImage, cond: Condition, rng: &mut R) -> RgbImage {
     let mut img = frame.clone();
     match cond {
-        Condition::Mixed => {
-            let pool: Vec<Condition> = Condition::ALL[1..Condition::ALL.len() - 1].to_vec();
-            let n = rng.random_range(3..=5);
-            let mut picked: Vec<Condition> = Vec::new();
-            while picked.len() < n {
-                let c = pool[rng.random_range(0..pool.len())];
-                // One resolution change at most.
-                if !picked.contains(&c) && !(c.stage() == 5 && picked.iter().any(|p| p.stage() == 5)) {
-                    picked.push(c);
-                }
-            }
-            picked.sort_by_key(|c| c.stage());
-            for c in picked {
-                img = apply(&img, c, rng);
-            }
-            img
-        }
+        Condition::Mixed => mixed(&img, rng),
         Condition::Clean => img,
         Condition::Vignette => {
             let (k, p) = (rng.random_range(0.3..0.7), rng.random_range(2.0..4.0));
@@ -160,7 +144,10 @@ pub fn apply<R: Rng>(frame: &RgbImage, cond: Condition, rng: &mut R) -> RgbImage
             let angle = rng.random_range(60.0f64..120.0).to_radians();
             motion_blur(&img, len, angle)
         }
-        Condition::LowRes80x48 => imageops::resize(&img, 80, 48, imageops::FilterType::Triangle),
+        Condition::LowRes80x48 => {
+            let c = centre_crop(&img, 5, 3);
+            imageops::resize(&c, 80, 48, imageops::FilterType::Triangle)
+        }
         Condition::LowRes160x120 => {
             let c = centre_4x3(&img);
             imageops::resize(&c, 160, 120, imageops::FilterType::Triangle)
@@ -198,6 +185,26 @@ pub fn apply<R: Rng>(frame: &RgbImage, cond: Condition, rng: &mut R) -> RgbImage
     }
 }
 
+/// Three to five distinct conditions (one resolution change at most), in imaging order.
+fn mixed<R: Rng>(frame: &RgbImage, rng: &mut R) -> RgbImage {
+    let pool = &Condition::ALL[1..Condition::ALL.len() - 1];
+    let n = rng.random_range(3..=5);
+    let mut picked: Vec<Condition> = Vec::new();
+    while picked.len() < n {
+        let c = pool[rng.random_range(0..pool.len())];
+        let second_resize = c.stage() == 5 && picked.iter().any(|p| p.stage() == 5);
+        if !picked.contains(&c) && !second_resize {
+            picked.push(c);
+        }
+    }
+    picked.sort_by_key(|c| c.stage());
+    let mut img = frame.clone();
+    for c in picked {
+        img = apply(&img, c, rng);
+    }
+    img
+}
+
 /// Multiply every pixel by `f(x + 0.5, y + 0.5)`.
 fn scale_by(img: &mut RgbImage, f: impl Fn(f64, f64) -> f64) {
     for (x, y, p) in img.enumerate_pixels_mut() {
@@ -208,8 +215,13 @@ fn scale_by(img: &mut RgbImage, f: impl Fn(f64, f64) -> f64) {
 
 /// The centre 4:3 part of a frame.
 fn centre_4x3(img: &RgbImage) -> RgbImage {
+    centre_crop(img, 4, 3)
+}
+
+/// The centre part of a frame with aspect `aw`:`ah` (full height).
+fn centre_crop(img: &RgbImage, aw: u32, ah: u32) -> RgbImage {
     let (w, h) = img.dimensions();
-    let cw = (h * 4 / 3).min(w);
+    let cw = (h * aw / ah).min(w);
     imageops::crop_imm(img, (w - cw) / 2, 0, cw, h).to_image()
 }
 
@@ -226,7 +238,10 @@ fn motion_blur(img: &RgbImage, len: usize, angle: f64) -> RgbImage {
     RgbImage::from_fn(w as u32, h as u32, |x, y| {
         let mut s = [0u32; 3];
         for (ox, oy) in &offsets {
-            let (xx, yy) = ((x as i64 + ox).clamp(0, w - 1), (y as i64 + oy).clamp(0, h - 1));
+            let (xx, yy) = (
+                (x as i64 + ox).clamp(0, w - 1),
+                (y as i64 + oy).clamp(0, h - 1),
+            );
             let p = img.get_pixel(xx as u32, yy as u32).0;
             for k in 0..3 {
                 s[k] += p[k] as u32;
@@ -266,9 +281,14 @@ fn grey(p: &Rgb<u8>) -> u8 {
 /// grain of a third of it.
 fn texture<R: Rng>(img: &mut RgbImage, amp: f64, cell: f64, rng: &mut R) {
     let (w, h) = img.dimensions();
-    let (gw, gh) = ((w as f64 / cell) as usize + 2, (h as f64 / cell) as usize + 2);
+    let (gw, gh) = (
+        (w as f64 / cell) as usize + 2,
+        (h as f64 / cell) as usize + 2,
+    );
     let grid: Vec<f64> = (0..gw * gh).map(|_| rng.random_range(-1.0..1.0)).collect();
-    let grain: Vec<f64> = (0..(w * h) as usize).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let grain: Vec<f64> = (0..(w * h) as usize)
+        .map(|_| rng.random_range(-1.0..1.0))
+        .collect();
     let smooth = |t: f64| t * t * (3.0 - 2.0 * t);
     for (x, y, p) in img.enumerate_pixels_mut() {
         let (fx, fy) = (x as f64 / cell, y as f64 / cell);
@@ -286,8 +306,14 @@ fn texture<R: Rng>(img: &mut RgbImage, amp: f64, cell: f64, rng: &mut R) {
 /// A saturating bright ellipse somewhere in the frame.
 fn glare<R: Rng>(img: &mut RgbImage, rng: &mut R) {
     let (w, h) = (img.width() as f64, img.height() as f64);
-    let (cx, cy) = (rng.random_range(0.1..0.9) * w, rng.random_range(0.1..0.9) * h);
-    let (sx, sy) = (rng.random_range(4.0..14.0) * w / 128.0, rng.random_range(3.0..10.0) * h / 72.0);
+    let (cx, cy) = (
+        rng.random_range(0.1..0.9) * w,
+        rng.random_range(0.1..0.9) * h,
+    );
+    let (sx, sy) = (
+        rng.random_range(4.0..14.0) * w / 128.0,
+        rng.random_range(3.0..10.0) * h / 72.0,
+    );
     let amp = rng.random_range(80.0..200.0);
     for (x, y, p) in img.enumerate_pixels_mut() {
         let (dx, dy) = ((x as f64 + 0.5 - cx) / sx, (y as f64 + 0.5 - cy) / sy);
@@ -299,7 +325,10 @@ fn glare<R: Rng>(img: &mut RgbImage, rng: &mut R) {
 /// A half-plane darkened by 35-60 % with a soft edge.
 fn shadow<R: Rng>(img: &mut RgbImage, rng: &mut R) {
     let (w, h) = (img.width() as f64, img.height() as f64);
-    let (px, py) = (rng.random_range(0.2..0.8) * w, rng.random_range(0.2..0.8) * h);
+    let (px, py) = (
+        rng.random_range(0.2..0.8) * w,
+        rng.random_range(0.2..0.8) * h,
+    );
     let a = rng.random_range(0.0..std::f64::consts::TAU);
     let (nx, ny) = (a.cos(), a.sin());
     let dark = rng.random_range(0.35..0.6);
@@ -329,7 +358,11 @@ mod tests {
 
     fn tape_frame() -> RgbImage {
         RgbImage::from_fn(128, 72, |x, _| {
-            if (60..68).contains(&x) { Rgb([30, 30, 32]) } else { Rgb([200, 196, 190]) }
+            if (60..68).contains(&x) {
+                Rgb([30, 30, 32])
+            } else {
+                Rgb([200, 196, 190])
+            }
         })
     }
 
@@ -340,6 +373,22 @@ mod tests {
             let b = apply(&tape_frame(), c, &mut StdRng::seed_from_u64(5));
             assert_eq!(a, b, "{}", c.name());
             assert_eq!(Condition::parse(c.name()), Some(c));
+            // The tape (columns 60..68 of 128, centred) stays darker than the floor.
+            let (w, h) = a.dimensions();
+            let (mut tape, mut floor) = ((0.0, 0), (0.0, 0));
+            for (x, _, p) in a.enumerate_pixels() {
+                // The frame shows the render's centre columns at the scale of its height.
+                let k = 72.0 / h as f64;
+                let u = (x as f64 + 0.5) * k + (128.0 - w as f64 * k) / 2.0;
+                let g = grey(p) as f64;
+                if (61.0..67.0).contains(&u) {
+                    tape = (tape.0 + g, tape.1 + 1);
+                } else if !(56.0..72.0).contains(&u) {
+                    floor = (floor.0 + g, floor.1 + 1);
+                }
+            }
+            let (t, f) = (tape.0 / tape.1 as f64, floor.0 / floor.1 as f64);
+            assert!(t < 0.8 * f, "{}: tape {t:.0} floor {f:.0}", c.name());
         }
     }
 
@@ -347,9 +396,18 @@ mod tests {
     fn resolution_conditions_deliver_the_camera_size() {
         let mut rng = StdRng::seed_from_u64(1);
         let f = tape_frame();
-        assert_eq!(apply(&f, Condition::LowRes80x48, &mut rng).dimensions(), (80, 48));
-        assert_eq!(apply(&f, Condition::LowRes160x120, &mut rng).dimensions(), (160, 120));
-        assert_eq!(apply(&f, Condition::Aspect4x3, &mut rng).dimensions(), (96, 72));
+        assert_eq!(
+            apply(&f, Condition::LowRes80x48, &mut rng).dimensions(),
+            (80, 48)
+        );
+        assert_eq!(
+            apply(&f, Condition::LowRes160x120, &mut rng).dimensions(),
+            (160, 120)
+        );
+        assert_eq!(
+            apply(&f, Condition::Aspect4x3, &mut rng).dimensions(),
+            (96, 72)
+        );
     }
 
     #[test]
@@ -362,7 +420,11 @@ mod tests {
 
     #[test]
     fn a_dark_floor_is_dark_and_the_tape_still_darker() {
-        let d = apply(&tape_frame(), Condition::DarkFloor, &mut StdRng::seed_from_u64(3));
+        let d = apply(
+            &tape_frame(),
+            Condition::DarkFloor,
+            &mut StdRng::seed_from_u64(3),
+        );
         let (floor, tape) = (d.get_pixel(10, 30)[0], d.get_pixel(64, 30)[0]);
         assert!(floor < 80, "{floor}");
         assert!(tape < floor, "{tape} {floor}");

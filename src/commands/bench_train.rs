@@ -163,7 +163,9 @@ fn gemm_rows(dev: &Device) -> Vec<(String, f64, f64)> {
     // Seeded random operands (constant ones let a lazy GPU backend skip the work).
     let mut rng = rng_for(1, 9, 1);
     let mut operand = || {
-        let v: Vec<f32> = (0..512 * 512).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let v: Vec<f32> = (0..512 * 512)
+            .map(|_| rng.random_range(-1.0..1.0))
+            .collect();
         Tensor::<2>::from_data(burn::tensor::TensorData::new(v, [512, 512]), &dev)
     };
     let (a, b) = (operand(), operand());

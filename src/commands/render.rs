@@ -1,12 +1,12 @@
 //! `sacpid render`: the camera frame at a point of the main loop.
 
+use crate::camera::realism::Condition;
 use crate::config::Config;
 use crate::error::InputError;
 use crate::sim::Renderer;
 use crate::track::Track;
 use anyhow::Result;
 use rand::SeedableRng;
-use crate::camera::realism::Condition;
 use std::path::PathBuf;
 
 /// Options of `sacpid render`.

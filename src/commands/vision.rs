@@ -35,11 +35,10 @@ pub struct VisionArgs {
     pub json: bool,
 }
 
-pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
-    // A frame of another aspect is padded to the pipeline's (never stretched); `k` maps an x
-    // of the padded frame back to the frame's own normalisation.
-    let mut k = 1.0;
-    let frame = match &args.source {
+/// The frame of `source` and the factor that maps an x of the padded frame back to the
+/// frame's own normalisation (a frame of another aspect is padded, never stretched).
+fn source_frame(cfg: &Config, source: &Source) -> Result<(image::RgbImage, f64)> {
+    Ok(match source {
         Source::Track {
             path,
             at,
@@ -49,17 +48,21 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             let track = Track::load(path)?;
             let r = Renderer::new(&track, &cfg.camera);
             let pose = track.pose_at(*at, *offset, heading_deg.to_radians());
-            r.render(&pose)
+            (r.render(&pose), 1.0)
         }
         Source::Image { file } => {
             let img = image::open(file)
                 .map_err(|e| InputError(format!("cannot read image {}: {e}", file.display())))?
                 .to_rgb8();
             let aspect = cfg.camera.width as f64 / cfg.camera.height as f64;
-            k = crate::camera::frame::pad_to_aspect(&img, aspect).1;
-            img
+            let k = crate::camera::frame::pad_to_aspect(&img, aspect).1;
+            (img, k)
         }
-    };
+    })
+}
+
+pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
+    let (frame, k) = source_frame(cfg, &args.source)?;
     // The pipeline pads a frame of another aspect itself; the debug picture shows it padded.
     let aspect = cfg.camera.width as f64 / cfg.camera.height as f64;
     let shown = crate::camera::frame::pad_to_aspect(&frame, aspect).0;

@@ -103,13 +103,26 @@ pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
     );
     bar.finish();
     if args.json {
-        println!("{}", serde_json::json!({ "paths": args.paths, "conditions": rows }));
+        println!(
+            "{}",
+            serde_json::json!({ "paths": args.paths, "conditions": rows })
+        );
         return Ok(());
     }
     println!(
         "{:<16} {:>6} {:>8} {:>6} {:>9} {:>9} {:>9} {:>8} {:>8} {:>6}  {:<16} {:<16}",
-        "condition", "tape", "recall", "bare", "false", "false_%", "precision", "x4_med", "x4_p95", "wrong",
-        "tape_rej s/c/e/w/r", "bare_rej s/c/e/w/r"
+        "condition",
+        "tape",
+        "recall",
+        "bare",
+        "false",
+        "false_%",
+        "precision",
+        "x4_med",
+        "x4_p95",
+        "wrong",
+        "tape_rej s/c/e/w/r",
+        "bare_rej s/c/e/w/r"
     );
     for r in &rows {
         let rej = |r: &[usize; 5]| format!("{}/{}/{}/{}/{}", r[0], r[1], r[2], r[3], r[4]);

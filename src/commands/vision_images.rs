@@ -213,7 +213,9 @@ fn print_table(rows: &[FrameRow]) {
                 p.sharpness,
                 p.width_m,
                 p.smooth,
-                p.rejected.as_ref().map_or(String::new(), |r| format!(": {r}"))
+                p.rejected
+                    .as_ref()
+                    .map_or(String::new(), |r| format!(": {r}"))
             )
         });
         println!(

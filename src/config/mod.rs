@@ -9,16 +9,16 @@ mod layers;
 mod learning;
 mod run;
 mod sections;
-mod vision;
 pub mod tuned;
+mod vision;
 
 pub use layers::{Change, Layer, Overrides, changes_policy_meaning, diff};
 use layers::{apply_override, merge};
 pub use learning::*;
 pub use run::{Config, ConfigError};
 pub use sections::*;
-pub use vision::*;
 use std::path::Path;
+pub use vision::*;
 
 impl Config {
     /// Parse a TOML document; `origin` names it in errors (a file path or "--set").

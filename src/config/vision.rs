@@ -94,7 +94,6 @@ impl Default for VisionConfig {
     }
 }
 
-
 /// `[vision.presence]`: what a traced region must look like to be reported as a line. Tape
 /// is a band darker than the floor on either side of it, of a plausible width on the floor,
 /// growing from the lowest rows with smooth edges; vignetting, frame-edge darkening, shadow

@@ -67,11 +67,6 @@ pub fn describe(choice: SacDevice) -> String {
     }
 }
 
-/// Whether `dev` is the CPU device (where the weights already are after initialisation).
-pub fn is_cpu(dev: &Device) -> bool {
-    *dev == device()
-}
-
 #[cfg(any(feature = "wgpu", feature = "cuda"))]
 mod gpu {
     use super::SacDevice;

@@ -53,7 +53,6 @@ pub fn box_blur3(img: &mut RgbImage) {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -63,7 +62,11 @@ mod tests {
     #[test]
     fn a_realism_pass_keeps_the_render_size_and_is_seeded() {
         let base = RgbImage::from_fn(128, 72, |x, _| {
-            if (60..66).contains(&x) { image::Rgb([20, 20, 20]) } else { image::Rgb([210, 205, 200]) }
+            if (60..66).contains(&x) {
+                image::Rgb([20, 20, 20])
+            } else {
+                image::Rgb([210, 205, 200])
+            }
         });
         for seed in 0..40 {
             let (mut a, mut b) = (base.clone(), base.clone());

@@ -7,13 +7,13 @@
 //! speckle, blur, sensor noise) is applied when enabled, from a caller-supplied seeded RNG.
 //! The renderer reads ground truth (that is its job); the vision pipeline never sees it.
 
+use super::appearance::{box_blur3, hash_noise, realistic};
 use crate::camera::Calibration;
 use crate::config::{CameraConfig, Randomize};
 use crate::track::{P2, Pose, Track};
 use image::RgbImage;
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
-use super::appearance::{box_blur3, hash_noise, realistic};
 
 /// Cell size of the coverage map, m.
 const CELL: f64 = 0.005;

@@ -216,7 +216,10 @@ impl Pipeline {
             let (padded, k) = crate::camera::frame::pad_to_aspect(frame, aspect);
             if k > 1.0 {
                 let lo = ((1.0 - 1.0 / k) / 2.0 * cw as f64).ceil() as usize;
-                self.content = (lo.min(cw as usize / 2), (cw as usize - 1 - lo).max(cw as usize / 2));
+                self.content = (
+                    lo.min(cw as usize / 2),
+                    (cw as usize - 1 - lo).max(cw as usize / 2),
+                );
             }
             &*self.padded.insert(padded)
         } else {

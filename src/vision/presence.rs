@@ -68,12 +68,23 @@ fn median(v: &mut [f64]) -> f64 {
 /// The floor beside a run on one side: the brightest mean of `k` pixels starting 2 to
 /// `reach` pixels out from the run's edge `edge` (a glare spot or a hole inside wide tape is
 /// skipped over to the floor beyond it); None where the image has no such pixels.
-fn beside(row: &[u8], content: (usize, usize), edge: isize, dir: isize, k: isize, reach: isize) -> Option<f64> {
+fn beside(
+    row: &[u8],
+    content: (usize, usize),
+    edge: isize,
+    dir: isize,
+    k: isize,
+    reach: isize,
+) -> Option<f64> {
     let (lo, hi) = (content.0 as isize, content.1 as isize);
     let mut best: Option<f64> = None;
     let mut d = 2;
     while d <= reach {
-        let (a, b) = if dir < 0 { (edge - d - k + 1, edge - d) } else { (edge + d, edge + d + k - 1) };
+        let (a, b) = if dir < 0 {
+            (edge - d - k + 1, edge - d)
+        } else {
+            (edge + d, edge + d + k - 1)
+        };
         let (a, b) = (a.max(lo), b.min(hi));
         if b >= a {
             let px = &row[a as usize..=b as usize];
@@ -99,7 +110,10 @@ fn beside(row: &[u8], content: (usize, usize), edge: isize, dir: isize, k: isize
 /// None for a run across the whole row.
 fn span_measures(g: &Grey, s: &Span, steep: [bool; 2]) -> Option<(f64, Option<f64>)> {
     let (lo, hi) = (g.content.0 as isize, g.content.1 as isize);
-    let (l, r) = (s.left.max(0.0) as isize, (s.right as isize).min(g.width as isize - 1));
+    let (l, r) = (
+        s.left.max(0.0) as isize,
+        (s.right as isize).min(g.width as isize - 1),
+    );
     if r < l || (l <= lo && r >= hi) {
         return None;
     }
@@ -301,7 +315,11 @@ pub fn judge(
 ) -> Verdict {
     // Measured on the mask's runs through the traced centres: across a fork or along wide
     // tape with glare inside it the traced span can be a narrow bridge inside the band.
-    let runs: Vec<Span> = trace.spans.iter().filter_map(|s| run_through(mask, s)).collect();
+    let runs: Vec<Span> = trace
+        .spans
+        .iter()
+        .filter_map(|s| run_through(mask, s))
+        .collect();
     let seen: Vec<&Span> = runs.iter().collect();
     // Contrast and sharpness on at most 24 rows, evenly spread (their medians are the test).
     let step = seen.len().div_ceil(24).max(1);
@@ -310,9 +328,17 @@ pub fn judge(
         .filter_map(|i| span_measures(g, seen[i], steep_edges(&seen, i)))
         .collect();
     let mut contrasts: Vec<f64> = measures.iter().map(|m| m.0).collect();
-    let contrast = if contrasts.is_empty() { 0.0 } else { median(&mut contrasts) };
+    let contrast = if contrasts.is_empty() {
+        0.0
+    } else {
+        median(&mut contrasts)
+    };
     let mut sharps: Vec<f64> = measures.iter().filter_map(|m| m.1).collect();
-    let sharpness = if sharps.is_empty() { 1.0 } else { median(&mut sharps) };
+    let sharpness = if sharps.is_empty() {
+        1.0
+    } else {
+        median(&mut sharps)
+    };
     // Width and edges of the traced spans themselves (seen, not bridged): the mask's runs
     // widen where a branch or a crossbar joins.
     let traced: Vec<&Span> = trace.spans.iter().filter(|s| !s.fitted).collect();
@@ -323,8 +349,14 @@ pub fn judge(
     // thresholds, since a vignette or a lens's dark rim lies exactly there.
     // (A run across the whole image, a crossbar, counts for neither side.)
     let (lo, hi) = (g.content.0 as f64, g.content.1 as f64);
-    let partial: Vec<&&Span> = seen.iter().filter(|s| s.left > lo || s.right < hi).collect();
-    let at_border = partial.iter().filter(|s| s.left <= lo || s.right >= hi).count();
+    let partial: Vec<&&Span> = seen
+        .iter()
+        .filter(|s| s.left > lo || s.right < hi)
+        .collect();
+    let at_border = partial
+        .iter()
+        .filter(|s| s.left <= lo || s.right >= hi)
+        .count();
     let border = at_border * 2 > partial.len();
     let (min_contrast, min_sharpness) = if border {
         (cfg.min_contrast_at_border, cfg.min_sharpness_at_border)
@@ -390,7 +422,12 @@ mod tests {
             data: data.iter().map(|&g| u8::from(g < cut)).collect(),
             threshold: Some(cut),
         };
-        let g = Grey { data, width: 128, height: 72, content: (0, 127) };
+        let g = Grey {
+            data,
+            width: 128,
+            height: 72,
+            content: (0, 127),
+        };
         let calib = Calibration::from_config(&crate::config::CameraConfig::default());
         judge(&g, &mask, t, &calib, &PresenceConfig::default())
     }
@@ -426,10 +463,17 @@ mod tests {
         let mask = Mask {
             width: 128,
             height: 72,
-            data: (0..128 * 72).map(|i| u8::from((60..66).contains(&(i % 128)))).collect(),
+            data: (0..128 * 72)
+                .map(|i| u8::from((60..66).contains(&(i % 128))))
+                .collect(),
             threshold: Some(120),
         };
-        let g = Grey { data: &data, width: 128, height: 72, content: (0, 127) };
+        let g = Grey {
+            data: &data,
+            width: 128,
+            height: 72,
+            content: (0, 127),
+        };
         let calib = Calibration::from_config(&crate::config::CameraConfig::default());
         let t = spans(30..72, |_| (60.0, 65.0));
         let v = judge(&g, &mask, &t, &calib, &PresenceConfig::default());
@@ -448,8 +492,18 @@ mod tests {
     fn a_region_with_ragged_edges_is_not_tape() {
         let left = |y: usize| 50 + 4 * (y % 2);
         let right = |y: usize| left(y) + 5 + if y % 3 == 0 { 3 } else { 0 };
-        let data = image(|x, y| if x >= left(y) && x <= right(y) { 40 } else { 200 });
-        let v = verdict(&data, 120, &spans(30..72, |y| (left(y) as f64, right(y) as f64)));
+        let data = image(|x, y| {
+            if x >= left(y) && x <= right(y) {
+                40
+            } else {
+                200
+            }
+        });
+        let v = verdict(
+            &data,
+            120,
+            &spans(30..72, |y| (left(y) as f64, right(y) as f64)),
+        );
         assert_eq!(v.rejected, Some(Rejection::RaggedEdges), "{v:?}");
     }
 
