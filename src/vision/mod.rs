@@ -18,6 +18,8 @@ mod heading_tests;
 pub mod junction;
 pub mod polyfit;
 pub mod presence;
+#[cfg(test)]
+mod presence_tests;
 pub mod region;
 pub mod span;
 pub mod topview;

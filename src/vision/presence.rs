@@ -294,6 +294,23 @@ fn run_through(mask: &Mask, s: &Span) -> Option<Span> {
     Some(Span::seen(s.row, (l, r)))
 }
 
+/// Whether most runs touch the left or right edge of the camera's image `content`: such a
+/// region has floor on one side only and is held to the stricter thresholds, since a
+/// vignette or a lens's dark rim lies exactly there. A run across the whole image (a
+/// crossbar) counts for neither side.
+fn along_border(runs: &[&Span], content: (usize, usize)) -> bool {
+    let (lo, hi) = (content.0 as f64, content.1 as f64);
+    let partial: Vec<&&Span> = runs
+        .iter()
+        .filter(|s| s.left > lo || s.right < hi)
+        .collect();
+    let at_border = partial
+        .iter()
+        .filter(|s| s.left <= lo || s.right >= hi)
+        .count();
+    at_border * 2 > partial.len()
+}
+
 /// Take the region of `trace` out of `mask`: the mask's run through every traced span (a
 /// region judged not to be tape, so that growing again finds something else).
 pub fn erase(mask: &mut Mask, trace: &Trace) {
@@ -345,19 +362,7 @@ pub fn judge(
     let width_m = floor_width(&traced, calib);
     let scale = g.width as f64 / 128.0;
     let smooth = smoothness(&traced, g.width, cfg.edge_tolerance * scale).min(continuity(&seen));
-    // A region along the frame's edge has floor on one side only: it is held to the stricter
-    // thresholds, since a vignette or a lens's dark rim lies exactly there.
-    // (A run across the whole image, a crossbar, counts for neither side.)
-    let (lo, hi) = (g.content.0 as f64, g.content.1 as f64);
-    let partial: Vec<&&Span> = seen
-        .iter()
-        .filter(|s| s.left > lo || s.right < hi)
-        .collect();
-    let at_border = partial
-        .iter()
-        .filter(|s| s.left <= lo || s.right >= hi)
-        .count();
-    let border = at_border * 2 > partial.len();
+    let border = along_border(&seen, g.content);
     let (min_contrast, min_sharpness) = if border {
         (cfg.min_contrast_at_border, cfg.min_sharpness_at_border)
     } else {
@@ -385,139 +390,5 @@ pub fn judge(
         smooth,
         border,
         rejected,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn spans(rows: std::ops::Range<usize>, f: impl Fn(usize) -> (f64, f64)) -> Trace {
-        Trace {
-            spans: rows
-                .rev()
-                .map(|row| {
-                    let (left, right) = f(row);
-                    Span {
-                        row,
-                        left,
-                        right,
-                        fitted: false,
-                    }
-                })
-                .collect(),
-            ..Default::default()
-        }
-    }
-
-    fn image(f: impl Fn(usize, usize) -> u8) -> Vec<u8> {
-        (0..128 * 72).map(|i| f(i % 128, i / 128)).collect()
-    }
-
-    /// The verdict on grey image `data` with the traced spans of `t` (mask: grey < `cut`).
-    fn verdict(data: &[u8], cut: u8, t: &Trace) -> Verdict {
-        let mask = Mask {
-            width: 128,
-            height: 72,
-            data: data.iter().map(|&g| u8::from(g < cut)).collect(),
-            threshold: Some(cut),
-        };
-        let g = Grey {
-            data,
-            width: 128,
-            height: 72,
-            content: (0, 127),
-        };
-        let calib = Calibration::from_config(&crate::config::CameraConfig::default());
-        judge(&g, &mask, t, &calib, &PresenceConfig::default())
-    }
-
-    #[test]
-    fn a_dark_band_with_floor_on_both_sides_is_tape() {
-        let data = image(|x, _| if (60..64).contains(&x) { 40 } else { 200 });
-        let v = verdict(&data, 120, &spans(30..72, |_| (60.0, 63.0)));
-        assert!(v.is_tape(), "{v:?}");
-        assert!(v.contrast > 0.75 && v.sharpness > 0.9, "{v:?}");
-    }
-
-    #[test]
-    fn tape_against_the_frame_edge_is_tape() {
-        let data = image(|x, _| if x < 10 { 40 } else { 200 });
-        let v = verdict(&data, 120, &spans(30..72, |_| (0.0, 9.0)));
-        assert!(v.is_tape(), "{v:?}");
-    }
-
-    #[test]
-    fn a_faint_region_is_not_tape() {
-        // The dark side of a texture: 150 against a floor of 190.
-        let data = image(|x, _| if (60..64).contains(&x) { 150 } else { 190 });
-        let v = verdict(&data, 170, &spans(30..72, |_| (60.0, 63.0)));
-        assert_eq!(v.rejected, Some(Rejection::LowContrast), "{v:?}");
-    }
-
-    #[test]
-    fn a_band_darker_than_the_floor_on_one_side_only_is_a_shadow_edge() {
-        // Floor 200 left of x = 60, the shadow (90) to the right. Flattening divides the
-        // shadow's inside back to floor, leaving a band along its edge in the mask.
-        let data = image(|x, _| if x < 60 { 200 } else { 90 });
-        let mask = Mask {
-            width: 128,
-            height: 72,
-            data: (0..128 * 72)
-                .map(|i| u8::from((60..66).contains(&(i % 128))))
-                .collect(),
-            threshold: Some(120),
-        };
-        let g = Grey {
-            data: &data,
-            width: 128,
-            height: 72,
-            content: (0, 127),
-        };
-        let calib = Calibration::from_config(&crate::config::CameraConfig::default());
-        let t = spans(30..72, |_| (60.0, 65.0));
-        let v = judge(&g, &mask, &t, &calib, &PresenceConfig::default());
-        assert_eq!(v.rejected, Some(Rejection::LowContrast), "{v:?}");
-    }
-
-    #[test]
-    fn a_vignette_ramp_against_the_frame_edge_is_not_tape() {
-        // Darkening from 60 at the left edge to the floor's 200 over 30 px.
-        let data = image(|x, _| (60 + (x.min(30) * 140 / 30)) as u8);
-        let v = verdict(&data, 120, &spans(30..72, |_| (0.0, 12.0)));
-        assert!(v.border && !v.is_tape() && v.sharpness < 0.6, "{v:?}");
-    }
-
-    #[test]
-    fn a_region_with_ragged_edges_is_not_tape() {
-        let left = |y: usize| 50 + 4 * (y % 2);
-        let right = |y: usize| left(y) + 5 + if y % 3 == 0 { 3 } else { 0 };
-        let data = image(|x, y| {
-            if x >= left(y) && x <= right(y) {
-                40
-            } else {
-                200
-            }
-        });
-        let v = verdict(
-            &data,
-            120,
-            &spans(30..72, |y| (left(y) as f64, right(y) as f64)),
-        );
-        assert_eq!(v.rejected, Some(Rejection::RaggedEdges), "{v:?}");
-    }
-
-    #[test]
-    fn a_half_frame_dark_region_is_too_wide_for_tape() {
-        let data = image(|x, _| if x < 64 { 40 } else { 200 });
-        let v = verdict(&data, 120, &spans(30..72, |_| (0.0, 63.0)));
-        assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
-    }
-
-    #[test]
-    fn a_one_row_stub_is_too_short() {
-        let data = image(|x, _| if (60..64).contains(&x) { 40 } else { 200 });
-        let v = verdict(&data, 120, &spans(71..72, |_| (60.0, 63.0)));
-        assert_eq!(v.rejected, Some(Rejection::TooShort), "{v:?}");
     }
 }
