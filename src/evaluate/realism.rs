@@ -4,6 +4,7 @@
 //! anywhere in view). Line presence: recall on tape frames, the rate of lines reported on
 //! bare floors, precision over both; and the x4 error where the line was found.
 
+use super::vision::{median, p95};
 use crate::camera::realism::{Condition, apply};
 use crate::config::Config;
 use crate::sim::{Renderer, truth};
@@ -117,14 +118,6 @@ fn bare_pose(rng: &mut StdRng) -> Pose {
     }
 }
 
-fn quantile(v: &mut [f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() as f64 * q).ceil() as usize).clamp(1, v.len()) - 1]
-}
-
 /// Evaluate one condition on `samples` tape frames and `samples` bare floors.
 fn eval_condition(
     cfg: &Config,
@@ -172,8 +165,8 @@ fn eval_condition(
         recall: ratio(found, samples),
         precision: ratio(found, found + false_lines),
         false_line_rate: ratio(false_lines, samples),
-        x4_err_median: quantile(&mut errs, 0.5),
-        x4_err_p95: quantile(&mut errs, 0.95),
+        x4_err_median: median(&mut errs),
+        x4_err_p95: p95(&mut errs),
         wrong_place: wrong,
         tape_rejected,
         bare_rejected,

@@ -139,7 +139,8 @@ impl Tally {
     }
 }
 
-fn median(v: &mut [f64]) -> f64 {
+/// The middle element (upper median) of `v`, sorted in place; 0 when empty.
+pub fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return 0.0;
     }
@@ -147,7 +148,8 @@ fn median(v: &mut [f64]) -> f64 {
     v[v.len() / 2]
 }
 
-fn p95(v: &mut [f64]) -> f64 {
+/// The 95th-percentile element of `v`, sorted in place; 0 when empty.
+pub fn p95(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return 0.0;
     }
