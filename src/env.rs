@@ -7,7 +7,7 @@
 //! controller, not here, so baselines and SAC-PID drive the same environment.
 
 use crate::config::Config;
-use crate::sim::{Renderer, Status, Truth, World};
+use crate::sim::{Renderer, Status, Truth, World, truth};
 use crate::track::Track;
 use crate::vision::{Pipeline, State};
 use image::RgbImage;
@@ -51,7 +51,16 @@ pub struct Env {
     rng: StdRng,
     x4_hist: [f64; 3],
     lost: u32,
+    /// This episode's frames with a junction 0.35-1.4 m ahead and a line seen, and those
+    /// of them where x4 was more than 0.2 from the main loop's (the branch followed).
+    forks: (usize, usize),
 }
+
+/// A frame is at a fork when a junction of the main loop lies this far ahead (m), as in
+/// `vision-eval`'s fork capture.
+const FORK_AHEAD: (f64, f64) = (0.35, 1.4);
+/// x4 further than this from the main loop's, at a fork: the branch is being read.
+const CAPTURED_X4: f64 = 0.2;
 
 impl Env {
     pub fn new(cfg: &Config, track: Arc<Track>) -> Self {
@@ -67,6 +76,7 @@ impl Env {
             rng: StdRng::seed_from_u64(cfg.seed),
             x4_hist: [0.0; 3],
             lost: 0,
+            forks: (0, 0),
         }
     }
 
@@ -125,6 +135,7 @@ impl Env {
         self.pipe.reset();
         self.lost = 0;
         self.x4_hist = [0.0; 3];
+        self.forks = (0, 0);
         self.observe().0
     }
 
@@ -136,7 +147,29 @@ impl Env {
         let p = self
             .pipe
             .process(&self.frame, truth.twist.vx, truth.twist.w);
-        (p.state, t0.elapsed().as_secs_f64() * 1e6)
+        let us = t0.elapsed().as_secs_f64() * 1e6;
+        self.count_fork(&truth, &p);
+        (p.state, us)
+    }
+
+    /// Fork capture, from the ground truth: at a fork frame, whether x4 reads the main loop.
+    fn count_fork(&mut self, now: &Truth, p: &crate::vision::Perception) {
+        let Some(state) = p.state else { return };
+        let at_fork = truth::junction_ahead(&self.track, now.s, FORK_AHEAD.1)
+            .is_some_and(|d| d >= FORK_AHEAD.0);
+        if !at_fork {
+            return;
+        }
+        let calib = &self.renderer.calib;
+        if let Some(x4) = truth::x_at_row(&self.track, &now.pose, now.s, calib, p.rows[3]) {
+            self.forks.0 += 1;
+            self.forks.1 += usize::from((state.x4() - x4).abs() > CAPTURED_X4);
+        }
+    }
+
+    /// This episode's fork frames and how many of them read the branch (see `forks`).
+    pub fn fork_capture(&self) -> (usize, usize) {
+        self.forks
     }
 
     /// One control period with command v (m/s), w (rad/s).

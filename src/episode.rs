@@ -46,6 +46,10 @@ pub struct EpisodeMetrics {
     pub ret: f64,
     /// Mean wall time of vision + controller per step, microseconds.
     pub iteration_us: f64,
+    /// Frames at a fork (a junction 0.35-1.4 m ahead, the line seen), and those of them
+    /// where x4 read the branch (more than 0.2 from the main loop's x4).
+    pub fork_frames: usize,
+    pub fork_captured: usize,
 }
 
 /// Watches episodes step by step (recordings). With an observer attached, Ctrl-C (when the
@@ -176,6 +180,8 @@ pub fn run<'o>(
                 x4_abs_max: max_x4,
                 ret,
                 iteration_us: iter_us / steps as f64,
+                fork_frames: env.fork_capture().0,
+                fork_captured: env.fork_capture().1,
             };
             if let Some(o) = obs.as_deref_mut() {
                 o.end((!cut).then_some(&m));

@@ -23,6 +23,7 @@ pub mod rundir;
 pub mod sac;
 pub mod seed;
 pub mod sim;
+pub mod stats;
 pub mod track;
 pub mod train;
 pub mod tune;

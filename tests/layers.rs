@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 /// Top-level modules from the bottom up; a module may name those on lower rows only.
 const LAYERS: &[&[&str]] = &[
-    &["error", "atomic", "interrupt", "seed"],
+    &["error", "atomic", "interrupt", "seed", "stats"],
     &["config"],
     &["track"],
     &["camera"],

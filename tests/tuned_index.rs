@@ -40,17 +40,29 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
         ..VisionConfig::default()
     };
     let file = |paths: &[String], v: &VisionConfig| for_paths(paths, v).map(|f| f.0);
-    // Today's suite/train has one tune, with general's vision (the fallback for any).
+    // Today's twelve-path suite/train has one tune, with general's vision (the fallback for
+    // any): the baseline of models/robot.
     let suite = owned(&group_names("suite/train"));
-    assert!(suite.contains(&"hairpin_tight".to_string()));
+    assert_eq!(suite.len(), 12);
     for vision in [&general, &default] {
         assert_eq!(
             file(&suite, vision).as_deref(),
-            Some("configs/tuned/suite-train-v3.toml")
+            Some("configs/tuned/suite-train-v4.toml")
         );
     }
+    // The ten-path suite general was trained on (before the two fork paths joined).
+    let new_forks = ["fork_curve_out_shallow", "fork_straights_tight"];
+    let ten: Vec<String> = suite
+        .iter()
+        .filter(|n| !new_forks.contains(&n.as_str()))
+        .cloned()
+        .collect();
+    assert_eq!(
+        file(&ten, &general).as_deref(),
+        Some("configs/tuned/suite-train-v3.toml")
+    );
     // The nine-path suite before hairpin_tight joined it: the default vision's and general's.
-    let nine: Vec<String> = suite
+    let nine: Vec<String> = ten
         .iter()
         .filter(|n| *n != "hairpin_tight")
         .cloned()

@@ -140,6 +140,11 @@ pub(super) struct VisionEvalCli {
     /// Turn on the camera appearance randomisation.
     #[arg(long)]
     pub(super) randomize: bool,
+    /// Frames the pipeline sees on the way to each sample (the robot driving up to it at
+    /// b_x, one control period apart), as on a robot; 0: a still frame, processed as its
+    /// own previous frame.
+    #[arg(long, default_value_t = 0, conflicts_with_all = ["realism", "images"])]
+    pub(super) history: usize,
     /// Instead: the realism generator's conditions (vignetting, blur, low resolution, 4:3,
     /// dark and textured floors, glare, JPEG, shadows, noise, mixed), --samples tape frames
     /// and as many bare floors each: line-presence precision and recall, x4 error (paths

@@ -155,6 +155,29 @@ fn open_recordings(
     Ok(recs)
 }
 
+/// The first row (SAC-PID) against each other row, per path, on the same seeds.
+fn paired_rows(
+    tracks: &[Arc<Track>],
+    all: &[(String, String, crate::episode::EpisodeMetrics)],
+) -> Vec<evaluate::paired::Paired> {
+    let mut out = Vec::new();
+    for t in tracks {
+        let mut by_row: Vec<(&str, Vec<crate::episode::EpisodeMetrics>)> = Vec::new();
+        for (_, name, m) in all.iter().filter(|(p, _, _)| *p == t.name) {
+            match by_row.iter_mut().find(|(n, _)| n == name) {
+                Some((_, v)) => v.push(m.clone()),
+                None => by_row.push((name, vec![m.clone()])),
+            }
+        }
+        if let Some(((na, a), rest)) = by_row.split_first() {
+            for (nb, b) in rest {
+                out.push(evaluate::paired::pair(&t.name, (na, a), (nb, b)));
+            }
+        }
+    }
+    out
+}
+
 pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
     let tracks: Vec<Arc<Track>> = load_many(&args.paths)?.into_iter().map(Arc::new).collect();
     let model = crate::sac::Model::open(&args.model)?;
@@ -216,8 +239,19 @@ pub fn run(cli_cfg: &Config, args: &CompareArgs) -> Result<()> {
     }
     evaluate::write_results(&dir, &rows, &all, serde_json::json!([]))?;
     print_table(&rows, args.json);
+    let paired = paired_rows(&tracks, &all);
+    let text = evaluate::paired::table(&paired);
     if args.json {
-        let json = serde_json::json!({ "rows": rows, "run_dir": dir });
+        eprint!("\n{text}");
+    } else {
+        print!("\n{text}");
+    }
+    crate::atomic::write(
+        &dir.join("paired.json"),
+        serde_json::to_string_pretty(&paired)?.as_bytes(),
+    )?;
+    if args.json {
+        let json = serde_json::json!({ "rows": rows, "paired": paired, "run_dir": dir });
         println!("{json}");
     }
     eprintln!("run folder: {}", dir.display());

@@ -5,14 +5,15 @@ use anyhow::{Context, Result};
 use std::path::Path;
 
 pub fn list() -> Result<()> {
+    let nw = SHIPPED.iter().map(|(n, _, _)| n.len()).max().unwrap_or(4);
     println!(
-        "{:<20} {:<13} {:>8} {:>12} {:>7} {:>8} {:>9}  description",
+        "{:<nw$} {:<13} {:>8} {:>12} {:>7} {:>8} {:>9}  description",
         "name", "group", "length_m", "min_radius_m", "tape_mm", "branches", "junctions"
     );
     for (name, group, _) in SHIPPED {
         let t = Track::load(name)?;
         println!(
-            "{:<20} {:<13} {:>8.2} {:>12.2} {:>7.0} {:>8} {:>9}  {}",
+            "{:<nw$} {:<13} {:>8.2} {:>12.2} {:>7.0} {:>8} {:>9}  {}",
             t.name,
             group,
             t.main.length,

@@ -120,9 +120,15 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
         &dir.join("candidates.json"),
         serde_json::to_string_pretty(&all)?.as_bytes(),
     )?;
+    // Every path ran the same episodes: the mean rate is k of n episodes in all.
+    let n = names.len() * args.episodes;
+    let k = (best.success_rate * n as f64).round() as usize;
+    let ci = crate::stats::wilson(k, n);
     let json = serde_json::json!({
         "gains": best.gains,
         "success_rate": best.success_rate,
+        "success_ci": [ci.0, ci.1],
+        "episodes": n,
         "worst_path_success": best.worst_path_success,
         "x4_abs_mean": best.x4_abs_mean,
         "config": shown,
@@ -135,9 +141,9 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
     } else {
         print!("{rows}");
         println!(
-            "best: gains {:?}, success {:.1}%, |x4| {:.4}\nconfig: {} (sacpid eval --controller pid --config {})",
+            "best: gains {:?}, success {} of {n} episodes, |x4| {:.4}\nconfig: {} (sacpid eval --controller pid --config {})",
             best.gains.map(|v| (v * 1e4).round() / 1e4),
-            100.0 * best.success_rate,
+            crate::stats::rate_with_interval(k, n),
             best.x4_abs_mean,
             shown.display(),
             shown.display()

@@ -13,6 +13,8 @@ pub struct VisionEvalArgs {
     pub samples: usize,
     pub seed: u64,
     pub randomize: bool,
+    /// Frames driven up to each sample (0: still frames).
+    pub history: usize,
     pub json: bool,
 }
 
@@ -28,6 +30,7 @@ pub fn run(cfg: &Config, args: &VisionEvalArgs) -> Result<()> {
             args.samples,
             args.seed.wrapping_add(k as u64),
             args.randomize,
+            args.history,
         )?);
         bar.item_done(None);
     }

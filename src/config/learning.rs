@@ -266,6 +266,10 @@ pub struct DynamicsRandomize {
     pub icr_factor: [f64; 2],
     /// Probability of the mecanum model in an episode.
     pub mecanum_prob: f64,
+    /// Cruise speed b_x, m/s (paper eq. for v_x): uniform in [min, max] per episode; unset:
+    /// `control.b_x` throughout. A robot driven at another speed than it was trained at
+    /// meets every bend with other lag.
+    pub b_x: Option<[f64; 2]>,
 }
 
 impl Default for DynamicsRandomize {
@@ -276,6 +280,7 @@ impl Default for DynamicsRandomize {
             lag_scale: [0.5, 2.0],
             icr_factor: [1.2, 1.8],
             mecanum_prob: 0.0,
+            b_x: None,
         }
     }
 }

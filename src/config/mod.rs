@@ -184,10 +184,11 @@ impl Config {
         if !ordered(rz.lag_scale, f64::MIN_POSITIVE)
             || !ordered(rz.icr_factor, 1.0)
             || !(0.0..=1.0).contains(&rz.mecanum_prob)
+            || rz.b_x.is_some_and(|b| !ordered(b, f64::MIN_POSITIVE))
         {
             errs.push(
                 "train.randomize: lag_scale needs 0 < min <= max, icr_factor 1 <= min <= max, \
-                 mecanum_prob in [0, 1]"
+                 mecanum_prob in [0, 1], b_x 0 < min <= max (m/s)"
                     .into(),
             );
         }

@@ -57,6 +57,16 @@ pub struct VisionConfig {
     /// run nearest the image centre or the prediction, the narrowest). 0.5 was the best of
     /// 0.3-1 on the training suite (README).
     pub heading_weight: f64,
+    /// With the heading rule: frames of c_l whose median is the curvature the rule expects
+    /// (1: the previous frame's alone). One frame that reads a branch at a fork leaving a
+    /// bend then does not turn the next frames toward it (docs/vision.md).
+    pub c_line_memory: usize,
+    /// With the heading rule: a bridge over a fork may also end on a run with normal
+    /// boundaries whose centre lies within this many predicted tape widths (at least 10 px)
+    /// of the bridge's straight prediction, the heading rule choosing among them (on a bend
+    /// the straight prediction drifts outward, onto a branch leaving it outward). 0: only
+    /// runs matching the prediction (the paper's bridge).
+    pub bridge_window: f64,
     /// When a traced region counts as tape (see `vision/presence.rs`): a line is reported
     /// only where one does.
     pub presence: PresenceConfig,
@@ -89,6 +99,8 @@ impl Default for VisionConfig {
             min_speed_for_curvature: 0.05,
             curvature_fit: CurvatureFit::Quadratic,
             heading_weight: 0.0,
+            c_line_memory: 5,
+            bridge_window: 3.0,
             presence: PresenceConfig::default(),
         }
     }

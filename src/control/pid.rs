@@ -104,6 +104,11 @@ impl DualPid {
         self.w = 0.0;
     }
 
+    /// Drive at cruise speed `b_x` (m/s) from now on instead of `control.b_x`.
+    pub fn set_cruise_speed(&mut self, b_x: f64) {
+        self.b_x = b_x;
+    }
+
     /// One step from x4 and e_c (state units) with gains `k`.
     #[inline]
     pub fn step(&mut self, x4: f64, ec: f64, k: &Gains) -> Output {

@@ -4,6 +4,7 @@
 //! rows ([`summarise`]), recordings, and the results files and plots ([`results`],
 //! [`plots`]).
 
+pub mod paired;
 pub mod plots;
 pub mod realism;
 pub mod replay;
@@ -196,9 +197,20 @@ pub fn summarise(path: &str, controller: &str, model: Option<String>, m: &[Episo
         episodes: m.len(),
         successes,
         success_rate: successes as f64 / m.len().max(1) as f64,
+        success_ci_low: crate::stats::wilson(successes, m.len()).0,
+        success_ci_high: crate::stats::wilson(successes, m.len()).1,
         velocity_mean: vm,
         velocity_std: vs,
         x4_abs_mean: mean_std(&m.iter().map(|e| e.x4_abs_mean).collect::<Vec<_>>()).0,
         iteration_us: mean_std(&m.iter().map(|e| e.iteration_us).collect::<Vec<_>>()).0,
+        fork_capture_rate: {
+            let frames: usize = m.iter().map(|e| e.fork_frames).sum();
+            let captured: usize = m.iter().map(|e| e.fork_captured).sum();
+            if frames == 0 {
+                0.0
+            } else {
+                captured as f64 / frames as f64
+            }
+        },
     }
 }

@@ -16,10 +16,15 @@ pub struct Row {
     pub episodes: usize,
     pub successes: usize,
     pub success_rate: f64,
+    /// Wilson 95 % interval of the success rate ([`crate::stats::wilson`]).
+    pub success_ci_low: f64,
+    pub success_ci_high: f64,
     pub velocity_mean: f64,
     pub velocity_std: f64,
     pub x4_abs_mean: f64,
     pub iteration_us: f64,
+    /// Of all the episodes' fork frames, the share where x4 read the branch (0 with none).
+    pub fork_capture_rate: f64,
 }
 
 /// One `episodes.csv` row.
@@ -39,6 +44,8 @@ struct EpisodeRow<'a> {
     #[serde(rename = "return")]
     ret: f64,
     iteration_us: f64,
+    fork_frames: usize,
+    fork_captured: usize,
 }
 
 /// Per-episode CSV (the csv crate quotes names with commas or quotes).
@@ -59,6 +66,8 @@ pub fn episodes_csv(rows: &[(String, String, EpisodeMetrics)]) -> Result<String>
             x4_abs_max: m.x4_abs_max,
             ret: m.ret,
             iteration_us: m.iteration_us,
+            fork_frames: m.fork_frames,
+            fork_captured: m.fork_captured,
         })?;
     }
     Ok(String::from_utf8(w.into_inner()?)?)
@@ -104,31 +113,39 @@ pub fn print_table(rows: &[Row], to_stderr: bool) {
         .unwrap_or(0)
         .max(10);
     let mut t = format!(
-        "{:<pw$} {:<10} {:<mw$} {:>5} {:>9} {:>9} {:>17} {:>8} {:>9}\n",
+        "{:<pw$} {:<10} {:<mw$} {:>5} {:>9} {:>9} {:>13} {:>17} {:>8} {:>9} {:>7}\n",
         "path",
         "controller",
         "model",
         "tests",
         "successes",
         "success%",
+        "95% interval",
         "velocity m/s",
         "|x4|",
-        "iter_us"
+        "iter_us",
+        "fork%"
     );
     for r in rows {
         let _ = writeln!(
             t,
-            "{:<pw$} {:<10} {:<mw$} {:>5} {:>9} {:>8.0}% {:>9.3} +- {:.3} {:>8.4} {:>9.1}",
+            "{:<pw$} {:<10} {:<mw$} {:>5} {:>9} {:>8.0}% {:>13} {:>9.3} +- {:.3} {:>8.4} {:>9.1} {:>6.1}%",
             r.path,
             r.controller,
             r.model.as_deref().unwrap_or("-"),
             r.episodes,
             r.successes,
             100.0 * r.success_rate,
+            format!(
+                "[{:.0}, {:.0}]",
+                100.0 * r.success_ci_low,
+                100.0 * r.success_ci_high
+            ),
             r.velocity_mean,
             r.velocity_std,
             r.x4_abs_mean,
-            r.iteration_us
+            r.iteration_us,
+            100.0 * r.fork_capture_rate
         );
     }
     if to_stderr {

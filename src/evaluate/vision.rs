@@ -1,6 +1,8 @@
 //! Vision against ground truth on sampled poses of a path (`sacpid vision-eval`).
 //!
-//! Per path, 70 % of the samples are uniform along the main loop (lateral offset within
+//! Each sample is a still frame (processed as its own previous frame), or with `history` the
+//! last of that many more frames driven up to it one control period apart (the pipeline's
+//! memory filled as on a robot). Per path, 70 % of the samples are uniform along the main loop (lateral offset within
 //! +-5 cm, heading error within +-8 deg) and 30 % are placed 0.35..1.3 m before a fork or
 //! crossing (+-3 cm, +-5 deg), so every junction is seen from many distances. "At forks" are
 //! all samples with a junction 0.35..1.4 m ahead. The pipeline gets v = 0.3 m/s, w = 0, so
@@ -39,6 +41,8 @@ pub struct PathRow {
     pub c_line_straight_median: f64,
     pub line_lost_false: usize,
     pub randomize: bool,
+    /// Frames driven up to each sample (0: still frames).
+    pub history: usize,
 }
 
 /// A sampled pose: arc length s (m), lateral offset (m), heading error (rad).
@@ -113,7 +117,7 @@ impl Tally {
         }
     }
 
-    fn into_row(mut self, path: &str, samples: usize, randomize: bool) -> PathRow {
+    fn into_row(mut self, path: &str, samples: usize, randomize: bool, history: usize) -> PathRow {
         let mean = if self.errs.is_empty() {
             0.0
         } else {
@@ -135,6 +139,7 @@ impl Tally {
             c_line_straight_median: median(&mut self.cl_straight),
             line_lost_false: self.lost_false,
             randomize,
+            history,
         }
     }
 }
@@ -164,6 +169,7 @@ pub fn eval_path(
     samples: usize,
     seed: u64,
     randomize: bool,
+    history: usize,
 ) -> Result<PathRow> {
     let mut cam = cfg.camera.clone();
     cam.randomize.enabled = randomize;
@@ -177,8 +183,21 @@ pub fn eval_path(
     for i in 0..samples {
         let (s, off, hd) = sample_pose(track, &junctions, i, &mut rng);
         let pose = track.pose_at(s, off, hd);
-        renderer.render_random(&pose, &mut frame, &mut rng);
-        let p = pipe.process_still(&frame, 0.3, 0.0);
+        let p = if history == 0 {
+            renderer.render_random(&pose, &mut frame, &mut rng);
+            pipe.process_still(&frame, 0.3, 0.0)
+        } else {
+            // The robot drove up to the sample along the same offset and heading error.
+            pipe.reset();
+            let step = cfg.control.b_x * cfg.sim.control_period;
+            for k in (1..=history).rev() {
+                let before = track.pose_at(track.main.wrap_s(s - k as f64 * step), off, hd);
+                renderer.render_random(&before, &mut frame, &mut rng);
+                pipe.process(&frame, 0.3, 0.0);
+            }
+            renderer.render_random(&pose, &mut frame, &mut rng);
+            pipe.process(&frame, 0.3, 0.0)
+        };
         let Some(state) = p.state else {
             // A false alarm only if the loop really crosses the bottom third of the frame.
             let h = renderer.calib.height as usize;
@@ -193,5 +212,5 @@ pub fn eval_path(
         };
         tally.add(track, s, &state, &p, x4_true, range);
     }
-    Ok(tally.into_row(&track.name, samples, randomize))
+    Ok(tally.into_row(&track.name, samples, randomize, history))
 }

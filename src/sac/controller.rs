@@ -45,6 +45,11 @@ impl SacPid {
         }
     }
 
+    /// Drive at cruise speed `b_x` (m/s) from now on (training's `train.randomize.b_x`).
+    pub fn set_cruise_speed(&mut self, b_x: f64) {
+        self.pid.set_cruise_speed(b_x);
+    }
+
     /// Act with these weights from now on (training: the policy after its latest update).
     pub fn set_policy(&mut self, policy: &Mlp) {
         self.policy = policy.inference_copy();

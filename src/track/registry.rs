@@ -38,6 +38,16 @@ pub const SHIPPED: &[(&str, &str, &str)] = &[
         include_str!("../../paths/suite/train/fork_curve_out.toml"),
     ),
     (
+        "fork_curve_out_shallow",
+        "suite/train",
+        include_str!("../../paths/suite/train/fork_curve_out_shallow.toml"),
+    ),
+    (
+        "fork_straights_tight",
+        "suite/train",
+        include_str!("../../paths/suite/train/fork_straights_tight.toml"),
+    ),
+    (
         "hairpin_oval",
         "suite/train",
         include_str!("../../paths/suite/train/hairpin_oval.toml"),
@@ -78,6 +88,11 @@ pub const SHIPPED: &[(&str, &str, &str)] = &[
         include_str!("../../paths/suite/heldout/eight_shallow.toml"),
     ),
     (
+        "fork_bends_out",
+        "suite/heldout",
+        include_str!("../../paths/suite/heldout/fork_bends_out.toml"),
+    ),
+    (
         "fork_curves_mixed",
         "suite/heldout",
         include_str!("../../paths/suite/heldout/fork_curves_mixed.toml"),
@@ -86,6 +101,11 @@ pub const SHIPPED: &[(&str, &str, &str)] = &[
         "hairpin_s",
         "suite/heldout",
         include_str!("../../paths/suite/heldout/hairpin_s.toml"),
+    ),
+    (
+        "tightening_fork",
+        "suite/heldout",
+        include_str!("../../paths/suite/heldout/tightening_fork.toml"),
     ),
     (
         "wide_hairpins",

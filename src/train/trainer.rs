@@ -162,6 +162,9 @@ impl Trainer {
                 robot.model = RobotModel::Mecanum;
             }
             self.lanes[lane].env.set_robot(&robot);
+            if let Some([lo, hi]) = rz.b_x {
+                self.ctrl.set_cruise_speed(rng.random_range(lo..=hi));
+            }
         }
         (lane, start_s)
     }

@@ -119,3 +119,25 @@ fn a_line_below_as_wide_across_itself_as_two_tapes_is_merged() {
     );
     assert!(!j.merged_below(&mask, 30, &cands, &[]));
 }
+
+#[test]
+fn the_expected_curvature_is_the_median_of_the_last_frames() {
+    let calib = crate::camera::Calibration::from_config(&crate::config::CameraConfig::default());
+    let mut pipe = super::Pipeline::new(calib, &VisionConfig::default());
+    // On a bend (c_l 1.2-1.3 1/m), one frame that read a branch (c_l 0) ...
+    for c in [1.2, 1.25, 1.3, 1.2, 0.0] {
+        pipe.remember_c_line(c);
+    }
+    // ... leaves the next frame still expecting the bend.
+    assert_eq!(pipe.last_c_line, 1.2);
+    // Three frames that agree (the line really straightened) take over.
+    pipe.remember_c_line(0.0);
+    pipe.remember_c_line(0.0);
+    assert_eq!(pipe.last_c_line, 0.0);
+    assert_eq!(
+        pipe.c_line_history.len(),
+        VisionConfig::default().c_line_memory
+    );
+    pipe.reset();
+    assert!(pipe.c_line_history.is_empty() && pipe.last_c_line == 0.0);
+}

@@ -12,10 +12,11 @@
 //!
 //! - Start (several runs in the lowest row), and a split within [`MIN_LINE_BELOW`] rows of
 //!   it or above a blob of two tapes merged from the bottom row
-//!   ([`Junctions::merged_below`]): expected is the arc of the previous frame's c_l from the
+//!   ([`Junctions::merged_below`]): expected is the arc of the recent frames' c_l from the
 //!   robot; distance from the image centre.
 //! - A split further up, and a bridge that several runs could end: expected is the line
-//!   below (its floor heading over its last 8 spans), bent on by the previous frame's c_l.
+//!   below (its floor heading over its last 8 spans), bent on by the recent frames' c_l (their median, so
+//!   one frame that read a branch does not turn the next toward it).
 //! - The top view follows the line the camera image traced: its distances are measured from
 //!   where that line crosses the row ([`Junctions::column`]).
 
@@ -49,7 +50,7 @@ const MAX_CURVATURE: f64 = 3.0;
 pub struct Junctions<'a> {
     /// The mask's pixels on the floor.
     pub floor: FloorMap<'a>,
-    /// The curvature the line is expected to have, 1/m (the previous frame's c_l).
+    /// The curvature the line is expected to have, 1/m (the median c_l of the last frames).
     pub curvature: f64,
     /// Where the line crosses each row, if known (the top view: the camera image's line).
     pub column: Option<ColumnMap<'a>>,

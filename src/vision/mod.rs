@@ -7,8 +7,8 @@
 //! ([`region`], [`fork`]) -> five centre points -> top view by inverse perspective
 //! ([`topview`]) -> the same binarise/grow steps there -> centreline curvature c_l ->
 //! e_c = c_r - c_l with c_r = w / v. Infallible: a lost line is `None`. With
-//! `vision.heading_weight > 0` ([`junction`]) the pipeline remembers one number across frames,
-//! the previous frame's c_l; [`Pipeline::reset`] forgets it (the environment calls it at every
+//! `vision.heading_weight > 0` ([`junction`]) the pipeline remembers the last five frames' c_l
+//! (their median is the curvature the heading rule expects); [`Pipeline::reset`] forgets them (the environment calls it at every
 //! episode start).
 
 pub mod binarize;
@@ -99,9 +99,11 @@ pub struct Pipeline {
     top_poly: Option<polyfit::Poly>,
     runs: Vec<(usize, usize)>,
     resized: Option<RgbImage>,
-    /// c_l of the previous frame, 1/m (0 after [`Pipeline::reset`] or a frame without it):
-    /// how the line is expected to turn, for the start rule.
+    /// The median c_l of the last `vision.c_line_memory` frames, 1/m (0 after [`Pipeline::reset`];
+    /// a frame without c_l counts 0): how the line is expected to turn, for the heading rule.
     last_c_line: f64,
+    /// c_l of the last `vision.c_line_memory` frames (most recent last; a frame without one adds 0).
+    c_line_history: Vec<f64>,
     /// The camera-image trace's centres on the floor (robot frame, m).
     trace_floor: Vec<[f64; 2]>,
 }
@@ -125,6 +127,7 @@ impl Pipeline {
             runs: Vec::new(),
             resized: None,
             last_c_line: 0.0,
+            c_line_history: Vec::with_capacity(cfg.c_line_memory.max(1)),
             trace_floor: Vec::new(),
         }
     }
@@ -132,6 +135,7 @@ impl Pipeline {
     /// Forget the previous frame (call at the start of an episode, or between unrelated frames).
     pub fn reset(&mut self) {
         self.last_c_line = 0.0;
+        self.c_line_history.clear();
         self.trace_floor.clear();
     }
 
@@ -144,6 +148,19 @@ impl Pipeline {
             self.process(frame, v, w);
         }
         self.process(frame, v, w)
+    }
+
+    /// The expected curvature for the next frame: the median of the last
+    /// `vision.c_line_memory` c_l. One frame that reads a branch (c_l near 0 at a fork leaving a
+    /// bend) does not make the next frame expect a straight line and follow the branch.
+    fn remember_c_line(&mut self, c: f64) {
+        if self.c_line_history.len() >= self.cfg.c_line_memory.max(1) {
+            self.c_line_history.remove(0);
+        }
+        self.c_line_history.push(c);
+        let mut sorted = self.c_line_history.clone();
+        sorted.sort_by(f64::total_cmp);
+        self.last_c_line = sorted[sorted.len() / 2];
     }
 
     pub fn calibration(&self) -> &Calibration {
@@ -160,7 +177,7 @@ impl Pipeline {
         let fitted = self.top.curvature(&self.top_trace, self.cfg.curvature_fit);
         let c_line = fitted.as_ref().map(|f| f.0);
         self.top_poly = fitted.map(|f| f.1);
-        self.last_c_line = c_line.filter(|c| c.is_finite()).unwrap_or(0.0);
+        self.remember_c_line(c_line.filter(|c| c.is_finite()).unwrap_or(0.0));
         let c_robot = w / v.abs().max(self.cfg.min_speed_for_curvature);
         let (state, rows) = self.state_from_trace(c_line, c_robot, v, w);
         Perception {

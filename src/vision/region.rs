@@ -27,6 +27,9 @@ fn boundary_normal(mask: &Mask, x: isize, y: usize, cfg: &VisionConfig) -> bool 
 /// tape splits: the continuation that runs most nearly along the view is the narrowest.
 const WIDTH_WEIGHT: f64 = 2.0;
 
+/// The least half-width (px) of `vision.bridge_window`'s window.
+const WIDE_BRIDGE_MIN: f64 = 10.0;
+
 /// A bridge over a fork: the boundary fits carried across it.
 struct Bridge {
     fork_row: usize,
@@ -302,11 +305,23 @@ impl Pass<'_, '_> {
             near && boundary_normal(mask, *l as isize - 1, y, cfg)
                 && boundary_normal(mask, *r as isize + 1, y, cfg)
         };
-        // Several runs end the bridge: the heading rule picks (not in the top view, where
-        // the expected column already decides).
+        // Several runs could end the bridge: the heading rule picks (not in the top view,
+        // where the expected column already decides). On a bend the straight fit drifts
+        // outward, toward a branch leaving the bend outward, so the rule also weighs the
+        // runs with normal boundaries within a wider window: the line bending on is one.
+        let window = cfg.bridge_window;
+        let wide = |run: &&(usize, usize)| {
+            if window <= 0.0 {
+                return matches(run);
+            }
+            let (l, r) = **run;
+            ((l + r) as f64 / 2.0 - (lp + rp) / 2.0).abs() <= (window * wp).max(WIDE_BRIDGE_MIN)
+                && boundary_normal(mask, l as isize - 1, y, cfg)
+                && boundary_normal(mask, r as isize + 1, y, cfg)
+        };
         let hit = match self.junctions {
-            Some(j) if expected.is_none() && rs.iter().filter(matches).count() > 1 => {
-                let cands: Vec<(usize, usize)> = rs.iter().filter(matches).copied().collect();
+            Some(j) if expected.is_none() && rs.iter().filter(wide).count() > 1 => {
+                let cands: Vec<(usize, usize)> = rs.iter().filter(wide).copied().collect();
                 j.restart(mask, y, &cands, &trace.spans[..b.start])
             }
             _ => rs.iter().find(matches).copied(),
