@@ -24,6 +24,7 @@ pub mod sac;
 pub mod seed;
 pub mod sim;
 pub mod stats;
+pub mod sweep;
 pub mod track;
 pub mod train;
 pub mod tune;

@@ -18,7 +18,7 @@ const LAYERS: &[&[&str]] = &[
     &["env"],
     &["episode"],
     &["record", "report", "rundir"],
-    &["tune", "train", "evaluate"],
+    &["tune", "train", "evaluate", "sweep"],
     &["deploy"],
     &["commands"],
     &["cli"],

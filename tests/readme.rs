@@ -34,6 +34,9 @@ fn table_commands() -> Vec<(Vec<String>, Vec<String>)> {
             if words[0] == "bench" && words.get(1) == Some(&"compare-torch") {
                 verb.push("compare-torch".into());
             }
+            if words[0] == "sweep" && words.get(1) == Some(&"report") {
+                verb.push("report".into());
+            }
             let opts = words
                 .iter()
                 .flat_map(|w| w.split(['[', ']', '|', '\\']))
@@ -51,9 +54,18 @@ fn every_command_in_the_readme_table_answers_help_and_takes_its_options() {
     let cmds = table_commands();
     assert!(cmds.len() >= 15, "parsed only {} commands", cmds.len());
     for (verb, opts) in &cmds {
-        let o = sacpid(&[verb[0].as_str(), "--help"]);
+        let mut args: Vec<&str> = verb.iter().map(String::as_str).collect();
+        if args.get(1) == Some(&"compare-torch") {
+            args.truncate(1); // a value of bench's WHAT, not a subcommand
+        }
+        args.push("--help");
+        let o = sacpid(&args);
         let help = String::from_utf8_lossy(&o.stdout);
-        assert!(o.status.success(), "sacpid {} --help failed", verb[0]);
+        assert!(
+            o.status.success(),
+            "sacpid {} --help failed",
+            verb.join(" ")
+        );
         for opt in opts {
             assert!(
                 help.contains(&format!("{opt} "))
@@ -63,7 +75,7 @@ fn every_command_in_the_readme_table_answers_help_and_takes_its_options() {
                     || help.contains(&format!("{opt} <")),
                 "README shows `sacpid {} ... {opt}`, which `sacpid {} --help` does not list",
                 verb.join(" "),
-                verb[0]
+                args[..args.len() - 1].join(" ")
             );
         }
     }

@@ -50,6 +50,10 @@ pub(super) enum Cmd {
     /// Find the best fixed gains for paths (the strongest non-learning baseline) and write a
     /// config that `eval --controller pid --config F` uses.
     Tune(TuneCli),
+    /// Run a plan of training runs (a grid of config overrides x seeds) with evaluation,
+    /// locally N at a time or as a Slurm array (`--emit slurm`); `sweep report DIR` pools the
+    /// results with intervals.
+    Sweep(super::sweep::SweepCli),
     /// Print timing tables: `loop` (per-stage and closed-loop throughput), `train` (SAC
     /// gradient updates and policy inference), `all`, or `compare-torch` (the PyTorch SAC v1
     /// reference and sacpid's update, interleaved; needs torch in --python).

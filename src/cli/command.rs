@@ -36,6 +36,7 @@ pub(super) fn from_cli(cli: Cli) -> Result<Command> {
         Cmd::Drive(a) => super::deploy::drive(a),
         Cmd::SimRobot(a) => super::deploy::sim_robot(a),
         Cmd::Tune(a) => tune(a),
+        Cmd::Sweep(a) => super::sweep::sweep(a),
         Cmd::Bench(a) => bench(a),
         Cmd::Config(a) => config(a),
     }

@@ -6,6 +6,7 @@ mod args;
 mod command;
 mod common;
 mod deploy;
+mod sweep;
 
 use crate::commands::Command;
 use anyhow::Result;

@@ -11,6 +11,7 @@ mod paths;
 pub mod render;
 pub mod replay;
 pub mod sim_robot;
+pub mod sweep;
 pub mod table1;
 pub mod train;
 pub mod tune;
@@ -95,6 +96,12 @@ pub enum Command {
         config: Config,
         args: sim_robot::SimRobotArgs,
     },
+    Sweep {
+        args: sweep::SweepArgs,
+    },
+    SweepReport {
+        args: sweep::ReportArgs,
+    },
 }
 
 /// Run one command.
@@ -115,6 +122,8 @@ pub fn run(cmd: Command) -> Result<()> {
         Command::Replay { config, args } => replay::run(&config, &args),
         Command::Drive { config, args } => drive::run(&config, &args),
         Command::SimRobot { config, args } => sim_robot::run(&config, &args),
+        Command::Sweep { args } => sweep::run(&args),
+        Command::SweepReport { args } => sweep::report(&args),
         Command::Bench {
             config,
             what,
