@@ -5,7 +5,8 @@
 # Models run in their own training config with the rung's key on top (eval --model), the
 # fixed PID in its tuned config; every other setting stays as shipped. Prints one markdown
 # table per rung (successes per path and controller) and writes $OUT (default ladder.json).
-# Every controller runs on the nominal camera (models/robot's own config randomises it).
+# Every controller runs on the nominal camera (models/robot's own config randomises it);
+# SET="--set k=v ..." adds overrides for every controller.
 # Usage: bash scripts/ladder.sh [PATHS] [EPISODES] [CONTROLLERS]   (after cargo build --release)
 #   CONTROLLERS: space-separated model names, or pid:CONFIG for a fixed PID.
 set -euo pipefail
@@ -26,7 +27,7 @@ for rung in $RUNGS; do
     esac
     out="$tmp/$(echo "$rung-$c" | tr '/:=' '___').json"
     $B eval "${args[@]}" --path "$PATHS" --episodes "$N" --seed 1 --set "$rung" \
-      --set camera.randomize.enabled=false --set camera.randomize.realism=0 \
+      --set camera.randomize.enabled=false --set camera.randomize.realism=0 ${SET:-} \
       --out "${out%.json}.run" --json >"$out" 2>/dev/null
     echo "$rung $c done" >&2
   done
