@@ -54,6 +54,9 @@ pub struct Env {
     /// This episode's frames with a junction 0.35-1.4 m ahead and a line seen, and those
     /// of them where x4 was more than 0.2 from the main loop's (the branch followed).
     forks: (usize, usize),
+    /// Whether to count `forks` (evaluation; training and benchmarks skip the ground-truth
+    /// projection it costs).
+    count_forks: bool,
 }
 
 /// A frame is at a fork when a junction of the main loop lies this far ahead (m), as in
@@ -77,6 +80,7 @@ impl Env {
             x4_hist: [0.0; 3],
             lost: 0,
             forks: (0, 0),
+            count_forks: false,
         }
     }
 
@@ -148,7 +152,9 @@ impl Env {
             .pipe
             .process(&self.frame, truth.twist.vx, truth.twist.w);
         let us = t0.elapsed().as_secs_f64() * 1e6;
-        self.count_fork(&truth, &p);
+        if self.count_forks {
+            self.count_fork(&truth, &p);
+        }
         (p.state, us)
     }
 
@@ -167,7 +173,13 @@ impl Env {
         }
     }
 
-    /// This episode's fork frames and how many of them read the branch (see `forks`).
+    /// Count fork capture from now on ([`Env::fork_capture`]).
+    pub fn count_forks(&mut self, on: bool) {
+        self.count_forks = on;
+    }
+
+    /// This episode's fork frames and how many of them read the branch (0, 0 unless
+    /// [`Env::count_forks`] is on).
     pub fn fork_capture(&self) -> (usize, usize) {
         self.forks
     }

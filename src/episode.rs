@@ -85,6 +85,7 @@ pub fn run_seeded<'o>(
     mut obs: Option<&mut (dyn Observer + 'o)>,
 ) -> (Vec<EpisodeMetrics>, Vec<Vec<TraceRow>>) {
     let mut env = Env::new(cfg, track);
+    env.count_forks(true);
     let mut metrics = Vec::with_capacity(episodes);
     let mut traces = Vec::new();
     for i in 0..episodes {
