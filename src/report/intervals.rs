@@ -1,14 +1,10 @@
 //! A PNG of rates with their intervals, one bar per label (e.g. a sweep's success per
 //! configuration with the Wilson 95 % interval).
 
-use super::plot::draw_png;
-use anyhow::{Result, anyhow};
+use super::plot::{draw_png, e};
+use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
-
-fn e<E: std::fmt::Display>(err: E) -> anyhow::Error {
-    anyhow!("plot: {err}")
-}
 
 /// `(label, rate, low, high)` per item, rates in [0, 1], drawn as a point with its interval.
 pub fn intervals_png(title: &str, items: &[(String, f64, f64, f64)], output: &Path) -> Result<()> {

@@ -37,7 +37,7 @@ pub fn draw_png(
     crate::atomic::write_png(output, &img)
 }
 
-fn e<E: std::fmt::Display>(err: E) -> anyhow::Error {
+pub(super) fn e<E: std::fmt::Display>(err: E) -> anyhow::Error {
     anyhow!("plotting: {err}")
 }
 
