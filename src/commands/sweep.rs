@@ -103,6 +103,7 @@ fn emit(plan: &Plan, plan_file: &Path, exe: &Path, output: &Path) -> Result<()> 
 }
 
 fn local(plan: &Plan, jobs: usize, exe: &Path) -> Result<()> {
+    crate::interrupt::install();
     let t0 = std::time::Instant::now();
     let total = plan.points.len();
     let done0 = slurm::done_count(plan);
@@ -125,6 +126,14 @@ fn local(plan: &Plan, jobs: usize, exe: &Path) -> Result<()> {
             t0.elapsed().as_secs_f64()
         );
     })?;
+    if crate::interrupt::requested() {
+        return Err(crate::error::Interrupted(format!(
+            "no new task started; the finished ones and the interrupted runs' checkpoints are in \
+             {}: the same command resumes",
+            plan.out.display()
+        ))
+        .into());
+    }
     if !failed.is_empty() {
         anyhow::bail!("{} of {total} tasks failed: {failed:?}", failed.len());
     }

@@ -177,7 +177,7 @@ fn point_toml(p: &Point) -> String {
 }
 
 /// Run every unfinished task, `jobs` at a time, each as `exe sweep PLAN --task I` (its
-/// output in the point's `task.log`). Returns the failed tasks' indices; `progress` gets
+/// output in the point's `task.log`); after Ctrl-C ([`crate::interrupt`]) none starts. Returns the failed tasks' indices; `progress` gets
 /// each finished task.
 pub fn run_local(
     plan: &Plan,
@@ -192,7 +192,8 @@ pub fn run_local(
     let mut running: Vec<(usize, Child)> = Vec::new();
     let mut failed = Vec::new();
     loop {
-        while running.len() < jobs.max(1) {
+        // After Ctrl-C no new task starts; the running ones save their checkpoints and stop.
+        while running.len() < jobs.max(1) && !crate::interrupt::requested() {
             let Some(i) = queue.next() else { break };
             running.push((i, spawn_task(plan, i, exe)?));
         }
