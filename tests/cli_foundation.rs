@@ -252,6 +252,21 @@ fn vision_eval_on_a_folder_of_frames_scores_labels_and_writes_a_contact_sheet() 
     assert_eq!(v["right"], 3, "{v}");
     assert_eq!(v["frames_with_state_outside_unit_range"], 0);
     assert!(d.join("vi/contact_sheet.png").is_file());
+    assert!(v["parts"].is_null());
+    // A development / check split is scored per part; a split naming a frame the folder
+    // lacks is refused, naming the file and the frame.
+    std::fs::write(d.join("split.toml"), "check = [\"tall.png\"]\n").unwrap();
+    let args = ["vision-eval", "--images", "frames", "--json", "--split", "split.toml"];
+    let o = sacpid(d, &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["parts"]["check"]["labelled"], 1, "{v}");
+    assert_eq!(v["parts"]["development"]["labelled"], 2, "{v}");
+    assert_eq!(v["parts"]["check"]["right"], 1, "{v}");
+    std::fs::write(d.join("split.toml"), "check = [\"gone.png\"]\n").unwrap();
+    let o = sacpid(d, &args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("split.toml") && stderr(&o).contains("gone.png"));
     let o = sacpid(d, &["vision-eval", "--images", "nowhere"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }

@@ -166,6 +166,10 @@ pub(super) struct VisionEvalCli {
     /// "x4": [lo, hi] | null}}}.
     #[arg(long, requires = "images")]
     pub(super) labels: Option<PathBuf>,
+    /// A development / check split for --images (TOML: `check = ["name.png", ...]`, the
+    /// rest is development): the score is reported for each part.
+    #[arg(long, requires = "images")]
+    pub(super) split: Option<PathBuf>,
     /// Run folder for --images (default runs/vision-images-<time>).
     #[arg(long, requires = "images")]
     pub(super) out: Option<PathBuf>,

@@ -147,6 +147,7 @@ fn vision_eval(
         condition,
         images,
         labels,
+        split,
         out,
         json,
         cfg,
@@ -172,6 +173,7 @@ fn vision_eval(
             args: crate::commands::vision_images::ImagesArgs {
                 dir,
                 labels,
+                split,
                 json,
                 out,
             },

@@ -22,6 +22,8 @@ pub struct ImagesArgs {
     pub dir: PathBuf,
     /// Labels (default: DIR/labels.json when it exists).
     pub labels: Option<PathBuf>,
+    /// A development / check split (`check = [names]`): the score is given per part.
+    pub split: Option<PathBuf>,
     pub json: bool,
     pub out: Option<PathBuf>,
 }
@@ -43,6 +45,8 @@ pub struct FrameRow {
     pub out_of_range: usize,
     /// The presence check's measures of the traced region (None: nothing traced).
     pub presence: Option<PresenceRow>,
+    /// With a split: "development" or "check".
+    pub part: Option<&'static str>,
 }
 
 /// [`crate::vision::presence::Verdict`] for the results file.
@@ -73,6 +77,39 @@ fn read_labels(file: &Path) -> Result<serde_json::Map<String, serde_json::Value>
 }
 
 /// The PNG and JPEG files of `dir`, in name order.
+/// The split file: `check = ["name.png", ...]`, every name a frame of `files`.
+fn read_split(file: &Path, files: &[PathBuf]) -> Result<std::collections::BTreeSet<String>> {
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Split {
+        check: Vec<String>,
+    }
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| InputError(format!("cannot read split {}: {e}", file.display())))?;
+    let split: Split = toml::from_str(&text)
+        .map_err(|e| InputError(format!("invalid split {}: {e}", file.display())))?;
+    let names: std::collections::BTreeSet<String> = files
+        .iter()
+        .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .collect();
+    if let Some(n) = split.check.iter().find(|n| !names.contains(*n)) {
+        return Err(InputError(format!(
+            "invalid split {}: check frame {n} is not in the folder",
+            file.display()
+        ))
+        .into());
+    }
+    Ok(split.check.into_iter().collect())
+}
+
+/// (labelled, right) among the rows of one part (`None`: all rows).
+fn score(rows: &[FrameRow], part: Option<&str>) -> (usize, usize) {
+    let of = |r: &&FrameRow| part.is_none() || r.part == part;
+    let labelled = rows.iter().filter(of).filter(|r| r.right.is_some()).count();
+    let right = rows.iter().filter(of).filter(|r| r.right == Some(true)).count();
+    (labelled, right)
+}
+
 fn frame_files(dir: &Path) -> Result<Vec<PathBuf>> {
     let files = crate::deploy::source::image_files(dir)
         .map_err(|e| InputError(format!("cannot read image folder {}: {e}", dir.display())))?;
@@ -131,6 +168,7 @@ fn score_frame(
             smooth: v.smooth,
             rejected: v.rejected.map(|r| format!("{r:?}")),
         }),
+        part: None,
     };
     Ok((row, padded, p))
 }
@@ -145,6 +183,10 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
         Some(f) => read_labels(f)?,
         None => Default::default(),
     };
+    let check = match &args.split {
+        Some(f) => Some(read_split(f, &files)?),
+        None => None,
+    };
     let dir = crate::rundir::create(args.out.as_deref(), "vision-images", cfg)?;
     let calib = crate::camera::Calibration::from_config(&cfg.camera);
     let aspect = cfg.camera.width as f64 / cfg.camera.height as f64;
@@ -156,8 +198,13 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
     let mut rows = Vec::new();
     for (i, f) in files.iter().enumerate() {
         let name = f.file_name().map(|n| n.to_string_lossy().into_owned());
+        let part = check.as_ref().map(|c| match name.as_ref() {
+            Some(n) if c.contains(n) => "check",
+            _ => "development",
+        });
         let label = name.and_then(|n| labels.get(&n));
-        let (row, padded, p) = score_frame(&mut pipe, f, aspect, label)?;
+        let (mut row, padded, p) = score_frame(&mut pipe, f, aspect, label)?;
+        row.part = part;
         let dbg = crate::report::vision_debug::compose(&padded, &pipe, &p);
         let small = image::imageops::resize(&dbg, tw, th, image::imageops::FilterType::Triangle);
         let (x, y) = ((i as u32 % cols) * tw, (i as u32 / cols) * th);
@@ -165,13 +212,20 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
         rows.push(row);
     }
     crate::atomic::write_png(&dir.join("contact_sheet.png"), &sheet).context("contact sheet")?;
-    let labelled = rows.iter().filter(|r| r.right.is_some()).count();
-    let right = rows.iter().filter(|r| r.right == Some(true)).count();
+    let (labelled, right) = score(&rows, None);
+    let parts = check.as_ref().map(|_| {
+        let part = |p| {
+            let (l, r) = score(&rows, Some(p));
+            serde_json::json!({"labelled": l, "right": r})
+        };
+        serde_json::json!({"development": part("development"), "check": part("check")})
+    });
     let oor = rows.iter().filter(|r| r.out_of_range > 0).count();
     let json = serde_json::json!({
         "frames": rows,
         "labelled": labelled,
         "right": right,
+        "parts": parts,
         "frames_with_state_outside_unit_range": oor,
         "run_dir": dir,
     });
@@ -186,6 +240,11 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
         println!(
             "right: {right} of {labelled} labelled frames (x4 within 0.05 of the interval, lost where there is no line); frames with a state entry outside [-1, 1]: {oor}"
         );
+        if check.is_some() {
+            let (dl, dr) = score(&rows, Some("development"));
+            let (cl, cr) = score(&rows, Some("check"));
+            println!("development part: {dr} of {dl}; check part: {cr} of {cl}");
+        }
     }
     eprintln!(
         "run folder: {} (contact_sheet.png: the debug views, row by row in table order)",
@@ -196,7 +255,7 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
 
 fn print_table(rows: &[FrameRow]) {
     println!(
-        "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}  presence",
+        "{:<22} {:>9} {:>8} {:>16} {:>6} {:>12}  presence",
         "frame", "size", "x4", "label", "right", "outside_1"
     );
     for r in rows {
@@ -219,8 +278,11 @@ fn print_table(rows: &[FrameRow]) {
             )
         });
         println!(
-            "{:<20} {:>9} {:>8} {:>16} {:>6} {:>12}  {presence}",
-            r.file,
+            "{:<22} {:>9} {:>8} {:>16} {:>6} {:>12}  {presence}",
+            match r.part {
+                Some("check") => format!("{} (check)", r.file),
+                _ => r.file.clone(),
+            },
             format!("{}x{}", r.width, r.height),
             r.x4.map_or("lost".into(), |x| format!("{x:+.3}")),
             label,

@@ -278,6 +278,19 @@ mod tests {
     }
 
     #[test]
+    fn every_shipped_plan_loads_and_expands() {
+        // Tests run in the package root, where plans' relative paths resolve.
+        let mut n = 0;
+        for e in std::fs::read_dir("configs/sweeps").unwrap() {
+            let f = e.unwrap().path();
+            let p = Plan::load(&f).unwrap_or_else(|e| panic!("{e}"));
+            assert!(p.points.iter().any(|q| q.seed.is_some()), "{}", f.display());
+            n += 1;
+        }
+        assert!(n >= 2, "configs/sweeps holds {n} plans");
+    }
+
+    #[test]
     fn a_grid_and_seeds_expand_to_one_point_each_then_the_baselines() {
         let p = plan(
             r#"name = "t"
