@@ -256,7 +256,14 @@ fn vision_eval_on_a_folder_of_frames_scores_labels_and_writes_a_contact_sheet() 
     // A development / check split is scored per part; a split naming a frame the folder
     // lacks is refused, naming the file and the frame.
     std::fs::write(d.join("split.toml"), "check = [\"tall.png\"]\n").unwrap();
-    let args = ["vision-eval", "--images", "frames", "--json", "--split", "split.toml"];
+    let args = [
+        "vision-eval",
+        "--images",
+        "frames",
+        "--json",
+        "--split",
+        "split.toml",
+    ];
     let o = sacpid(d, &args);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

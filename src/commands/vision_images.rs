@@ -1,6 +1,7 @@
-//! `sacpid vision-eval --images DIR [--labels labels.json]`: the vision pipeline on a folder
-//! of real camera frames, scored against labelled x4 intervals and line presence (the format
-//! of `shared/data/real_frames/labels.json`), with a contact sheet of the debug views.
+//! `sacpid vision-eval --images DIR [--labels labels.json] [--split split.toml]`: the vision
+//! pipeline on a folder of real camera frames, scored against labelled x4 intervals and line
+//! presence (the format of `shared/data/real_frames/labels.json`), with a contact sheet of the
+//! debug views; with a split, the development and check parts are scored apart.
 //!
 //! Aspect ratio: a frame whose aspect differs from the pipeline's (128x72, 16:9) is padded with
 //! its own floor colour (the 90th-percentile grey level), never stretched: a narrower frame
@@ -76,7 +77,6 @@ fn read_labels(file: &Path) -> Result<serde_json::Map<String, serde_json::Value>
     }
 }
 
-/// The PNG and JPEG files of `dir`, in name order.
 /// The split file: `check = ["name.png", ...]`, every name a frame of `files`.
 fn read_split(file: &Path, files: &[PathBuf]) -> Result<std::collections::BTreeSet<String>> {
     #[derive(serde::Deserialize)]
@@ -106,10 +106,15 @@ fn read_split(file: &Path, files: &[PathBuf]) -> Result<std::collections::BTreeS
 fn score(rows: &[FrameRow], part: Option<&str>) -> (usize, usize) {
     let of = |r: &&FrameRow| part.is_none() || r.part == part;
     let labelled = rows.iter().filter(of).filter(|r| r.right.is_some()).count();
-    let right = rows.iter().filter(of).filter(|r| r.right == Some(true)).count();
+    let right = rows
+        .iter()
+        .filter(of)
+        .filter(|r| r.right == Some(true))
+        .count();
     (labelled, right)
 }
 
+/// The PNG and JPEG files of `dir`, in name order.
 fn frame_files(dir: &Path) -> Result<Vec<PathBuf>> {
     let files = crate::deploy::source::image_files(dir)
         .map_err(|e| InputError(format!("cannot read image folder {}: {e}", dir.display())))?;

@@ -245,11 +245,12 @@ fn scene_json(t: f64, track: &Track) -> serde_json::Value {
 fn image_json<'b>(ts: Time, frame_id: &str, png: &[u8], buf: &'b mut Vec<u8>) -> &'b [u8] {
     use std::io::Write as _;
     buf.clear();
-    let _ = write!(
-        buf,
-        r#"{{"timestamp":{{"sec":{},"nsec":{}}},"frame_id":"{frame_id}","format":"png","data":""#,
-        ts.sec, ts.nsec
-    );
+    // {"timestamp":{"sec":S,"nsec":N},"frame_id":"F","format":"png","data":"<base64>"}
+    buf.extend_from_slice(b"{\"timestamp\":{\"sec\":");
+    let _ = write!(buf, "{},\"nsec\":{}", ts.sec, ts.nsec);
+    buf.extend_from_slice(b"},\"frame_id\":\"");
+    buf.extend_from_slice(frame_id.as_bytes());
+    buf.extend_from_slice(b"\",\"format\":\"png\",\"data\":\"");
     let start = buf.len();
     buf.resize(start + png.len().div_ceil(3) * 4, 0);
     let n = base64::engine::general_purpose::STANDARD
@@ -333,4 +334,29 @@ fn write_loop(mut w: mcap::Writer<BufWriter<File>>, ch: Channels, rx: Receiver<J
     inner.flush()?;
     inner.get_ref().sync_all()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_image_message_is_foxglove_compressed_image_json() {
+        let mut buf = Vec::new();
+        let png = [0x89u8, b'P', b'N', b'G', 1, 2, 3];
+        let v: serde_json::Value =
+            serde_json::from_slice(image_json(Time::from_secs(2.5), "camera", &png, &mut buf))
+                .unwrap();
+        assert_eq!(v["timestamp"]["sec"], 2);
+        assert_eq!(v["timestamp"]["nsec"], 500_000_000);
+        assert_eq!(v["frame_id"], "camera");
+        assert_eq!(v["format"], "png");
+        let data = v["data"].as_str().unwrap();
+        assert_eq!(
+            base64::engine::general_purpose::STANDARD
+                .decode(data)
+                .unwrap(),
+            png
+        );
+    }
 }
