@@ -218,19 +218,23 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
     }
     crate::atomic::write_png(&dir.join("contact_sheet.png"), &sheet).context("contact sheet")?;
     let (labelled, right) = score(&rows, None);
+    // With a split: (labelled, right) of the development and the check part.
     let parts = check.as_ref().map(|_| {
-        let part = |p| {
-            let (l, r) = score(&rows, Some(p));
-            serde_json::json!({"labelled": l, "right": r})
-        };
-        serde_json::json!({"development": part("development"), "check": part("check")})
+        (
+            score(&rows, Some("development")),
+            score(&rows, Some("check")),
+        )
+    });
+    let parts_json = parts.map(|((dl, dr), (cl, cr))| {
+        serde_json::json!({"development": {"labelled": dl, "right": dr},
+                           "check": {"labelled": cl, "right": cr}})
     });
     let oor = rows.iter().filter(|r| r.out_of_range > 0).count();
     let json = serde_json::json!({
         "frames": rows,
         "labelled": labelled,
         "right": right,
-        "parts": parts,
+        "parts": parts_json,
         "frames_with_state_outside_unit_range": oor,
         "run_dir": dir,
     });
@@ -245,9 +249,7 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
         println!(
             "right: {right} of {labelled} labelled frames (x4 within 0.05 of the interval, lost where there is no line); frames with a state entry outside [-1, 1]: {oor}"
         );
-        if check.is_some() {
-            let (dl, dr) = score(&rows, Some("development"));
-            let (cl, cr) = score(&rows, Some("check"));
+        if let Some(((dl, dr), (cl, cr))) = parts {
             println!("development part: {dr} of {dl}; check part: {cr} of {cl}");
         }
     }
