@@ -217,14 +217,15 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
         rows.push(row);
     }
     crate::atomic::write_png(&dir.join("contact_sheet.png"), &sheet).context("contact sheet")?;
-    let (labelled, right) = score(&rows, None);
+    report(&dir, &rows, check.is_some(), args.json)
+}
+
+/// Writes results.json (the frames, the score, each part's with a split) and prints the
+/// table and the score, or the JSON with `json_out`.
+fn report(dir: &Path, rows: &[FrameRow], split: bool, json_out: bool) -> Result<()> {
+    let (labelled, right) = score(rows, None);
     // With a split: (labelled, right) of the development and the check part.
-    let parts = check.as_ref().map(|_| {
-        (
-            score(&rows, Some("development")),
-            score(&rows, Some("check")),
-        )
-    });
+    let parts = split.then(|| (score(rows, Some("development")), score(rows, Some("check"))));
     let parts_json = parts.map(|((dl, dr), (cl, cr))| {
         serde_json::json!({"development": {"labelled": dl, "right": dr},
                            "check": {"labelled": cl, "right": cr}})
@@ -242,10 +243,10 @@ pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
         &dir.join("results.json"),
         serde_json::to_string_pretty(&json)?.as_bytes(),
     )?;
-    if args.json {
+    if json_out {
         println!("{json}");
     } else {
-        print_table(&rows);
+        print_table(rows);
         println!(
             "right: {right} of {labelled} labelled frames (x4 within 0.05 of the interval, lost where there is no line); frames with a state entry outside [-1, 1]: {oor}"
         );
