@@ -61,6 +61,12 @@ pub struct VisionConfig {
     /// (1: the previous frame's alone). One frame that reads a branch at a fork leaving a
     /// bend then does not turn the next frames toward it (docs/vision.md).
     pub c_line_memory: usize,
+    /// With the heading rule: the previous frame's line, carried on by odometry, decides
+    /// where a fork has come near the camera (`vision/previous.rs`): a start candidate is
+    /// measured against that line's heading, and a candidate's cost gains this many degrees
+    /// of heading error per cm it lies from the line. 0: no memory (each frame decides alone,
+    /// as before; docs/vision.md). 5 was chosen on the training paths.
+    pub track_weight: f64,
     /// With the heading rule: a bridge over a fork may also end on a run with normal
     /// boundaries whose centre lies within this many predicted tape widths (at least 10 px)
     /// of the bridge's straight prediction, the heading rule choosing among them (on a bend
@@ -100,6 +106,7 @@ impl Default for VisionConfig {
             curvature_fit: CurvatureFit::Quadratic,
             heading_weight: 0.0,
             c_line_memory: 5,
+            track_weight: 5.0,
             bridge_window: 3.0,
             presence: PresenceConfig::default(),
         }

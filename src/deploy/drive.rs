@@ -18,6 +18,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::RecvTimeoutError;
 use std::time::{Duration, Instant};
 
+/// The time between frames the vision carries its line memory over is the measured one,
+/// clamped to this range, s (a replayed file can deliver frames back to back).
+const MIN_FRAME_PERIOD: f64 = 0.01;
+const MAX_FRAME_PERIOD: f64 = 0.5;
+
 /// Where the odometry in the state comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OdomMode {
@@ -162,6 +167,8 @@ pub struct Drive<'a> {
     guard: Guard,
     /// The odometry for the next frame's state, (v m/s, w rad/s).
     odom: (f64, f64),
+    /// When the last frame arrived: the vision's frame period is the time since.
+    last_frame: Option<Instant>,
     /// When the watchdog fires next (a complete frame pushes it back).
     next_watchdog: Instant,
     /// No complete frame within the watchdog period: only stops go out.
@@ -197,6 +204,7 @@ impl<'a> Drive<'a> {
             calib,
             ctrl,
             odom: (0.0, 0.0),
+            last_frame: None,
             watchdog_fired: false,
             latency: Vec::new(),
             rec: None,
@@ -323,6 +331,10 @@ impl<'a> Drive<'a> {
             self.odom = (r.v_x, r.v_w);
         }
         let (v, w) = self.odom;
+        if let Some(last) = self.last_frame.replace(at) {
+            let dt = at.saturating_duration_since(last).as_secs_f64();
+            self.pipe.set_frame_period(dt.clamp(MIN_FRAME_PERIOD, MAX_FRAME_PERIOD));
+        }
         let p = self.pipe.process(&img, v, w);
         let seen = p.state.is_some();
         self.wire.report.lost_frames += u64::from(!seen);

@@ -249,7 +249,7 @@ pub fn open(cli_cfg: &Config, args: &ReplayArgs) -> Result<(Items, Option<Item>,
     };
     let calib = Calibration::from_config(&cfg.camera);
     let session = Session {
-        pipe: Pipeline::new(calib, &cfg.vision),
+        pipe: Pipeline::new(calib, &cfg.vision).with_frame_period(cfg.sim.control_period),
         cfg,
         label,
         ctrl,

@@ -49,6 +49,8 @@ fn the_start_is_the_run_that_heads_along_the_expected_line_not_the_nearest_one()
         curvature: 0.0,
         column: None,
         weight: 0.5,
+        previous: None,
+        track_weight: 0.0,
     };
     grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
     assert_eq!(
@@ -63,6 +65,38 @@ fn the_start_is_the_run_that_heads_along_the_expected_line_not_the_nearest_one()
         ..j
     };
     grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&bend));
+    assert_eq!(t.spans[0].centre(), 27.5);
+}
+
+#[test]
+fn the_previous_frames_line_decides_the_start_over_the_expected_bend() {
+    let mask = fork_passed_under_the_camera();
+    let floor = |u: f64, v: f64| Some((0.3 + (40.0 - v) * 0.01, (32.0 - u) * 0.01));
+    let cfg = VisionConfig::default();
+    // Expecting a bend to the left, the branch starts the line (as in the test above) ...
+    let mut j = Junctions {
+        floor: &floor,
+        curvature: 1.0 / 0.45,
+        column: None,
+        weight: 0.5,
+        previous: None,
+        track_weight: 5.0,
+    };
+    let mut t = Trace::default();
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
+    assert_eq!(t.spans[0].centre(), 27.5);
+    // ... unless the previous frame's line ran straight along the other tape (its centre,
+    // column 42, lies 0.1 m to the right).
+    let mut previous = super::previous::PreviousLine::default();
+    let line: Vec<[f64; 2]> = (0..40).map(|i| [0.3 + 0.01 * i as f64, -0.10]).collect();
+    previous.remember(&line);
+    let track = |p: (f64, f64)| previous.nearest(p);
+    j.previous = Some(&track);
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
+    assert_eq!(t.spans[0].centre(), 41.5);
+    // With the memory off (track_weight 0) the expected bend decides again.
+    j.track_weight = 0.0;
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
     assert_eq!(t.spans[0].centre(), 27.5);
 }
 
@@ -88,6 +122,8 @@ fn a_line_below_as_wide_across_itself_as_two_tapes_is_merged() {
         curvature: 0.0,
         column: None,
         weight: 0.5,
+        previous: None,
+        track_weight: 0.0,
     };
     let cands = [(28, 31), (40, 43)];
     // Rows 39..=31 below the split, `left..=right` shifted `slope` px per row.

@@ -12,11 +12,17 @@
 //!
 //! - Start (several runs in the lowest row), and a split within [`MIN_LINE_BELOW`] rows of
 //!   it or above a blob of two tapes merged from the bottom row
-//!   ([`Junctions::merged_below`]): expected is the arc of the recent frames' c_l from the
-//!   robot; distance from the image centre.
+//!   ([`Junctions::merged_below`]): expected is the previous frame's line there (its heading,
+//!   and `track_weight` per cm of distance from it, [`super::previous`]), or without one the
+//!   arc of the recent frames' c_l from the robot; distance from the image centre.
 //! - A split further up, and a bridge that several runs could end: expected is the line
-//!   below (its floor heading over its last 8 spans), bent on by the recent frames' c_l (their median, so
-//!   one frame that read a branch does not turn the next toward it).
+//!   below (its floor heading over its last 8 spans, without the rows where the branch
+//!   already merges into it), bent on by the recent frames' c_l (their median, so one frame
+//!   that read a branch does not turn the next toward it). Near the camera (at most
+//!   [`NEAR_SPLIT_ROWS`] rows of line below) the distance from the previous frame's line
+//!   counts too: there the line below is short and often the V of both tapes, while the
+//!   frames before saw the split higher up with a clean line below it. Further up each frame
+//!   decides alone (a first sighting must not lock in).
 //! - The top view follows the line the camera image traced: its distances are measured from
 //!   where that line crosses the row ([`Junctions::column`]).
 
@@ -27,6 +33,10 @@ use super::span::{Span, runs};
 /// (m, x forward, y left); `None` where the pixel sees no floor.
 pub type FloorMap<'a> = &'a dyn Fn(f64, f64) -> Option<(f64, f64)>;
 
+/// Distance (m) of a floor point (robot frame, m) from the previous frame's line and that
+/// line's heading there (rad), if known.
+pub type TrackMap<'a> = &'a dyn Fn((f64, f64)) -> Option<(f64, f64)>;
+
 /// Maps an image row to the column (px) where the line is expected to cross it, if known.
 pub type ColumnMap<'a> = &'a dyn Fn(usize) -> Option<f64>;
 
@@ -35,9 +45,19 @@ pub type ColumnMap<'a> = &'a dyn Fn(usize) -> Option<f64>;
 pub const MIN_LINE_BELOW: usize = 5;
 
 /// A line below a split whose bottom span is wider on the floor than this many times the
-/// widest candidate is two tapes merged ([`Junctions::merged_below`]): pixel quantisation
-/// alone makes one tape read up to about 1.5 times its width between rows.
-pub const MERGED_WIDTH: f64 = 1.6;
+/// widest candidate is two tapes merged ([`Junctions::merged_below`]). Pixel quantisation can
+/// make one tape read up to about 1.5 times its width between rows; with the previous
+/// frame's line deciding such restarts, 1.3 did better on the training paths than 1.6 (an X
+/// crossing merged into the bottom rows is caught; docs/vision.md).
+pub const MERGED_WIDTH: f64 = 1.3;
+
+/// A row of the line below a split this many times as wide on the floor as its bottom rows
+/// holds the branch as well ([`unmerged`]).
+const MERGE_WIDENING: f64 = 1.3;
+
+/// A split with at most this many rows of line below it (of the camera image's 72) is near
+/// the camera: the previous frame's line counts in its continuation rule.
+const NEAR_SPLIT_ROWS: usize = 32;
 
 /// Rows a candidate is followed to measure its heading.
 const HEADING_ROWS: usize = 8;
@@ -56,6 +76,21 @@ pub struct Junctions<'a> {
     pub column: Option<ColumnMap<'a>>,
     /// Px of distance per degree of heading error (`vision.heading_weight`).
     pub weight: f64,
+    /// Distance (m) of a floor point from the previous frame's line carried on by odometry,
+    /// and its heading there ([`super::previous`]), if one is remembered.
+    pub previous: Option<TrackMap<'a>>,
+    /// Degrees of heading error a candidate's cost gains per cm its mid point lies from the
+    /// previous frame's line (`vision.track_weight`; 0: no memory of the line).
+    pub track_weight: f64,
+}
+
+/// The traced line below a split: its heading (rad) and end point (m) over its last up to
+/// 8 spans, and whether the split is near the camera ([`NEAR_SPLIT_ROWS`]).
+#[derive(Clone, Copy)]
+struct Below {
+    heading: f64,
+    end: (f64, f64),
+    near: bool,
 }
 
 fn centre(run: (usize, usize)) -> f64 {
@@ -90,9 +125,12 @@ impl Junctions<'_> {
         }
         let err = run_heading(mask, y, run, self.floor).map(|(heading, mid)| {
             // An arc of curvature k from the robot: its chord around x ahead points at k x
-            // rad (small angles).
-            let expected = self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE) * mid.0;
-            angle_deg(heading - expected)
+            // rad (small angles); with the previous frame's line, that line's heading there.
+            let arc = self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE) * mid.0;
+            match self.previous_at(mid) {
+                Some((d, h)) => angle_deg(heading - h) + self.track_weight * 100.0 * d,
+                None => angle_deg(heading - arc),
+            }
         });
         d + self.weight * err.unwrap_or(0.0)
     }
@@ -117,7 +155,7 @@ impl Junctions<'_> {
         below: &[Span],
     ) -> bool {
         // The blob's heading over its first rows (the rows the bottom span belongs to).
-        let Some((heading, _)) = trace_heading(&below[..below.len().min(HEADING_ROWS)], self.floor)
+        let Some(Below { heading, .. }) = trace_heading(&below[..below.len().min(HEADING_ROWS)], self.floor)
         else {
             return false;
         };
@@ -146,7 +184,7 @@ impl Junctions<'_> {
         below: &[Span],
         pred: f64,
     ) -> Option<(usize, usize)> {
-        let line = trace_heading(below, self.floor)?;
+        let line = line_below(below, self.floor)?;
         let mut errs = Vec::with_capacity(cands.len());
         for &r in cands {
             errs.push((r, self.continuation_error(mask, y, r, line)?));
@@ -168,7 +206,7 @@ impl Junctions<'_> {
         below: &[Span],
     ) -> Option<(usize, usize)> {
         let line = (below.len() >= MIN_LINE_BELOW)
-            .then(|| trace_heading(below, self.floor))
+            .then(|| line_below(below, self.floor))
             .flatten();
         match line {
             Some(line) => min_by_score(cands, |r| {
@@ -179,18 +217,34 @@ impl Junctions<'_> {
     }
 
     /// How far (degrees) the heading of the tape starting with `run` in row `y` is from where
-    /// the line below (its heading and end point) runs on with the expected curvature.
+    /// the line below (its heading and end point) runs on with the expected curvature; near
+    /// the camera, plus the memory term ([`Self::track`]).
     fn continuation_error(
         &self,
         mask: &Mask,
         y: usize,
         run: (usize, usize),
-        (heading_below, end): (f64, (f64, f64)),
+        below: Below,
     ) -> Option<f64> {
         let (heading, mid) = run_heading(mask, y, run, self.floor)?;
-        let dist = (mid.0 - end.0).hypot(mid.1 - end.1);
-        let expected = heading_below + self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE) * dist;
-        Some(angle_deg(heading - expected))
+        let dist = (mid.0 - below.end.0).hypot(mid.1 - below.end.1);
+        let k = self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE);
+        let memory = if below.near { self.track(mid) } else { 0.0 };
+        Some(angle_deg(heading - (below.heading + k * dist)) + memory)
+    }
+
+    /// The memory term of a candidate whose tape's mid point is `mid` (m): `track_weight` x
+    /// its distance (cm) from the previous frame's line; 0 with none.
+    fn track(&self, mid: (f64, f64)) -> f64 {
+        self.previous_at(mid)
+            .map_or(0.0, |(d, _)| self.track_weight * 100.0 * d)
+    }
+
+    /// The previous frame's line near `p` (distance m, heading rad), with the memory on.
+    fn previous_at(&self, p: (f64, f64)) -> Option<(f64, f64)> {
+        self.previous
+            .filter(|_| self.track_weight > 0.0)
+            .and_then(|f| f(p))
     }
 }
 
@@ -241,14 +295,51 @@ fn run_heading(
         .map(|(heading, (x0, y0), (x1, y1))| (heading, ((x0 + x1) / 2.0, (y0 + y1) / 2.0)))
 }
 
+/// The line `below` a split without the rows where the branch already merges into it: the
+/// rows from the first of two running whose floor width (across the line's heading) exceeds
+/// [`MERGE_WIDENING`] times the width of its bottom rows. Those rows' centres lie between the
+/// tapes, so a heading through them already turns toward the branch.
+fn unmerged<'s>(below: &'s [Span], floor: FloorMap) -> &'s [Span] {
+    let Some(Below { heading, .. }) = trace_heading(&below[..below.len().min(HEADING_ROWS)], floor)
+    else {
+        return below;
+    };
+    let width = |s: &Span| floor_width(floor, s.row, s.left, s.right, heading);
+    let mut base: Vec<f64> = below.iter().take(3).filter_map(width).collect();
+    if base.is_empty() {
+        return below;
+    }
+    base.sort_by(f64::total_cmp);
+    let limit = MERGE_WIDENING * base[base.len() / 2];
+    let wide: Vec<bool> = below.iter().map(|s| width(s).is_some_and(|w| w > limit)).collect();
+    match (1..below.len()).find(|&i| wide[i] && wide.get(i + 1).copied().unwrap_or(true)) {
+        Some(i) if i >= 3 => &below[..i],
+        _ => below,
+    }
+}
+
+/// The line below a split for the continuation rule: the heading of its [`unmerged`] part,
+/// near the camera if that part has at most [`NEAR_SPLIT_ROWS`] rows.
+fn line_below(below: &[Span], floor: FloorMap) -> Option<Below> {
+    let clean = unmerged(below, floor);
+    trace_heading(clean, floor).map(|b| Below {
+        near: clean.len() <= NEAR_SPLIT_ROWS,
+        ..b
+    })
+}
+
 /// Heading (rad) and end point (m) on the floor of the traced line's last up to 8 spans.
-fn trace_heading(spans: &[Span], floor: FloorMap) -> Option<(f64, (f64, f64))> {
+fn trace_heading(spans: &[Span], floor: FloorMap) -> Option<Below> {
     let n = spans.len();
     if n < 3 {
         return None;
     }
     let (a, b) = (&spans[n.saturating_sub(HEADING_ROWS)], &spans[n - 1]);
-    floor_heading(floor, (a.centre(), a.row), (b.centre(), b.row)).map(|(h, _, end)| (h, end))
+    floor_heading(floor, (a.centre(), a.row), (b.centre(), b.row)).map(|(heading, _, end)| Below {
+        heading,
+        end,
+        near: false,
+    })
 }
 
 /// Floor heading (rad) from image position `from` to `to` (column px, row), and both floor

@@ -18,6 +18,7 @@ mod heading_tests;
 pub mod junction;
 pub mod polyfit;
 pub mod presence;
+mod previous;
 #[cfg(test)]
 mod presence_tests;
 pub mod region;
@@ -106,6 +107,10 @@ pub struct Pipeline {
     c_line_history: Vec<f64>,
     /// The camera-image trace's centres on the floor (robot frame, m).
     trace_floor: Vec<[f64; 2]>,
+    /// The previous frame's line on the floor (`vision.track_weight`).
+    previous: previous::PreviousLine,
+    /// Time between frames, s ([`Pipeline::with_frame_period`]).
+    frame_period: f64,
 }
 
 impl Pipeline {
@@ -129,7 +134,21 @@ impl Pipeline {
             last_c_line: 0.0,
             c_line_history: Vec::with_capacity(cfg.c_line_memory.max(1)),
             trace_floor: Vec::new(),
+            previous: previous::PreviousLine::default(),
+            frame_period: 0.1,
         }
+    }
+
+    /// The time between frames, s (0.1 unless set: the paper's control period, Sec. 4), by
+    /// which the odometry carries the previous frame's line on.
+    pub fn with_frame_period(mut self, dt: f64) -> Self {
+        self.set_frame_period(dt);
+        self
+    }
+
+    /// See [`Self::with_frame_period`] (a live camera: the time since the last frame).
+    pub fn set_frame_period(&mut self, dt: f64) {
+        self.frame_period = dt;
     }
 
     /// Forget the previous frame (call at the start of an episode, or between unrelated frames).
@@ -137,6 +156,7 @@ impl Pipeline {
         self.last_c_line = 0.0;
         self.c_line_history.clear();
         self.trace_floor.clear();
+        self.previous.clear();
     }
 
     /// Process a still frame with no history (a debug picture, a vision-eval sample): the
@@ -146,6 +166,7 @@ impl Pipeline {
         self.reset();
         if self.cfg.heading_weight > 0.0 {
             self.process(frame, v, w);
+            self.previous.clear(); // a still frame's line is its own decision
         }
         self.process(frame, v, w)
     }
@@ -170,9 +191,11 @@ impl Pipeline {
     /// Process one frame; `v` (m/s) and `w` (rad/s) are the robot's odometry: binarise,
     /// trace the line in the image, trace and fit it in the top view, build the state.
     pub fn process(&mut self, frame: &RgbImage, v: f64, w: f64) -> Perception {
+        self.previous.advance(v, w, self.frame_period);
         self.binarize_frame(frame);
         self.trace_image();
         let presence = self.check_presence();
+        self.previous.remember(&self.trace_floor);
         self.trace_top_view();
         let fitted = self.top.curvature(&self.top_trace, self.cfg.curvature_fit);
         let c_line = fitted.as_ref().map(|f| f.0);
@@ -269,6 +292,8 @@ impl Pipeline {
             curvature: self.last_c_line,
             column,
             weight: self.cfg.heading_weight,
+            previous: None,
+            track_weight: self.cfg.track_weight,
         })
     }
 
@@ -277,7 +302,12 @@ impl Pipeline {
     fn trace_image(&mut self) {
         let calib = self.calib;
         let image_floor = move |u: f64, v: f64| calib.unproject(u, v).map(|p| (p[0], p[1]));
-        let j = self.junctions(&image_floor, None);
+        let previous = &self.previous;
+        let track = |p: (f64, f64)| previous.nearest(p);
+        let mut j = self.junctions(&image_floor, None);
+        if let Some(j) = j.as_mut() {
+            j.previous = Some(&track);
+        }
         region::grow(
             &self.mask,
             &self.cfg,

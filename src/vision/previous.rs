@@ -1,0 +1,127 @@
+//! The previous frame's line on the floor, carried into the current robot frame by odometry:
+//! the heading rule's memory of which tape was the line (`vision.track_weight`, see
+//! [`super::junction`]).
+//!
+//! Where a fork has come close to the camera, the line below the split is a V of both tapes
+//! merged, whose centre and heading lie between them, and a branch can lie nearer the image
+//! centre than the line (leaving a corner the robot still turns, so the line lies toward the
+//! corner's outside). The frames before, with the split higher up and a clean line below it,
+//! chose well; 100 ms later the robot has moved a few centimetres, so the line is where that
+//! frame's line was, moved by the odometry.
+
+/// The previous frame's traced centre points on the floor (m, robot frame: x forward, y left).
+#[derive(Debug, Clone, Default)]
+pub struct PreviousLine {
+    points: Vec<[f64; 2]>,
+}
+
+impl PreviousLine {
+    /// Remember this frame's line (no points: the line was lost, nothing is expected).
+    pub fn remember(&mut self, floor: &[[f64; 2]]) {
+        self.points.clear();
+        self.points.extend_from_slice(floor);
+    }
+
+    pub fn clear(&mut self) {
+        self.points.clear();
+    }
+
+    /// Carry the remembered points into the robot frame after driving `dt` s at forward speed
+    /// `v` (m/s) and yaw rate `w` (rad/s): a chord of the arc driven, then the turn.
+    pub fn advance(&mut self, v: f64, w: f64, dt: f64) {
+        let turn = w * dt;
+        if !(v.is_finite() && turn.is_finite() && dt > 0.0) {
+            self.points.clear();
+            return;
+        }
+        let chord = if turn.abs() > 1e-9 {
+            2.0 * v / w * (turn / 2.0).sin()
+        } else {
+            v * dt
+        };
+        let (tx, ty) = (chord * (turn / 2.0).cos(), chord * (turn / 2.0).sin());
+        let (s, c) = turn.sin_cos();
+        for p in &mut self.points {
+            let (dx, dy) = (p[0] - tx, p[1] - ty);
+            *p = [c * dx + s * dy, -s * dx + c * dy];
+        }
+    }
+
+    /// Distance (m) from `p` (robot frame, m) to the remembered line (its polyline) and the
+    /// line's heading there (rad, > 0 left: the chord over [`HEADING_SPAN`] points each side,
+    /// as one row's centre is quantised to half a pixel); `None` with fewer than two points.
+    pub fn nearest(&self, p: (f64, f64)) -> Option<(f64, f64)> {
+        let pts = &self.points;
+        let (i, d) = pts
+            .windows(2)
+            .enumerate()
+            .map(|(i, w)| (i, segment_distance(p, w[0], w[1])))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let (a, b) = (
+            pts[i.saturating_sub(HEADING_SPAN)],
+            pts[(i + 1 + HEADING_SPAN).min(pts.len() - 1)],
+        );
+        Some((d, (b[1] - a[1]).atan2(b[0] - a[0])))
+    }
+}
+
+/// Points each side of the nearest segment the previous line's heading is taken over.
+const HEADING_SPAN: usize = 4;
+
+fn segment_distance(p: (f64, f64), a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = ux * ux + uy * uy;
+    let t = if len2 > 0.0 {
+        (((p.0 - a[0]) * ux + (p.1 - a[1]) * uy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p.0 - a[0] - t * ux).hypot(p.1 - a[1] - t * uy)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dist(line: &PreviousLine, p: (f64, f64)) -> Option<f64> {
+        line.nearest(p).map(|(d, _)| d)
+    }
+
+    #[test]
+    fn a_straight_line_ahead_moves_back_as_the_robot_drives_on() {
+        let mut p = PreviousLine::default();
+        assert_eq!(dist(&p, (0.5, 0.0)), None, "nothing remembered");
+        // A line 0.1 m to the left, from 0.4 to 1.0 m ahead.
+        let line: Vec<[f64; 2]> = (0..=6).map(|i| [0.4 + 0.1 * i as f64, 0.1]).collect();
+        p.remember(&line);
+        assert!((dist(&p, (0.7, 0.0)).unwrap() - 0.1).abs() < 1e-12);
+        // Straight on for 0.1 s at 0.3 m/s: the line starts 0.03 m nearer.
+        p.advance(0.3, 0.0, 0.1);
+        assert!((dist(&p, (0.37, 0.1)).unwrap()).abs() < 1e-12);
+        assert!((dist(&p, (0.34, 0.1)).unwrap() - 0.03).abs() < 1e-12);
+        p.remember(&[]);
+        assert_eq!(dist(&p, (0.5, 0.0)), None, "a lost line expects nothing");
+    }
+
+    #[test]
+    fn turning_left_moves_a_point_ahead_to_the_right() {
+        let mut p = PreviousLine::default();
+        p.remember(&[[1.0, 0.0], [1.0, 0.0]]);
+        assert_eq!(p.nearest((1.0, 0.0)).map(|n| n.0), Some(0.0));
+        // On the spot, 0.1 rad left: the point ahead now lies 0.1 rad to the right.
+        p.advance(0.0, 1.0, 0.1);
+        let (s, c) = (-0.1f64).sin_cos();
+        assert!(dist(&p, (c, s)).unwrap() < 1e-12);
+        // An arc of R = 1 m for a quarter turn ends at (1, 1) heading left: a point
+        // remembered at (1, 1) ... is now on the robot.
+        let mut q = PreviousLine::default();
+        q.remember(&[[1.0, 1.0], [1.0, 2.0]]);
+        q.advance(1.0, 1.0, std::f64::consts::FRAC_PI_2);
+        assert!(dist(&q, (0.0, 0.0)).unwrap() < 1e-9);
+        // The line ran to the left (+y); the robot now heads that way: it runs ahead.
+        let (_, heading) = q.nearest((0.5, 0.0)).unwrap();
+        assert!(heading.abs() < 1e-9);
+        p.advance(f64::NAN, 0.0, 0.1);
+        assert_eq!(dist(&p, (0.0, 0.0)), None, "bad odometry forgets the line");
+    }
+}
