@@ -68,7 +68,8 @@ const CAPTURED_X4: f64 = 0.2;
 impl Env {
     pub fn new(cfg: &Config, track: Arc<Track>) -> Self {
         let renderer = Renderer::new(&track, &cfg.camera);
-        let pipe = Pipeline::new(renderer.calib, &cfg.vision).with_frame_period(cfg.sim.control_period);
+        let pipe =
+            Pipeline::new(renderer.calib, &cfg.vision).with_frame_period(cfg.sim.control_period);
         Self {
             world: World::new(&track, &cfg.sim, &cfg.robot),
             frame: renderer.blank(),

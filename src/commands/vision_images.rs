@@ -137,7 +137,8 @@ fn score_frame(
         .to_rgb8();
     let (padded, k) = crate::camera::frame::pad_to_aspect(&img, aspect);
     // The pipeline pads the frame itself (and knows where the padding is).
-    let p = pipe.process(&img, 0.3, 0.0);
+    // Unrelated frames: each is its own previous frame (no memory carried between files).
+    let p = pipe.process_still(&img, 0.3, 0.0);
     let name = f
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

@@ -62,10 +62,12 @@ pub struct VisionConfig {
     /// bend then does not turn the next frames toward it (docs/vision.md).
     pub c_line_memory: usize,
     /// With the heading rule: the previous frame's line, carried on by odometry, decides
-    /// where a fork has come near the camera (`vision/previous.rs`): a start candidate is
-    /// measured against that line's heading, and a candidate's cost gains this many degrees
-    /// of heading error per cm it lies from the line. 0: no memory (each frame decides alone,
-    /// as before; docs/vision.md). 5 was chosen on the training paths.
+    /// where a fork has come near the camera (`vision/previous.rs`, `vision/junction.rs`): a
+    /// start candidate is measured against that line's heading, and a candidate's cost gains
+    /// this many degrees of heading error per cm it lies from the line. 0 (default): off,
+    /// each frame decides alone. 5 fixes the forks next to corners of the training paths but
+    /// loses the line at steep crossings (the paper's `test`, path3, path4, eight_shallow):
+    /// docs/vision.md, not shipped in any config.
     pub track_weight: f64,
     /// With the heading rule: a bridge over a fork may also end on a run with normal
     /// boundaries whose centre lies within this many predicted tape widths (at least 10 px)
@@ -106,7 +108,7 @@ impl Default for VisionConfig {
             curvature_fit: CurvatureFit::Quadratic,
             heading_weight: 0.0,
             c_line_memory: 5,
-            track_weight: 5.0,
+            track_weight: 0.0,
             bridge_window: 3.0,
             presence: PresenceConfig::default(),
         }

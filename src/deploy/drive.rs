@@ -333,7 +333,8 @@ impl<'a> Drive<'a> {
         let (v, w) = self.odom;
         if let Some(last) = self.last_frame.replace(at) {
             let dt = at.saturating_duration_since(last).as_secs_f64();
-            self.pipe.set_frame_period(dt.clamp(MIN_FRAME_PERIOD, MAX_FRAME_PERIOD));
+            self.pipe
+                .set_frame_period(dt.clamp(MIN_FRAME_PERIOD, MAX_FRAME_PERIOD));
         }
         let p = self.pipe.process(&img, v, w);
         let seen = p.state.is_some();

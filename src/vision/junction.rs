@@ -45,11 +45,14 @@ pub type ColumnMap<'a> = &'a dyn Fn(usize) -> Option<f64>;
 pub const MIN_LINE_BELOW: usize = 5;
 
 /// A line below a split whose bottom span is wider on the floor than this many times the
-/// widest candidate is two tapes merged ([`Junctions::merged_below`]). Pixel quantisation can
-/// make one tape read up to about 1.5 times its width between rows; with the previous
-/// frame's line deciding such restarts, 1.3 did better on the training paths than 1.6 (an X
+/// widest candidate is two tapes merged ([`Junctions::merged_below`]): pixel quantisation
+/// alone makes one tape read up to about 1.5 times its width between rows.
+pub const MERGED_WIDTH: f64 = 1.6;
+
+/// [`MERGED_WIDTH`] with the line memory on (`vision.track_weight` > 0): the previous
+/// frame's line then decides such restarts, and 1.3 did better on the training paths (an X
 /// crossing merged into the bottom rows is caught; docs/vision.md).
-pub const MERGED_WIDTH: f64 = 1.3;
+pub const MERGED_WIDTH_WITH_MEMORY: f64 = 1.3;
 
 /// A row of the line below a split this many times as wide on the floor as its bottom rows
 /// holds the branch as well ([`unmerged`]).
@@ -155,7 +158,8 @@ impl Junctions<'_> {
         below: &[Span],
     ) -> bool {
         // The blob's heading over its first rows (the rows the bottom span belongs to).
-        let Some(Below { heading, .. }) = trace_heading(&below[..below.len().min(HEADING_ROWS)], self.floor)
+        let Some(Below { heading, .. }) =
+            trace_heading(&below[..below.len().min(HEADING_ROWS)], self.floor)
         else {
             return false;
         };
@@ -168,7 +172,7 @@ impl Junctions<'_> {
             })
             .fold(0.0, f64::max);
         match floor_width(self.floor, bottom.row, bottom.left, bottom.right, heading) {
-            Some(w) => widest > 0.0 && w > MERGED_WIDTH * widest,
+            Some(w) => widest > 0.0 && w > self.merged_width() * widest,
             None => false,
         }
     }
@@ -184,7 +188,7 @@ impl Junctions<'_> {
         below: &[Span],
         pred: f64,
     ) -> Option<(usize, usize)> {
-        let line = line_below(below, self.floor)?;
+        let line = self.line_below(below)?;
         let mut errs = Vec::with_capacity(cands.len());
         for &r in cands {
             errs.push((r, self.continuation_error(mask, y, r, line)?));
@@ -206,7 +210,7 @@ impl Junctions<'_> {
         below: &[Span],
     ) -> Option<(usize, usize)> {
         let line = (below.len() >= MIN_LINE_BELOW)
-            .then(|| line_below(below, self.floor))
+            .then(|| self.line_below(below))
             .flatten();
         match line {
             Some(line) => min_by_score(cands, |r| {
@@ -240,10 +244,40 @@ impl Junctions<'_> {
             .map_or(0.0, |(d, _)| self.track_weight * 100.0 * d)
     }
 
+    /// Whether the line memory is on (`vision.track_weight` > 0): it brings the near-camera
+    /// rules with it (the memory term, [`unmerged`] headings, [`MERGED_WIDTH_WITH_MEMORY`]),
+    /// measured together (docs/vision.md); off, the rules are as before it.
+    fn memory_on(&self) -> bool {
+        self.track_weight > 0.0
+    }
+
+    fn merged_width(&self) -> f64 {
+        if self.memory_on() {
+            MERGED_WIDTH_WITH_MEMORY
+        } else {
+            MERGED_WIDTH
+        }
+    }
+
+    /// The line below a split for the continuation rule: its heading (with the memory on, of
+    /// its [`unmerged`] part), near the camera if that part has at most [`NEAR_SPLIT_ROWS`]
+    /// rows.
+    fn line_below(&self, below: &[Span]) -> Option<Below> {
+        let clean = if self.memory_on() {
+            unmerged(below, self.floor)
+        } else {
+            below
+        };
+        trace_heading(clean, self.floor).map(|b| Below {
+            near: clean.len() <= NEAR_SPLIT_ROWS,
+            ..b
+        })
+    }
+
     /// The previous frame's line near `p` (distance m, heading rad), with the memory on.
     fn previous_at(&self, p: (f64, f64)) -> Option<(f64, f64)> {
         self.previous
-            .filter(|_| self.track_weight > 0.0)
+            .filter(|_| self.memory_on())
             .and_then(|f| f(p))
     }
 }
@@ -311,21 +345,14 @@ fn unmerged<'s>(below: &'s [Span], floor: FloorMap) -> &'s [Span] {
     }
     base.sort_by(f64::total_cmp);
     let limit = MERGE_WIDENING * base[base.len() / 2];
-    let wide: Vec<bool> = below.iter().map(|s| width(s).is_some_and(|w| w > limit)).collect();
+    let wide: Vec<bool> = below
+        .iter()
+        .map(|s| width(s).is_some_and(|w| w > limit))
+        .collect();
     match (1..below.len()).find(|&i| wide[i] && wide.get(i + 1).copied().unwrap_or(true)) {
         Some(i) if i >= 3 => &below[..i],
         _ => below,
     }
-}
-
-/// The line below a split for the continuation rule: the heading of its [`unmerged`] part,
-/// near the camera if that part has at most [`NEAR_SPLIT_ROWS`] rows.
-fn line_below(below: &[Span], floor: FloorMap) -> Option<Below> {
-    let clean = unmerged(below, floor);
-    trace_heading(clean, floor).map(|b| Below {
-        near: clean.len() <= NEAR_SPLIT_ROWS,
-        ..b
-    })
 }
 
 /// Heading (rad) and end point (m) on the floor of the traced line's last up to 8 spans.

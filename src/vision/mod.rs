@@ -18,9 +18,9 @@ mod heading_tests;
 pub mod junction;
 pub mod polyfit;
 pub mod presence;
-mod previous;
 #[cfg(test)]
 mod presence_tests;
+mod previous;
 pub mod region;
 pub mod span;
 pub mod topview;
