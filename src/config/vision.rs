@@ -66,8 +66,8 @@ pub struct VisionConfig {
     /// start candidate is measured against that line's heading, and a candidate's cost gains
     /// this many degrees of heading error per cm it lies from the line. 0 (default): off,
     /// each frame decides alone. 5 fixes the forks next to corners of the training paths but
-    /// loses the line at steep crossings (the paper's `test`, path3, path4, eight_shallow):
-    /// docs/vision.md, not shipped in any config.
+    /// loses held-out paths (eight_shallow's crossing, tightening_fork): docs/vision.md; on in
+    /// no shipped config.
     pub track_weight: f64,
     /// With the heading rule: a bridge over a fork may also end on a run with normal
     /// boundaries whose centre lies within this many predicted tape widths (at least 10 px)

@@ -58,6 +58,11 @@ pub const MERGED_WIDTH_WITH_MEMORY: f64 = 1.3;
 /// holds the branch as well ([`unmerged`]).
 const MERGE_WIDENING: f64 = 1.3;
 
+/// With the line memory, a start candidate whose heading is further than this from the
+/// expected arc (degrees) is judged by the arc alone (docs/vision.md: without it the memory
+/// took steep crossing bands).
+const START_MEMORY_GATE: f64 = 45.0;
+
 /// A split with at most this many rows of line below it (of the camera image's 72) is near
 /// the camera: the previous frame's line counts in its continuation rule.
 const NEAR_SPLIT_ROWS: usize = 32;
@@ -119,7 +124,9 @@ impl Junctions<'_> {
 
     /// Start score of `run` in row `y` (less is better): its distance from the expected column
     /// (the image centre if unknown), plus, where the row holds `several` candidates, `weight`
-    /// x its heading error from the expected arc.
+    /// x its heading error from the expected arc, or with the line memory (and within
+    /// [`START_MEMORY_GATE`] of the arc) from the previous frame's line, plus its distance
+    /// from that line.
     pub fn start_score(&self, mask: &Mask, y: usize, run: (usize, usize), several: bool) -> f64 {
         let target = self.column(y).unwrap_or(mask.width as f64 / 2.0);
         let d = (centre(run) - target).abs();
@@ -129,10 +136,13 @@ impl Junctions<'_> {
         let err = run_heading(mask, y, run, self.floor).map(|(heading, mid)| {
             // An arc of curvature k from the robot: its chord around x ahead points at k x
             // rad (small angles); with the previous frame's line, that line's heading there.
-            let arc = self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE) * mid.0;
-            match self.previous_at(mid) {
+            let k = self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE);
+            let arc = angle_deg(heading - k * mid.0);
+            // The memory chooses only among candidates near the expected heading: a band
+            // crossing the line steeply is never the line by memory.
+            match self.previous_at(mid).filter(|_| arc <= START_MEMORY_GATE) {
                 Some((d, h)) => angle_deg(heading - h) + self.track_weight * 100.0 * d,
-                None => angle_deg(heading - arc),
+                None => arc,
             }
         });
         d + self.weight * err.unwrap_or(0.0)

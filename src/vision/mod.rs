@@ -8,8 +8,9 @@
 //! ([`topview`]) -> the same binarise/grow steps there -> centreline curvature c_l ->
 //! e_c = c_r - c_l with c_r = w / v. Infallible: a lost line is `None`. With
 //! `vision.heading_weight > 0` ([`junction`]) the pipeline remembers the last five frames' c_l
-//! (their median is the curvature the heading rule expects); [`Pipeline::reset`] forgets them (the environment calls it at every
-//! episode start).
+//! (their median is the curvature the heading rule expects), and with `vision.track_weight >
+//! 0` the previous frame's line ([`previous`]); [`Pipeline::reset`] forgets both (the
+//! environment calls it at every episode start).
 
 pub mod binarize;
 pub mod fork;
@@ -23,6 +24,7 @@ mod presence_tests;
 mod previous;
 pub mod region;
 pub mod span;
+mod state;
 pub mod topview;
 
 use crate::camera::Calibration;
@@ -30,38 +32,8 @@ use crate::config::VisionConfig;
 use binarize::Mask;
 use image::RgbImage;
 use span::Trace;
+pub use state::{STATE_DIM, State};
 use topview::TopView;
-
-/// State s_t = [x1, y1, ..., x5, y5, e_c, v_x, v_w] (paper section 3.1).
-///
-/// Contract, on every frame (property-tested on random and adversarial frames): x_d, y_d and
-/// e_c lie in [-1, 1] and are finite; a centre point whose bridged boundary fit leaves the
-/// image is clamped to the image edge (the line is then at the edge, not lost); a frame
-/// with no tape gives `None`.
-///
-/// x_d, y_d: centre point d in image coordinates normalised to [-1, 1]: x = (u - W/2)/(W/2),
-/// positive right of the image centre; y = (v - H/2)/(H/2), positive towards the bottom.
-/// Point 1 is at the line's top row, 5 at its bottom row, 4 at 3/4 (x4 is the main error e_m).
-/// e_c: (c_r - c_l) / `ec_scale`, clamped to [-1, 1]. v_x: forward speed, m/s. v_w: yaw rate,
-/// rad/s (odometry).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct State(pub [f32; STATE_DIM]);
-
-/// Entries of the state s_t (the paper's 13: five centre points, e_c, v_x, v_w).
-pub const STATE_DIM: usize = 13;
-
-impl State {
-    pub fn x4(&self) -> f64 {
-        self.0[6] as f64
-    }
-    pub fn ec(&self) -> f64 {
-        self.0[10] as f64
-    }
-    /// Centre point d (1-based), normalised.
-    pub fn point(&self, d: usize) -> (f64, f64) {
-        (self.0[2 * (d - 1)] as f64, self.0[2 * (d - 1) + 1] as f64)
-    }
-}
 
 /// Everything one frame produced (the state and the intermediate results for debugging).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -195,7 +167,9 @@ impl Pipeline {
         self.binarize_frame(frame);
         self.trace_image();
         let presence = self.check_presence();
-        self.previous.remember(&self.trace_floor);
+        let calib = self.calib;
+        self.previous
+            .remember_trace(&self.trace, |u, v| calib.unproject(u, v));
         self.trace_top_view();
         let fitted = self.top.curvature(&self.top_trace, self.cfg.curvature_fit);
         let c_line = fitted.as_ref().map(|f| f.0);

@@ -9,6 +9,11 @@
 //! chose well; 100 ms later the robot has moved a few centimetres, so the line is where that
 //! frame's line was, moved by the odometry.
 
+use super::span::Trace;
+
+/// A traced row wider than this many times the trace's median width holds more than the line.
+const ONE_TAPE_WIDTH: f64 = 1.5;
+
 /// The previous frame's traced centre points on the floor (m, robot frame: x forward, y left).
 #[derive(Debug, Clone, Default)]
 pub struct PreviousLine {
@@ -16,10 +21,32 @@ pub struct PreviousLine {
 }
 
 impl PreviousLine {
-    /// Remember this frame's line (no points: the line was lost, nothing is expected).
+    /// Remember these floor points as the line (no points: nothing is expected).
+    #[cfg(test)]
     pub fn remember(&mut self, floor: &[[f64; 2]]) {
         self.points.clear();
         self.points.extend_from_slice(floor);
+    }
+
+    /// Remember the rows of `trace` where the line was seen as one tape: not bridged across a
+    /// junction, and at most [`ONE_TAPE_WIDTH`] times the trace's median width (a crossing
+    /// band under the camera, or both tapes of a fork, is no part of the line to follow);
+    /// `floor` maps an image point (px) to the floor (robot frame, m).
+    pub fn remember_trace(&mut self, trace: &Trace, floor: impl Fn(f64, f64) -> Option<[f64; 2]>) {
+        self.points.clear();
+        let mut widths: Vec<f64> = trace.spans.iter().map(|s| s.width()).collect();
+        if widths.is_empty() {
+            return;
+        }
+        widths.sort_by(f64::total_cmp);
+        let limit = ONE_TAPE_WIDTH * widths[widths.len() / 2];
+        self.points.extend(
+            trace
+                .spans
+                .iter()
+                .filter(|s| !s.fitted && s.width() <= limit)
+                .filter_map(|s| floor(s.centre() + 0.5, s.row as f64 + 0.5)),
+        );
     }
 
     pub fn clear(&mut self) {
