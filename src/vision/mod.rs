@@ -163,13 +163,17 @@ impl Pipeline {
     /// Process one frame; `v` (m/s) and `w` (rad/s) are the robot's odometry: binarise,
     /// trace the line in the image, trace and fit it in the top view, build the state.
     pub fn process(&mut self, frame: &RgbImage, v: f64, w: f64) -> Perception {
-        self.previous.advance(v, w, self.frame_period);
+        if self.cfg.track_weight > 0.0 {
+            self.previous.advance(v, w, self.frame_period);
+        }
         self.binarize_frame(frame);
         self.trace_image();
         let presence = self.check_presence();
-        let calib = self.calib;
-        self.previous
-            .remember_trace(&self.trace, |u, v| calib.unproject(u, v));
+        if self.cfg.track_weight > 0.0 {
+            let calib = self.calib;
+            let floor = |u, v| calib.unproject(u, v);
+            self.previous.remember_trace(&self.trace, floor);
+        }
         self.trace_top_view();
         let fitted = self.top.curvature(&self.top_trace, self.cfg.curvature_fit);
         let c_line = fitted.as_ref().map(|f| f.0);
