@@ -141,7 +141,7 @@ impl Junctions<'_> {
             // The memory chooses only among candidates near the expected heading: a band
             // crossing the line steeply is never the line by memory.
             match self.previous_at(mid).filter(|_| arc <= START_MEMORY_GATE) {
-                Some((d, h)) => angle_deg(heading - h) + self.track_weight * 100.0 * d,
+                Some((d, h)) => angle_deg(heading - h) + self.per_cm(d),
                 None => arc,
             }
         });
@@ -250,8 +250,12 @@ impl Junctions<'_> {
     /// The memory term of a candidate whose tape's mid point is `mid` (m): `track_weight` x
     /// its distance (cm) from the previous frame's line; 0 with none.
     fn track(&self, mid: (f64, f64)) -> f64 {
-        self.previous_at(mid)
-            .map_or(0.0, |(d, _)| self.track_weight * 100.0 * d)
+        self.previous_at(mid).map_or(0.0, |(d, _)| self.per_cm(d))
+    }
+
+    /// `track_weight` degrees per cm of `d` (m) from the previous frame's line.
+    fn per_cm(&self, d: f64) -> f64 {
+        self.track_weight * 100.0 * d
     }
 
     /// Whether the line memory is on (`vision.track_weight` > 0): it brings the near-camera
