@@ -42,6 +42,19 @@ pub fn sub(a: P2, b: P2) -> P2 {
 pub fn norm(a: P2) -> f64 {
     a[0].hypot(a[1])
 }
+/// Where the point of segment `a`-`b` closest to `p` lies: 0 at `a`, 1 at `b`.
+pub fn segment_fraction(a: P2, b: P2, p: P2) -> f64 {
+    let (ab, ap) = (sub(b, a), sub(p, a));
+    let len2 = (ab[0] * ab[0] + ab[1] * ab[1]).max(1e-18);
+    ((ap[0] * ab[0] + ap[1] * ab[1]) / len2).clamp(0.0, 1.0)
+}
+
+/// Distance from `p` to the segment `a`-`b`.
+pub fn segment_distance(a: P2, b: P2, p: P2) -> f64 {
+    let t = segment_fraction(a, b, p);
+    norm(sub(p, [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]))
+}
+
 /// Wrap an angle to (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     let mut a = a % std::f64::consts::TAU;
@@ -153,16 +166,13 @@ impl Polyline {
     fn project_segment(&self, i: usize, p: P2) -> Projection {
         let a = self.pts[i];
         let b = self.pts[(i + 1) % self.pts.len()];
-        let ab = sub(b, a);
-        let len2 = (ab[0] * ab[0] + ab[1] * ab[1]).max(1e-18);
-        let ap = sub(p, a);
-        let t = ((ap[0] * ab[0] + ap[1] * ab[1]) / len2).clamp(0.0, 1.0);
+        let (ab, ap) = (sub(b, a), sub(p, a));
+        let t = segment_fraction(a, b, p);
         let q = [a[0] + t * ab[0], a[1] + t * ab[1]];
-        let d = sub(p, q);
         let cross = ab[0] * ap[1] - ab[1] * ap[0];
-        let dist = norm(d);
+        let dist = norm(sub(p, q));
         Projection {
-            s: self.s[i] + t * len2.sqrt(),
+            s: self.s[i] + t * (ab[0] * ab[0] + ab[1] * ab[1]).max(1e-18).sqrt(),
             offset: if cross >= 0.0 { dist } else { -dist },
             dist,
             point: q,

@@ -10,6 +10,7 @@
 //! frame's line was, moved by the odometry.
 
 use super::span::Trace;
+use crate::track::polyline::segment_distance;
 
 /// A traced row wider than this many times the trace's median width holds more than the line.
 const ONE_TAPE_WIDTH: f64 = 1.5;
@@ -82,7 +83,7 @@ impl PreviousLine {
         let (i, d) = pts
             .windows(2)
             .enumerate()
-            .map(|(i, w)| (i, segment_distance(p, w[0], w[1])))
+            .map(|(i, w)| (i, segment_distance(w[0], w[1], [p.0, p.1])))
             .min_by(|a, b| a.1.total_cmp(&b.1))?;
         let (a, b) = (
             pts[i.saturating_sub(HEADING_SPAN)],
@@ -94,17 +95,6 @@ impl PreviousLine {
 
 /// Points each side of the nearest segment the previous line's heading is taken over.
 const HEADING_SPAN: usize = 4;
-
-fn segment_distance(p: (f64, f64), a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = ux * ux + uy * uy;
-    let t = if len2 > 0.0 {
-        (((p.0 - a[0]) * ux + (p.1 - a[1]) * uy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p.0 - a[0] - t * ux).hypot(p.1 - a[1] - t * uy)
-}
 
 #[cfg(test)]
 mod tests {
