@@ -457,3 +457,51 @@ fn replay_output_keeps_the_recordings_log_times() {
         "log time goes back"
     );
 }
+
+#[test]
+fn replay_writes_each_frames_debug_picture_with_the_line_memory() {
+    let d = tempfile::tempdir().unwrap();
+    // models/robot runs the line memory (vision.track_weight): the pictures show it.
+    let model = repo().join("models/robot");
+    let model = model.to_string_lossy();
+    let ctrl = ["--model", &model, "--set", "camera.randomize.enabled=false"];
+    let f = record_segment(d.path(), "robot.mcap", &ctrl);
+    let dir = d.path().join("frames");
+    let o = sacpid(
+        d.path(),
+        &[
+            "replay",
+            &f.to_string_lossy(),
+            "--model",
+            &model,
+            "--json",
+            "--debug-frames",
+            &dir.to_string_lossy(),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = json(&o);
+    assert_eq!(r["pass"], true, "{r}");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names.len() as u64, r["steps"].as_u64().unwrap());
+    assert_eq!(names[0], "ep001-step0001.png");
+    let yellow = image::Rgb([240u8, 210, 0]);
+    let with_memory = names
+        .iter()
+        .filter(|n| {
+            let img = image::open(dir.join(n)).unwrap().to_rgb8();
+            assert_eq!(img.dimensions(), (1024, 576));
+            img.pixels().any(|p| *p == yellow)
+        })
+        .count();
+    // Every frame after an episode's first has a remembered line to draw.
+    assert!(
+        with_memory * 10 >= names.len() * 9,
+        "{with_memory} of {}",
+        names.len()
+    );
+}

@@ -40,19 +40,39 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
         ..VisionConfig::default()
     };
     let file = |paths: &[String], v: &VisionConfig| for_paths(paths, v).map(|f| f.0);
-    // Today's twelve-path suite/train has one tune, with general's vision (the fallback for
-    // any): the baseline of models/robot.
+    // Today's suite/train: fourteen paths, no tune on all of them yet.
     let suite = owned(&group_names("suite/train"));
-    assert_eq!(suite.len(), 12);
+    assert_eq!(suite.len(), 14);
+    assert!(file(&suite, &general).is_none());
+    // The twelve paths models/robot was trained on (before the crossing and tight-bend paths
+    // joined) have two tunes: with general's vision (the fallback for any) and with robot's
+    // (its line memory on), robot's baseline.
+    let new_training = ["eight_crossings", "fork_tight_bends"];
+    let twelve: Vec<String> = suite
+        .iter()
+        .filter(|n| !new_training.contains(&n.as_str()))
+        .cloned()
+        .collect();
     for vision in [&general, &default] {
         assert_eq!(
-            file(&suite, vision).as_deref(),
+            file(&twelve, vision).as_deref(),
             Some("configs/tuned/suite-train-v4.toml")
         );
     }
+    let robot = Config::from_toml_str(
+        include_str!("../models/robot/config.toml"),
+        "models/robot/config.toml",
+    )
+    .unwrap()
+    .vision;
+    assert!(robot.track_weight > 0.0);
+    assert_eq!(
+        file(&twelve, &robot).as_deref(),
+        Some("configs/tuned/suite-train-v4-memory.toml")
+    );
     // The ten-path suite general was trained on (before the two fork paths joined).
     let new_forks = ["fork_curve_out_shallow", "fork_straights_tight"];
-    let ten: Vec<String> = suite
+    let ten: Vec<String> = twelve
         .iter()
         .filter(|n| !new_forks.contains(&n.as_str()))
         .cloned()

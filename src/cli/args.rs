@@ -338,6 +338,10 @@ pub(super) struct ReplayCli {
     /// topic: nav_msgs/msg/Odometry or geometry_msgs/msg/TwistStamped).
     #[arg(long)]
     pub(super) velocity_topic: Option<String>,
+    /// Write each frame's vision debug picture into this folder, as the pipeline saw it in
+    /// sequence (with the heading rule's and line memory's state from the frames before)
+    #[arg(long, value_name = "DIR")]
+    pub(super) debug_frames: Option<PathBuf>,
     #[command(flatten)]
     pub(super) cfg: ConfigArgs,
 }

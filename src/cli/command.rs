@@ -366,6 +366,7 @@ fn replay(
         json,
         image_topic,
         velocity_topic,
+        debug_frames,
         cfg,
     }: ReplayCli,
 ) -> Result<Command> {
@@ -396,6 +397,7 @@ fn replay(
                 image: image_topic,
                 velocity: velocity_topic,
             },
+            debug_frames,
         },
     })
 }

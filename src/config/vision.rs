@@ -61,14 +61,18 @@ pub struct VisionConfig {
     /// (1: the previous frame's alone). One frame that reads a branch at a fork leaving a
     /// bend then does not turn the next frames toward it (docs/vision.md).
     pub c_line_memory: usize,
-    /// With the heading rule: the previous frame's line, carried on by odometry, decides
-    /// where a fork has come near the camera (`vision/previous.rs`, `vision/junction.rs`): a
-    /// start candidate is measured against that line's heading, and a candidate's cost gains
-    /// this many degrees of heading error per cm it lies from the line. 0 (default): off,
-    /// each frame decides alone. 5 fixes the forks next to corners of the training paths but
-    /// loses held-out paths (eight_shallow's crossing, tightening_fork): docs/vision.md; on in
-    /// no shipped config.
+    /// With the heading rule: the previous frames' line, carried on by odometry, decides
+    /// where a fork or crossing has come under the camera (`vision/previous.rs`,
+    /// `vision/junction.rs`): a start candidate is measured against that line's heading, and
+    /// its cost gains this many degrees of heading error per cm it lies from the line (deg/cm).
+    /// 0 (default): off, each frame decides alone. 5 is on in configs/robot.toml and
+    /// models/robot (docs/vision.md: the training paths 568 -> 597 of 600 for robot; held out
+    /// mixed, general's own vision keeps it off).
     pub track_weight: f64,
+    /// With `track_weight` > 0: how many previous frames' lines the memory keeps (count). A
+    /// candidate is judged against the median of them by distance, so one frame that traced
+    /// a crossing band or a branch does not lead the next onto it (docs/vision.md).
+    pub track_frames: usize,
     /// With the heading rule: a bridge over a fork may also end on a run with normal
     /// boundaries whose centre lies within this many predicted tape widths (at least 10 px)
     /// of the bridge's straight prediction, the heading rule choosing among them (on a bend
@@ -109,6 +113,7 @@ impl Default for VisionConfig {
             heading_weight: 0.0,
             c_line_memory: 5,
             track_weight: 0.0,
+            track_frames: 5,
             bridge_window: 3.0,
             presence: PresenceConfig::default(),
         }

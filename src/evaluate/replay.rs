@@ -16,8 +16,8 @@ use crate::error::InputError;
 use crate::record::items::{Item, Items, RecFrame, RecStep, Topics};
 use crate::record::msg::{Command, EpisodeMsg, StepMsg, Velocity};
 use crate::record::{Recorder, StepJob, stream};
-use crate::vision::Pipeline;
-use anyhow::{Result, bail};
+use crate::vision::{Perception, Pipeline};
+use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -39,6 +39,9 @@ pub struct ReplayArgs {
     pub overrides: Overrides,
     /// `--image-topic`, `--velocity-topic` (None: found in the file).
     pub topics: Topics,
+    /// Write each frame's vision debug picture, as the pipeline saw it in sequence (with
+    /// the previous frames' memory), into this folder.
+    pub debug_frames: Option<PathBuf>,
 }
 
 /// Names of the compared fields, in order.
@@ -158,6 +161,7 @@ pub struct Session {
     pipe: Pipeline,
     out: Option<Recorder>,
     file: PathBuf,
+    debug_frames: Option<PathBuf>,
 }
 
 /// The controller a replay runs: `--model`/`--controller`, else the one the recording names.
@@ -255,7 +259,12 @@ pub fn open(cli_cfg: &Config, args: &ReplayArgs) -> Result<(Items, Option<Item>,
         ctrl,
         out,
         file: args.file.clone(),
+        debug_frames: args.debug_frames.clone(),
     };
+    if let Some(dir) = &args.debug_frames {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating --debug-frames folder {}", dir.display()))?;
+    }
     Ok((items, first, session))
 }
 
@@ -272,6 +281,17 @@ struct Counts {
 }
 
 impl Session {
+    /// With `--debug-frames DIR`: the debug picture of the frame just processed, DIR/`name`.
+    fn debug_picture(&self, frame: &image::RgbImage, p: &Perception, name: &str) -> Result<()> {
+        let Some(dir) = &self.debug_frames else {
+            return Ok(());
+        };
+        let aspect = self.cfg.camera.width as f64 / self.cfg.camera.height as f64;
+        let shown = crate::camera::frame::pad_to_aspect(frame, aspect).0;
+        let dbg = crate::report::vision_debug::compose(&shown, &self.pipe, p);
+        crate::atomic::write_png(&dir.join(name), &dbg)
+    }
+
     /// Step 2a: one recorded step: recompute it from its frame and compare.
     fn replay_step(&mut self, st: &RecStep, c: &mut Counts, diffs: &mut Diffs) -> Result<()> {
         if let (Some(o), Some(start)) = (self.out.as_mut(), c.pending_start.take()) {
@@ -284,6 +304,8 @@ impl Session {
         let frame = decode_frame(bytes, &what, &self.file)?;
         let m = st.msg.measured;
         let p = self.pipe.process(&frame, m.v_x, m.v_w);
+        let name = format!("ep{:03}-step{:04}.png", st.msg.episode, st.msg.step);
+        self.debug_picture(&frame, &p, &name)?;
         let out = self.ctrl.step(p.state.as_ref());
         let cmd = Command {
             v_x: out.v,
@@ -333,6 +355,7 @@ impl Session {
         let frame = decode_frame(&f.image, &format!("frame {}", c.frames), &self.file)?;
         let m = f.velocity.unwrap_or(c.last);
         let p = self.pipe.process(&frame, m.v_x, m.v_w);
+        self.debug_picture(&frame, &p, &format!("frame{:05}.png", c.frames))?;
         let out = self.ctrl.step(p.state.as_ref());
         c.last = Velocity {
             v_x: out.v,

@@ -2,7 +2,8 @@
 //! the binary mask with boundaries; bottom row the top view and its mask with the traced
 //! centreline and the fitted curve. Colours: green = tracked boundary, orange = boundary
 //! bridged by the polynomial fit, red = fork pixels p1/p2, blue = restart pixels p3/p4,
-//! magenta = the five centre points (x4 larger), cyan = fitted top-view centreline.
+//! magenta = the five centre points (x4 larger), cyan = fitted top-view centreline, yellow =
+//! the previous frame's line, the latest the junctions were judged against (`vision.track_weight`).
 
 use crate::vision::Pipeline;
 use crate::vision::binarize::Mask;
@@ -15,6 +16,7 @@ const RED: Rgb<u8> = Rgb([230, 0, 0]);
 const BLUE: Rgb<u8> = Rgb([30, 90, 255]);
 const MAGENTA: Rgb<u8> = Rgb([230, 0, 230]);
 const CYAN: Rgb<u8> = Rgb([0, 200, 220]);
+const YELLOW: Rgb<u8> = Rgb([240, 210, 0]);
 
 fn put(img: &mut RgbImage, x: i64, y: i64, c: Rgb<u8>) {
     if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
@@ -102,6 +104,13 @@ pub fn compose(
     });
     blit_scaled(&mut out, 512, 0, k, w, h, mask_px(pipe.mask()));
     overlay_trace(&mut out, 512, 0, k as i64, pipe.trace());
+    for &p in pipe.expected_line() {
+        let seen = |[u, v]: [f64; 2]| u >= 0.0 && u < w as f64 && v >= 0.0 && v < h as f64;
+        if let Some([u, v]) = pipe.calibration().project(p).filter(|&q| seen(q)) {
+            cell(&mut out, 0, 0, k as i64, u, v, YELLOW, 1);
+            cell(&mut out, 512, 0, k as i64, u, v, YELLOW, 1);
+        }
+    }
     if let Some(st) = perception.state {
         for d in 1..=5 {
             let (x, y) = st.point(d);

@@ -23,6 +23,11 @@ pub const SHIPPED: &[(&str, &str, &str)] = &[
         include_str!("../../paths/suite/train/chicane_oval.toml"),
     ),
     (
+        "eight_crossings",
+        "suite/train",
+        include_str!("../../paths/suite/train/eight_crossings.toml"),
+    ),
+    (
         "figure_eight",
         "suite/train",
         include_str!("../../paths/suite/train/figure_eight.toml"),
@@ -46,6 +51,11 @@ pub const SHIPPED: &[(&str, &str, &str)] = &[
         "fork_straights_tight",
         "suite/train",
         include_str!("../../paths/suite/train/fork_straights_tight.toml"),
+    ),
+    (
+        "fork_tight_bends",
+        "suite/train",
+        include_str!("../../paths/suite/train/fork_tight_bends.toml"),
     ),
     (
         "hairpin_oval",

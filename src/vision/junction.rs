@@ -12,17 +12,16 @@
 //!
 //! - Start (several runs in the lowest row), and a split within [`MIN_LINE_BELOW`] rows of
 //!   it or above a blob of two tapes merged from the bottom row
-//!   ([`Junctions::merged_below`]): expected is the previous frame's line there (its heading,
+//!   ([`Junctions::merged_below`]): expected is the previous frames' line there (its heading,
 //!   and `track_weight` per cm of distance from it, [`super::previous`]), or without one the
 //!   arc of the recent frames' c_l from the robot; distance from the image centre.
 //! - A split further up, and a bridge that several runs could end: expected is the line
 //!   below (its floor heading over its last 8 spans, without the rows where the branch
 //!   already merges into it), bent on by the recent frames' c_l (their median, so one frame
-//!   that read a branch does not turn the next toward it). Near the camera (at most
-//!   [`NEAR_SPLIT_ROWS`] rows of line below) the distance from the previous frame's line
-//!   counts too: there the line below is short and often the V of both tapes, while the
-//!   frames before saw the split higher up with a clean line below it. Further up each frame
-//!   decides alone (a first sighting must not lock in).
+//!   that read a branch does not turn the next toward it). Each frame decides these alone:
+//!   with the previous frames' line counted here too, a wrong sighting of a fork in a tight
+//!   bend (the line leaving the view at the side, the branch still in it) was held until the
+//!   robot took the branch (docs/vision.md).
 //! - The top view follows the line the camera image traced: its distances are measured from
 //!   where that line crosses the row ([`Junctions::column`]).
 
@@ -63,10 +62,6 @@ const MERGE_WIDENING: f64 = 1.3;
 /// took steep crossing bands).
 const START_MEMORY_GATE: f64 = 45.0;
 
-/// A split with at most this many rows of line below it (of the camera image's 72) is near
-/// the camera: the previous frame's line counts in its continuation rule.
-const NEAR_SPLIT_ROWS: usize = 32;
-
 /// Rows a candidate is followed to measure its heading.
 const HEADING_ROWS: usize = 8;
 
@@ -93,12 +88,11 @@ pub struct Junctions<'a> {
 }
 
 /// The traced line below a split: its heading (rad) and end point (m) over its last up to
-/// 8 spans, and whether the split is near the camera ([`NEAR_SPLIT_ROWS`]).
+/// 8 spans.
 #[derive(Clone, Copy)]
 struct Below {
     heading: f64,
     end: (f64, f64),
-    near: bool,
 }
 
 fn centre(run: (usize, usize)) -> f64 {
@@ -231,8 +225,7 @@ impl Junctions<'_> {
     }
 
     /// How far (degrees) the heading of the tape starting with `run` in row `y` is from where
-    /// the line below (its heading and end point) runs on with the expected curvature; near
-    /// the camera, plus the memory term ([`Self::track`]).
+    /// the line below (its heading and end point) runs on with the expected curvature.
     fn continuation_error(
         &self,
         mask: &Mask,
@@ -243,14 +236,7 @@ impl Junctions<'_> {
         let (heading, mid) = run_heading(mask, y, run, self.floor)?;
         let dist = (mid.0 - below.end.0).hypot(mid.1 - below.end.1);
         let k = self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE);
-        let memory = if below.near { self.track(mid) } else { 0.0 };
-        Some(angle_deg(heading - (below.heading + k * dist)) + memory)
-    }
-
-    /// The memory term of a candidate whose tape's mid point is `mid` (m): `track_weight` x
-    /// its distance (cm) from the previous frame's line; 0 with none.
-    fn track(&self, mid: (f64, f64)) -> f64 {
-        self.previous_at(mid).map_or(0.0, |(d, _)| self.per_cm(d))
+        Some(angle_deg(heading - (below.heading + k * dist)))
     }
 
     /// `track_weight` degrees per cm of `d` (m) from the previous frame's line.
@@ -259,8 +245,9 @@ impl Junctions<'_> {
     }
 
     /// Whether the line memory is on (`vision.track_weight` > 0): it brings the near-camera
-    /// rules with it (the memory term, [`unmerged`] headings, [`MERGED_WIDTH_WITH_MEMORY`]),
-    /// measured together (docs/vision.md); off, the rules are as before it.
+    /// rules with it (the start rule's memory, [`unmerged`] headings,
+    /// [`MERGED_WIDTH_WITH_MEMORY`]), measured together (docs/vision.md); off, the rules are as
+    /// before it.
     fn memory_on(&self) -> bool {
         self.track_weight > 0.0
     }
@@ -274,18 +261,14 @@ impl Junctions<'_> {
     }
 
     /// The line below a split for the continuation rule: its heading (with the memory on, of
-    /// its [`unmerged`] part), near the camera if that part has at most [`NEAR_SPLIT_ROWS`]
-    /// rows.
+    /// its [`unmerged`] part).
     fn line_below(&self, below: &[Span]) -> Option<Below> {
         let clean = if self.memory_on() {
             unmerged(below, self.floor)
         } else {
             below
         };
-        trace_heading(clean, self.floor).map(|b| Below {
-            near: clean.len() <= NEAR_SPLIT_ROWS,
-            ..b
-        })
+        trace_heading(clean, self.floor)
     }
 
     /// The previous frame's line near `p` (distance m, heading rad), with the memory on.
@@ -376,11 +359,8 @@ fn trace_heading(spans: &[Span], floor: FloorMap) -> Option<Below> {
         return None;
     }
     let (a, b) = (&spans[n.saturating_sub(HEADING_ROWS)], &spans[n - 1]);
-    floor_heading(floor, (a.centre(), a.row), (b.centre(), b.row)).map(|(heading, _, end)| Below {
-        heading,
-        end,
-        near: false,
-    })
+    floor_heading(floor, (a.centre(), a.row), (b.centre(), b.row))
+        .map(|(heading, _, end)| Below { heading, end })
 }
 
 /// Floor heading (rad) from image position `from` to `to` (column px, row), and both floor

@@ -81,6 +81,9 @@ pub struct Pipeline {
     trace_floor: Vec<[f64; 2]>,
     /// The previous frame's line on the floor (`vision.track_weight`).
     previous: previous::PreviousLine,
+    /// The latest remembered line this frame was judged against: [`Self::previous`]'s as
+    /// carried on, before this frame's trace joined it (for the debug picture).
+    expected: Vec<[f64; 2]>,
     /// Time between frames, s ([`Pipeline::with_frame_period`]).
     frame_period: f64,
 }
@@ -106,7 +109,8 @@ impl Pipeline {
             last_c_line: 0.0,
             c_line_history: Vec::with_capacity(cfg.c_line_memory.max(1)),
             trace_floor: Vec::new(),
-            previous: previous::PreviousLine::default(),
+            previous: previous::PreviousLine::with_depth(cfg.track_frames),
+            expected: Vec::new(),
             frame_period: 0.1,
         }
     }
@@ -129,6 +133,7 @@ impl Pipeline {
         self.c_line_history.clear();
         self.trace_floor.clear();
         self.previous.clear();
+        self.expected.clear();
     }
 
     /// Process a still frame with no history (a debug picture, a vision-eval sample): the
@@ -165,6 +170,8 @@ impl Pipeline {
     pub fn process(&mut self, frame: &RgbImage, v: f64, w: f64) -> Perception {
         if self.cfg.track_weight > 0.0 {
             self.previous.advance(v, w, self.frame_period);
+            self.expected.clear();
+            self.expected.extend_from_slice(self.previous.points());
         }
         self.binarize_frame(frame);
         self.trace_image();
@@ -384,6 +391,11 @@ impl Pipeline {
     }
     pub fn trace(&self) -> &Trace {
         &self.trace
+    }
+    /// The previous frame's line (m, robot frame), the latest the last frame's junctions were
+    /// judged against (`vision.track_weight` > 0; empty otherwise, or when none was remembered).
+    pub fn expected_line(&self) -> &[[f64; 2]] {
+        &self.expected
     }
     pub fn top_grey(&self) -> &[u8] {
         &self.top_grey

@@ -15,18 +15,46 @@ use crate::track::polyline::segment_distance;
 /// A traced row wider than this many times the trace's median width holds more than the line.
 const ONE_TAPE_WIDTH: f64 = 1.5;
 
-/// The previous frame's traced centre points on the floor (m, robot frame: x forward, y left).
-#[derive(Debug, Clone, Default)]
+/// The previous frames' traced centre points on the floor (m, robot frame: x forward, y
+/// left), the most recent last: up to `depth` frames ([`PreviousLine::with_depth`]).
+#[derive(Debug, Clone)]
 pub struct PreviousLine {
-    points: Vec<[f64; 2]>,
+    lines: Vec<Vec<[f64; 2]>>,
+    depth: usize,
+}
+
+impl Default for PreviousLine {
+    fn default() -> Self {
+        Self::with_depth(1)
+    }
 }
 
 impl PreviousLine {
-    /// Remember these floor points as the line (no points: nothing is expected).
+    /// A memory of the last `depth` frames' lines (at least 1).
+    pub fn with_depth(depth: usize) -> Self {
+        Self {
+            lines: Vec::new(),
+            depth: depth.max(1),
+        }
+    }
+
+    /// Remember these floor points as the line of the latest frame (no points: that frame
+    /// expects nothing).
     #[cfg(test)]
     pub fn remember(&mut self, floor: &[[f64; 2]]) {
-        self.points.clear();
-        self.points.extend_from_slice(floor);
+        self.push_line().extend_from_slice(floor);
+    }
+
+    /// A new, empty latest line (the oldest dropped beyond `depth`).
+    fn push_line(&mut self) -> &mut Vec<[f64; 2]> {
+        let mut line = if self.lines.len() >= self.depth {
+            self.lines.remove(0)
+        } else {
+            Vec::new()
+        };
+        line.clear();
+        self.lines.push(line);
+        self.lines.last_mut().unwrap()
     }
 
     /// Remember the rows of `trace` where the line was seen as one tape: not bridged across a
@@ -34,14 +62,14 @@ impl PreviousLine {
     /// band under the camera, or both tapes of a fork, is no part of the line to follow);
     /// `floor` maps an image point (px) to the floor (robot frame, m).
     pub fn remember_trace(&mut self, trace: &Trace, floor: impl Fn(f64, f64) -> Option<[f64; 2]>) {
-        self.points.clear();
+        let points = self.push_line();
         let mut widths: Vec<f64> = trace.spans.iter().map(|s| s.width()).collect();
         if widths.is_empty() {
             return;
         }
         widths.sort_by(f64::total_cmp);
         let limit = ONE_TAPE_WIDTH * widths[widths.len() / 2];
-        self.points.extend(
+        points.extend(
             trace
                 .spans
                 .iter()
@@ -51,7 +79,12 @@ impl PreviousLine {
     }
 
     pub fn clear(&mut self) {
-        self.points.clear();
+        self.lines.clear();
+    }
+
+    /// The latest frame's remembered points (m, robot frame), nearest the camera first.
+    pub fn points(&self) -> &[[f64; 2]] {
+        self.lines.last().map_or(&[], |l| l.as_slice())
     }
 
     /// Carry the remembered points into the robot frame after driving `dt` s at forward speed
@@ -59,7 +92,7 @@ impl PreviousLine {
     pub fn advance(&mut self, v: f64, w: f64, dt: f64) {
         let turn = w * dt;
         if !(v.is_finite() && turn.is_finite() && dt > 0.0) {
-            self.points.clear();
+            self.lines.clear();
             return;
         }
         let chord = if turn.abs() > 1e-9 {
@@ -69,7 +102,7 @@ impl PreviousLine {
         };
         let (tx, ty) = (chord * (turn / 2.0).cos(), chord * (turn / 2.0).sin());
         let (s, c) = turn.sin_cos();
-        for p in &mut self.points {
+        for p in self.lines.iter_mut().flatten() {
             let (dx, dy) = (p[0] - tx, p[1] - ty);
             *p = [c * dx + s * dy, -s * dx + c * dy];
         }
@@ -78,19 +111,31 @@ impl PreviousLine {
     /// Distance (m) from `p` (robot frame, m) to the remembered line (its polyline) and the
     /// line's heading there (rad, > 0 left: the chord over [`HEADING_SPAN`] points each side,
     /// as one row's centre is quantised to half a pixel); `None` with fewer than two points.
+    ///
+    /// With several frames remembered, the answer is the median frame's (by distance; of
+    /// two, the farther): one frame that traced a branch or a crossing band does not make
+    /// the next frame follow it, as long as the frames before it saw the line.
     pub fn nearest(&self, p: (f64, f64)) -> Option<(f64, f64)> {
-        let pts = &self.points;
-        let (i, d) = pts
-            .windows(2)
-            .enumerate()
-            .map(|(i, w)| (i, segment_distance(w[0], w[1], [p.0, p.1])))
-            .min_by(|a, b| a.1.total_cmp(&b.1))?;
-        let (a, b) = (
-            pts[i.saturating_sub(HEADING_SPAN)],
-            pts[(i + 1 + HEADING_SPAN).min(pts.len() - 1)],
-        );
-        Some((d, (b[1] - a[1]).atan2(b[0] - a[0])))
+        let mut near: Vec<(f64, f64)> =
+            self.lines.iter().filter_map(|l| nearest_on(l, p)).collect();
+        near.sort_by(|a, b| a.0.total_cmp(&b.0));
+        near.get(near.len() / 2).copied()
     }
+}
+
+/// Distance (m) from `p` to the polyline `pts` and its heading there (rad), as
+/// [`PreviousLine::nearest`] for one frame.
+fn nearest_on(pts: &[[f64; 2]], p: (f64, f64)) -> Option<(f64, f64)> {
+    let (i, d) = pts
+        .windows(2)
+        .enumerate()
+        .map(|(i, w)| (i, segment_distance(w[0], w[1], [p.0, p.1])))
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    let (a, b) = (
+        pts[i.saturating_sub(HEADING_SPAN)],
+        pts[(i + 1 + HEADING_SPAN).min(pts.len() - 1)],
+    );
+    Some((d, (b[1] - a[1]).atan2(b[0] - a[0])))
 }
 
 /// Points each side of the nearest segment the previous line's heading is taken over.
@@ -140,5 +185,50 @@ mod tests {
         assert!(heading.abs() < 1e-9);
         p.advance(f64::NAN, 0.0, 0.1);
         assert_eq!(dist(&p, (0.0, 0.0)), None, "bad odometry forgets the line");
+    }
+
+    #[test]
+    fn one_frame_on_a_crossing_band_does_not_move_the_median_of_five() {
+        let along =
+            |y: f64| -> Vec<[f64; 2]> { (0..=6).map(|i| [0.4 + 0.1 * i as f64, y]).collect() };
+        // A band crossing at 35 deg through (0.4, 0).
+        let band: Vec<[f64; 2]> = (0..=6)
+            .map(|i| {
+                let t = 0.1 * i as f64;
+                [
+                    0.4 + t * 35f64.to_radians().cos(),
+                    t * 35f64.to_radians().sin(),
+                ]
+            })
+            .collect();
+        let mut p = PreviousLine::with_depth(5);
+        for _ in 0..3 {
+            p.remember(&along(0.0));
+        }
+        p.remember(&band);
+        // Three frames saw the line, one the band: the line's point is on the memory, the
+        // band's is not, and the heading there is the line's.
+        let on_band = (
+            0.4 + 0.5 * 35f64.to_radians().cos(),
+            0.5 * 35f64.to_radians().sin(),
+        );
+        let (d_line, h_line) = p.nearest((0.9, 0.0)).unwrap();
+        assert!(d_line < 1e-12 && h_line.abs() < 1e-12);
+        assert!(p.nearest(on_band).unwrap().0 > 0.2);
+        assert_eq!(
+            p.points(),
+            band.as_slice(),
+            "the debug picture shows the latest"
+        );
+        // Beyond the depth the oldest frames go: five frames of the band are the band.
+        for _ in 0..5 {
+            p.remember(&band);
+        }
+        assert!(p.nearest(on_band).unwrap().0 < 1e-12);
+        // With only one frame kept (depth 1), the band frame alone decides.
+        let mut one = PreviousLine::with_depth(1);
+        one.remember(&along(0.0));
+        one.remember(&band);
+        assert!(one.nearest(on_band).unwrap().0 < 1e-12);
     }
 }
