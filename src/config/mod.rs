@@ -152,6 +152,13 @@ impl Config {
         if self.vision.topview_near >= self.vision.topview_far {
             errs.push("vision.topview_near must be < vision.topview_far".into());
         }
+        let tw = self.vision.track_weight;
+        if !(tw.is_finite() && tw >= 0.0) {
+            errs.push(format!("vision.track_weight must be >= 0 deg/cm (got {tw})"));
+        }
+        if self.vision.track_frames == 0 {
+            errs.push("vision.track_frames must be >= 1 (the frames the line memory keeps)".into());
+        }
     }
 
     /// The SAC network, buffer, gain box and training randomisation.
@@ -256,6 +263,19 @@ mod tests {
         std::fs::write(&f, "seed = 2\n[camera]\npitch = 30\n").unwrap();
         let msg = Config::load(Some(&f), &[]).unwrap_err().to_string();
         assert!(msg.contains("line 3") && msg.contains("pitch"), "{msg}");
+    }
+
+    #[test]
+    fn a_line_memory_of_no_frames_or_a_negative_weight_is_invalid() {
+        for (text, key) in [
+            ("[vision]\ntrack_frames = 0\n", "track_frames"),
+            ("[vision]\ntrack_weight = -1.0\n", "track_weight"),
+        ] {
+            let err = Config::from_toml_str(text, "m.toml").unwrap_err().to_string();
+            assert!(err.contains(key) && err.contains("m.toml"), "{err}");
+        }
+        let ok = "[vision]\ntrack_weight = 5.0\ntrack_frames = 1\n";
+        assert_eq!(Config::from_toml_str(ok, "m.toml").unwrap().vision.track_frames, 1);
     }
 
     #[test]
