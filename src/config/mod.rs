@@ -154,7 +154,9 @@ impl Config {
         }
         let tw = self.vision.track_weight;
         if !(tw.is_finite() && tw >= 0.0) {
-            errs.push(format!("vision.track_weight must be >= 0 deg/cm (got {tw})"));
+            errs.push(format!(
+                "vision.track_weight must be >= 0 deg/cm (got {tw})"
+            ));
         }
         if self.vision.track_frames == 0 {
             errs.push("vision.track_frames must be >= 1 (the frames the line memory keeps)".into());
@@ -271,11 +273,19 @@ mod tests {
             ("[vision]\ntrack_frames = 0\n", "track_frames"),
             ("[vision]\ntrack_weight = -1.0\n", "track_weight"),
         ] {
-            let err = Config::from_toml_str(text, "m.toml").unwrap_err().to_string();
+            let err = Config::from_toml_str(text, "m.toml")
+                .unwrap_err()
+                .to_string();
             assert!(err.contains(key) && err.contains("m.toml"), "{err}");
         }
         let ok = "[vision]\ntrack_weight = 5.0\ntrack_frames = 1\n";
-        assert_eq!(Config::from_toml_str(ok, "m.toml").unwrap().vision.track_frames, 1);
+        assert_eq!(
+            Config::from_toml_str(ok, "m.toml")
+                .unwrap()
+                .vision
+                .track_frames,
+            1
+        );
     }
 
     #[test]
