@@ -10,6 +10,15 @@ fn owned(names: &[&str]) -> Vec<String> {
     names.iter().map(|s| s.to_string()).collect()
 }
 
+/// `paths` without the names in `drop` (an earlier edition of the suite).
+fn without(paths: &[String], drop: &[&str]) -> Vec<String> {
+    paths
+        .iter()
+        .filter(|n| !drop.contains(&n.as_str()))
+        .cloned()
+        .collect()
+}
+
 #[test]
 fn every_indexed_config_is_shipped_parses_and_was_tuned_on_known_non_heldout_paths() {
     let index = Index::shipped();
@@ -47,12 +56,7 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
     // The twelve paths models/robot was trained on (before the crossing and tight-bend paths
     // joined) have two tunes: with general's vision (the fallback for any) and with robot's
     // (its line memory on), robot's baseline.
-    let new_training = ["eight_crossings", "fork_tight_bends"];
-    let twelve: Vec<String> = suite
-        .iter()
-        .filter(|n| !new_training.contains(&n.as_str()))
-        .cloned()
-        .collect();
+    let twelve = without(&suite, &["eight_crossings", "fork_tight_bends"]);
     for vision in [&general, &default] {
         assert_eq!(
             file(&twelve, vision).as_deref(),
@@ -71,22 +75,13 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
         Some("configs/tuned/suite-train-v4-memory.toml")
     );
     // The ten-path suite general was trained on (before the two fork paths joined).
-    let new_forks = ["fork_curve_out_shallow", "fork_straights_tight"];
-    let ten: Vec<String> = twelve
-        .iter()
-        .filter(|n| !new_forks.contains(&n.as_str()))
-        .cloned()
-        .collect();
+    let ten = without(&twelve, &["fork_curve_out_shallow", "fork_straights_tight"]);
     assert_eq!(
         file(&ten, &general).as_deref(),
         Some("configs/tuned/suite-train-v3.toml")
     );
     // The nine-path suite before hairpin_tight joined it: the default vision's and general's.
-    let nine: Vec<String> = ten
-        .iter()
-        .filter(|n| *n != "hairpin_tight")
-        .cloned()
-        .collect();
+    let nine = without(&ten, &["hairpin_tight"]);
     assert_eq!(nine.len(), 9);
     assert_eq!(
         file(&nine, &default).as_deref(),

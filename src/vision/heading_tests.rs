@@ -87,7 +87,7 @@ fn the_previous_frames_line_decides_the_start_over_the_expected_bend() {
     assert_eq!(t.spans[0].centre(), 27.5);
     // ... unless the previous frame's line ran straight along the other tape (its centre,
     // column 42, lies 0.1 m to the right).
-    let mut previous = super::previous::PreviousLine::default();
+    let mut previous = super::previous::PreviousLine::with_depth(1);
     let line: Vec<[f64; 2]> = (0..40).map(|i| [0.3 + 0.01 * i as f64, -0.10]).collect();
     previous.remember(&line);
     let track = |p: (f64, f64)| previous.nearest(p);

@@ -135,7 +135,7 @@ impl Junctions<'_> {
             // The memory chooses only among candidates near the expected heading: a band
             // crossing the line steeply is never the line by memory.
             match self.previous_at(mid).filter(|_| arc <= START_MEMORY_GATE) {
-                Some((d, h)) => angle_deg(heading - h) + self.per_cm(d),
+                Some((d, h)) => angle_deg(heading - h) + self.track_weight * 100.0 * d,
                 None => arc,
             }
         });
@@ -237,11 +237,6 @@ impl Junctions<'_> {
         let dist = (mid.0 - below.end.0).hypot(mid.1 - below.end.1);
         let k = self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE);
         Some(angle_deg(heading - (below.heading + k * dist)))
-    }
-
-    /// `track_weight` degrees per cm of `d` (m) from the previous frame's line.
-    fn per_cm(&self, d: f64) -> f64 {
-        self.track_weight * 100.0 * d
     }
 
     /// Whether the line memory is on (`vision.track_weight` > 0): it brings the near-camera

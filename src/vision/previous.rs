@@ -23,12 +23,6 @@ pub struct PreviousLine {
     depth: usize,
 }
 
-impl Default for PreviousLine {
-    fn default() -> Self {
-        Self::with_depth(1)
-    }
-}
-
 impl PreviousLine {
     /// A memory of the last `depth` frames' lines (at least 1).
     pub fn with_depth(depth: usize) -> Self {
@@ -151,7 +145,7 @@ mod tests {
 
     #[test]
     fn a_straight_line_ahead_moves_back_as_the_robot_drives_on() {
-        let mut p = PreviousLine::default();
+        let mut p = PreviousLine::with_depth(1);
         assert_eq!(dist(&p, (0.5, 0.0)), None, "nothing remembered");
         // A line 0.1 m to the left, from 0.4 to 1.0 m ahead.
         let line: Vec<[f64; 2]> = (0..=6).map(|i| [0.4 + 0.1 * i as f64, 0.1]).collect();
@@ -167,7 +161,7 @@ mod tests {
 
     #[test]
     fn turning_left_moves_a_point_ahead_to_the_right() {
-        let mut p = PreviousLine::default();
+        let mut p = PreviousLine::with_depth(1);
         p.remember(&[[1.0, 0.0], [1.0, 0.0]]);
         assert_eq!(p.nearest((1.0, 0.0)).map(|n| n.0), Some(0.0));
         // On the spot, 0.1 rad left: the point ahead now lies 0.1 rad to the right.
@@ -176,7 +170,7 @@ mod tests {
         assert!(dist(&p, (c, s)).unwrap() < 1e-12);
         // An arc of R = 1 m for a quarter turn ends at (1, 1) heading left: a point
         // remembered at (1, 1) ... is now on the robot.
-        let mut q = PreviousLine::default();
+        let mut q = PreviousLine::with_depth(1);
         q.remember(&[[1.0, 1.0], [1.0, 2.0]]);
         q.advance(1.0, 1.0, std::f64::consts::FRAC_PI_2);
         assert!(dist(&q, (0.0, 0.0)).unwrap() < 1e-9);
