@@ -221,6 +221,19 @@ pub struct TrainConfig {
     /// training so far, Laplace-smoothed: the rare places where episodes fail come up more
     /// often, and no path drops below half its uniform share).
     pub path_sampling: PathSampling,
+    /// The robot of the periodic evaluations: `nominal` (the configured robot and
+    /// `control.b_x`) or `randomized` (each evaluation episode draws its robot and cruise
+    /// speed from `train.randomize`, the same draws at every evaluation): a model meant for
+    /// robots that differ from the simulator is then chosen on those robots, not on one.
+    pub eval_robot: EvalRobot,
+}
+
+/// See [`TrainConfig::eval_robot`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EvalRobot {
+    Nominal,
+    Randomized,
 }
 
 /// See [`TrainConfig::path_sampling`].
@@ -299,6 +312,7 @@ impl Default for TrainConfig {
             record_eval: false,
             keep_best: false,
             path_sampling: PathSampling::Uniform,
+            eval_robot: EvalRobot::Nominal,
         }
     }
 }

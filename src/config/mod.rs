@@ -134,6 +134,12 @@ impl Config {
                     .to_string(),
             );
         }
+        if self.train.eval_robot == EvalRobot::Randomized && !self.train.randomize.enabled {
+            errs.push(
+                "train.eval_robot = \"randomized\" draws the evaluation robots from train.randomize: it needs train.randomize.enabled = true"
+                    .to_string(),
+            );
+        }
         if self.sim.substeps == 0 {
             errs.push("sim.substeps must be >= 1".into());
         }
@@ -286,6 +292,21 @@ mod tests {
                 .track_frames,
             1
         );
+    }
+
+    #[test]
+    fn randomized_evaluation_robots_need_the_randomisation_they_draw_from() {
+        let text = "[train]\neval_robot = \"randomized\"\n";
+        let err = Config::from_toml_str(text, "r.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("eval_robot") && err.contains("r.toml"),
+            "{err}"
+        );
+        let ok = format!("{text}[train.randomize]\nenabled = true\n");
+        let cfg = Config::from_toml_str(&ok, "r.toml").unwrap();
+        assert_eq!(cfg.train.eval_robot, EvalRobot::Randomized);
     }
 
     #[test]

@@ -181,7 +181,7 @@ pub fn eval_path(
     let mut frame = renderer.blank();
     let mut tally = Tally::default();
     for i in 0..samples {
-        let (s, off, hd) = sample_pose(track, &junctions, i, &mut rng);
+        let (s, off, hd) = sample_pose(track, junctions, i, &mut rng);
         let pose = track.pose_at(s, off, hd);
         let p = if history == 0 {
             renderer.render_random(&pose, &mut frame, &mut rng);

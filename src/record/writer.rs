@@ -303,7 +303,7 @@ fn write_loop(mut w: mcap::Writer<BufWriter<File>>, ch: Channels, rx: Receiver<J
                         &mut w,
                         ch.camera,
                         t,
-                        &image_json(ts, "camera", &data, &mut buf),
+                        image_json(ts, "camera", &data, &mut buf),
                     )?;
                 }
                 if let Some((g, n)) = &job.top {
@@ -312,7 +312,7 @@ fn write_loop(mut w: mcap::Writer<BufWriter<File>>, ch: Channels, rx: Receiver<J
                         &mut w,
                         ch.top,
                         t,
-                        &image_json(ts, "top_view", &data, &mut buf),
+                        image_json(ts, "top_view", &data, &mut buf),
                     )?;
                 }
                 if let Some(p) = &job.msg.pose {

@@ -14,10 +14,10 @@
 //! buffer and the counters roll back to the episode's start (a cheap clone and an undo log),
 //! and the checkpoint holds that state, so `--resume` replays the dropped episode exactly.
 
-use super::sampling::{failure_weights, pick_weighted};
+use super::sampling::{draw_robot, failure_weights, pick_weighted};
 pub use super::stats::EpisodeStats;
 use super::stats::{EpisodeAcc, Exploring};
-use crate::config::{Config, Exploration, PathSampling, RobotModel};
+use crate::config::{Config, EvalRobot, Exploration, PathSampling};
 use crate::control::Controller;
 use crate::env::{Env, Step};
 use crate::episode;
@@ -152,18 +152,10 @@ impl Trainer {
         };
         let rz = &self.cfg.train.randomize;
         if rz.enabled {
-            let mut robot = self.cfg.robot.clone();
-            robot.command_delay = rng.random_range(0..=rz.command_delay_max);
-            let k = rng.random_range(rz.lag_scale[0]..=rz.lag_scale[1]);
-            robot.lag_linear *= k;
-            robot.lag_angular *= k;
-            robot.icr_factor = rng.random_range(rz.icr_factor[0]..=rz.icr_factor[1]);
-            if rng.random_bool(rz.mecanum_prob) {
-                robot.model = RobotModel::Mecanum;
-            }
+            let (robot, b_x) = draw_robot(rz, &self.cfg.robot, &mut rng);
             self.lanes[lane].env.set_robot(&robot);
-            if let Some([lo, hi]) = rz.b_x {
-                self.ctrl.set_cruise_speed(rng.random_range(lo..=hi));
+            if let Some(b_x) = b_x {
+                self.ctrl.set_cruise_speed(b_x);
             }
         }
         (lane, start_s)
@@ -343,7 +335,10 @@ impl Trainer {
     }
 
     /// Deterministic evaluation of `policy`: `episodes` jittered episodes from the start of
-    /// every training path, forward, default robot (no learning): success rate and mean |x4|.
+    /// every training path, forward (no learning): success rate and mean |x4|. The robot is
+    /// the configured one, or with `train.eval_robot = "randomized"` one drawn from
+    /// `train.randomize` per episode, the same draws at every evaluation (stream 7, counted
+    /// over paths and episodes), so that evaluations compare like with like.
     pub fn evaluate_policy(&self, policy: &Mlp, episodes: usize, seed: u64) -> Result<BestEval> {
         let mut cfg = self.cfg.clone();
         cfg.sim.start_jitter.enabled = true;
@@ -362,9 +357,20 @@ impl Trainer {
             _ => None,
         };
         let (mut ok, mut x4_sum, mut steps) = (0usize, 0.0, 0usize);
-        for t in &self.tracks {
+        let randomized = cfg.train.eval_robot == EvalRobot::Randomized;
+        for (ti, t) in self.tracks.iter().enumerate() {
             let mut env = Env::new(&cfg, t.clone());
             for i in 0..episodes {
+                if randomized {
+                    let n = (ti * episodes + i) as u64;
+                    let (robot, b_x) = draw_robot(
+                        &cfg.train.randomize,
+                        &cfg.robot,
+                        &mut rng_for(cfg.seed, 7, n),
+                    );
+                    env.set_robot(&robot);
+                    ctrl.set_cruise_speed(b_x.unwrap_or(cfg.control.b_x));
+                }
                 let m = episode::run(
                     &mut env,
                     &mut ctrl,
