@@ -49,10 +49,16 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
         ..VisionConfig::default()
     };
     let file = |paths: &[String], v: &VisionConfig| for_paths(paths, v).map(|f| f.0);
-    // Today's suite/train: fourteen paths, no tune on all of them yet.
+    // Today's suite/train: fourteen paths, one tune on all of them (with the line memory),
+    // the baseline for any vision on them.
     let suite = owned(&group_names("suite/train"));
     assert_eq!(suite.len(), 14);
-    assert!(file(&suite, &general).is_none());
+    for vision in [&general, &default] {
+        assert_eq!(
+            file(&suite, vision).as_deref(),
+            Some("configs/tuned/suite-train-v5-memory.toml")
+        );
+    }
     // The twelve paths models/robot was trained on (before the crossing and tight-bend paths
     // joined) have two tunes: with general's vision (the fallback for any) and with robot's
     // (its line memory on), robot's baseline.
@@ -73,6 +79,10 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
     assert_eq!(
         file(&twelve, &robot).as_deref(),
         Some("configs/tuned/suite-train-v4-memory.toml")
+    );
+    assert_eq!(
+        file(&suite, &robot).as_deref(),
+        Some("configs/tuned/suite-train-v5-memory.toml")
     );
     // The ten-path suite general was trained on (before the two fork paths joined).
     let ten = without(&twelve, &["fork_curve_out_shallow", "fork_straights_tight"]);
