@@ -59,7 +59,7 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
             Some("configs/tuned/suite-train-v5-memory.toml")
         );
     }
-    // The twelve paths models/robot was trained on (before the crossing and tight-bend paths
+    // The twelve paths the first models/robot runs were trained on (before the crossing and tight-bend paths
     // joined) have two tunes: with general's vision (the fallback for any) and with robot's
     // (its line memory on), robot's baseline.
     let twelve = without(&suite, &["eight_crossings", "fork_tight_bends"]);
