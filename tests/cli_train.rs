@@ -525,3 +525,55 @@ fn observation_history_trains_resumes_exactly_and_saves_a_model_that_evaluates()
     assert!(paper.status.success(), "{}", stderr(&paper));
     assert_ne!(metrics(&d.join("paper")), metrics(&d.join("full")));
 }
+
+#[test]
+fn selection_on_randomized_robots_repeats_with_its_seed_and_differs_from_the_nominal_robot() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let randomized = [
+        "--set",
+        "train.keep_best=true",
+        "--set",
+        "train.eval_episodes=2",
+        "--set",
+        "train.randomize.enabled=true",
+        "--set",
+        "train.randomize.command_delay_max=3",
+        "--set",
+        "train.randomize.b_x=[0.3, 0.7]",
+    ];
+    let selected = |extra: &[&str], out: &str| -> serde_json::Value {
+        let models = format!("m-{out}");
+        let args = [
+            &randomized[..],
+            extra,
+            &["--out", out, "--models-dir", &models],
+        ]
+        .concat();
+        let o = train_tiny(d, &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(d.join(&models).join("model-path1/summary.json"));
+        let s: serde_json::Value = serde_json::from_str(&text.unwrap()).unwrap();
+        s["selected"].clone()
+    };
+    let r = ["--set", "train.eval_robot=randomized"];
+    let a = selected(&r, "a");
+    assert_eq!(
+        a,
+        selected(&r, "b"),
+        "the same seed draws the same evaluation robots"
+    );
+    assert_eq!(metrics(&d.join("a")), metrics(&d.join("b")));
+    // Training is the same in both (the same per-episode robots); only the evaluations'
+    // robots differ, and with them what the selection measured.
+    let nominal = selected(&[], "n");
+    assert!(a["eval_x4_abs_mean"].as_f64().unwrap() > 0.0);
+    assert_ne!(
+        a, nominal,
+        "randomized and nominal evaluations measured the same"
+    );
+    // Without the randomisation to draw from, it is refused.
+    let o = train_tiny(d, &[&r[..], &["--out", "bad"]].concat());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("train.eval_robot"), "{}", stderr(&o));
+}
