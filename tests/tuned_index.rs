@@ -49,26 +49,6 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
         ..VisionConfig::default()
     };
     let file = |paths: &[String], v: &VisionConfig| for_paths(paths, v).map(|f| f.0);
-    // Today's suite/train: fourteen paths, one tune on all of them (with the line memory),
-    // the baseline for any vision on them.
-    let suite = owned(&group_names("suite/train"));
-    assert_eq!(suite.len(), 14);
-    for vision in [&general, &default] {
-        assert_eq!(
-            file(&suite, vision).as_deref(),
-            Some("configs/tuned/suite-train-v5-memory.toml")
-        );
-    }
-    // The twelve paths the first models/robot runs were trained on (before the crossing and tight-bend paths
-    // joined) have two tunes: with general's vision (the fallback for any) and with robot's
-    // (its line memory on), robot's baseline.
-    let twelve = without(&suite, &["eight_crossings", "fork_tight_bends"]);
-    for vision in [&general, &default] {
-        assert_eq!(
-            file(&twelve, vision).as_deref(),
-            Some("configs/tuned/suite-train-v4.toml")
-        );
-    }
     let robot = Config::from_toml_str(
         include_str!("../models/robot/config.toml"),
         "models/robot/config.toml",
@@ -76,14 +56,27 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
     .unwrap()
     .vision;
     assert!(robot.track_weight > 0.0);
-    assert_eq!(
-        file(&twelve, &robot).as_deref(),
-        Some("configs/tuned/suite-train-v4-memory.toml")
-    );
-    assert_eq!(
-        file(&suite, &robot).as_deref(),
-        Some("configs/tuned/suite-train-v5-memory.toml")
-    );
+    // Today's suite/train: fourteen paths, one tune on all of them (with the line memory),
+    // the baseline for any vision on them, robot's included.
+    let suite = owned(&group_names("suite/train"));
+    assert_eq!(suite.len(), 14);
+    for vision in [&general, &default, &robot] {
+        assert_eq!(
+            file(&suite, vision).as_deref(),
+            Some("configs/tuned/suite-train-v5-memory.toml")
+        );
+    }
+    // The twelve paths the earlier models/robot runs were trained on (before the crossing
+    // and tight-bend paths joined) have two tunes: with general's vision (the fallback for
+    // any) and with the line memory on.
+    let twelve = without(&suite, &["eight_crossings", "fork_tight_bends"]);
+    for (vision, tune) in [
+        (&general, "suite-train-v4.toml"),
+        (&default, "suite-train-v4.toml"),
+        (&robot, "suite-train-v4-memory.toml"),
+    ] {
+        assert_eq!(file(&twelve, vision), Some(format!("configs/tuned/{tune}")));
+    }
     // The ten-path suite general was trained on (before the two fork paths joined).
     let ten = without(&twelve, &["fork_curve_out_shallow", "fork_straights_tight"]);
     assert_eq!(
