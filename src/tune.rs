@@ -9,14 +9,22 @@
 //! 15 % to 3 % of each range. Every candidate drives the same
 //! seeded, jittered episodes on every path (common random numbers), and is scored by
 //! `success_rate - x4_abs_mean`: success first, a 1 % success difference weighs as much as
-//! 0.01 of mean |x4|. Candidates of one generation run on all cores; the result does not
-//! depend on the thread count.
+//! 0.01 of mean |x4|. Candidates of one generation run on all cores (or `--jobs`); the result
+//! does not depend on the thread count.
+//!
+//! With [`TuneRobots::Randomized`] each episode drives its own robot drawn from
+//! `train.randomize` (command delay, lags, ICR factor, mecanum, cruise speed; the draw of
+//! [`crate::train::sampling::draw_robot`], stream 7 counted over paths and episodes, the same
+//! for every candidate): the fixed PID tuned for robots that differ from the simulator, the
+//! baseline a model trained with `train.randomize` is measured against on a latency ladder.
 
 use crate::config::{Config, GainRange};
 use crate::control::{FixedPid, Gains};
+use crate::env::Env;
 use crate::episode;
 use crate::seed::rng_for;
 use crate::track::Track;
+use crate::train::sampling::draw_robot;
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 use serde::Serialize;
@@ -34,7 +42,12 @@ pub struct TuneSpec {
     pub generation: usize,
     /// Worker threads (0 = one per core). The result does not depend on it.
     pub threads: usize,
+    /// The robots every candidate drives.
+    pub robots: TuneRobots,
 }
+
+/// Which robots the candidates are scored on.
+pub use crate::config::EvalRobot as TuneRobots;
 
 /// One evaluated candidate.
 #[derive(Debug, Clone, Serialize)]
@@ -75,13 +88,16 @@ pub fn with_fixed_gains(cfg: &Config, g: &Gains) -> Config {
 }
 
 /// Evaluate fixed gains `g` on every track: `episodes` jittered episodes each, seeds
-/// `seed, seed + 1, ...` (the same for every candidate).
+/// `seed, seed + 1, ...` (the same for every candidate), on the configured robot or, with
+/// `robots` randomized, on robots drawn from `train.randomize` (the same draws for every
+/// candidate). Returns the per-track success rates and the mean |x4| over all episodes.
 pub fn evaluate(
     cfg: &Config,
     tracks: &[Arc<Track>],
     g: &Gains,
     episodes: usize,
     seed: u64,
+    robots: TuneRobots,
 ) -> (Vec<f64>, f64) {
     let mut c = with_fixed_gains(cfg, g);
     c.sim.start_jitter.enabled = true;
@@ -89,21 +105,40 @@ pub fn evaluate(
     let (mut x4, mut n) = (0.0, 0usize);
     let success = tracks
         .iter()
-        .map(|t| {
-            let (m, _) = episode::run_seeded(
-                &c,
-                t.clone(),
-                &mut ctrl,
-                episodes,
-                seed,
-                0,
-                &mut |m| {
-                    x4 += m.x4_abs_mean;
-                    n += 1;
-                },
-                None,
-            );
-            m.iter().filter(|e| e.success).count() as f64 / episodes.max(1) as f64
+        .enumerate()
+        .map(|(ti, t)| {
+            let mut ok = 0usize;
+            let mut on_episode = |m: &episode::EpisodeMetrics| {
+                x4 += m.x4_abs_mean;
+                n += 1;
+                ok += m.success as usize;
+            };
+            match robots {
+                TuneRobots::Nominal => {
+                    let mut f = |m: &episode::EpisodeMetrics| on_episode(m);
+                    episode::run_seeded(&c, t.clone(), &mut ctrl, episodes, seed, 0, &mut f, None);
+                }
+                TuneRobots::Randomized => {
+                    let mut env = Env::new(&c, t.clone());
+                    env.count_forks(true);
+                    for i in 0..episodes {
+                        let draw = (ti * episodes + i) as u64;
+                        let (robot, b_x) =
+                            draw_robot(&c.train.randomize, &c.robot, &mut rng_for(seed, 7, draw));
+                        env.set_robot(&robot);
+                        ctrl.set_cruise_speed(b_x.unwrap_or(c.control.b_x));
+                        let m = episode::run(
+                            &mut env,
+                            &mut ctrl,
+                            seed.wrapping_add(i as u64),
+                            None,
+                            None,
+                        );
+                        on_episode(&m);
+                    }
+                }
+            }
+            ok as f64 / episodes.max(1) as f64
         })
         .collect();
     (success, x4 / n.max(1) as f64)
@@ -172,9 +207,11 @@ fn evaluate_all(
     spec: &TuneSpec,
     first: usize,
 ) -> Vec<Candidate> {
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(gains.len().max(1));
+    let threads = match spec.threads {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        n => n,
+    }
+    .min(gains.len().max(1));
     let mut out: Vec<Option<Candidate>> = vec![None; gains.len()];
     std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
@@ -183,8 +220,14 @@ fn evaluate_all(
                     (t..gains.len())
                         .step_by(threads)
                         .map(|i| {
-                            let (succ, x4) =
-                                evaluate(cfg, tracks, &gains[i], spec.episodes, spec.seed);
+                            let (succ, x4) = evaluate(
+                                cfg,
+                                tracks,
+                                &gains[i],
+                                spec.episodes,
+                                spec.seed,
+                                spec.robots,
+                            );
                             let mean = succ.iter().sum::<f64>() / succ.len().max(1) as f64;
                             let worst = succ.iter().cloned().fold(1.0, f64::min);
                             (
@@ -270,6 +313,7 @@ mod tests {
             seed: 3,
             generation: 4,
             threads: 1,
+            robots: TuneRobots::Nominal,
         };
         let g0 = propose(&spec, &cfg, 0, None, 10, 0);
         let mut own = fixed_gains(&cfg);

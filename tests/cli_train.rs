@@ -350,6 +350,84 @@ fn tune_finds_gains_that_complete_a_tiny_path_and_writes_a_config_eval_uses() {
 }
 
 #[test]
+fn tune_on_randomized_robots_repeats_with_its_seed_and_is_indexed_as_such() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let straight = fixture("straight.toml");
+    let tune = |jobs: &str, robots: &str, out: &str, extra: &[&str]| {
+        let mut args = vec![
+            "tune",
+            "--path",
+            &straight,
+            "--budget",
+            "4",
+            "--episodes",
+            "3",
+            "--seed",
+            "3",
+            "--json",
+            "--jobs",
+            jobs,
+            "--robots",
+            robots,
+            "--out",
+            out,
+        ];
+        args.extend_from_slice(extra);
+        sacpid(d, &args)
+    };
+    let rz = [
+        "--set",
+        "train.randomize.enabled=true",
+        "--set",
+        "train.randomize.command_delay_max=3",
+    ];
+    // Refused without train.randomize: exit 2, the option named, no run folder.
+    let o = tune("1", "randomized", "no", &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("train.randomize.enabled"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!d.join("no").exists());
+    // An index beside the output: the entry records the robots.
+    std::fs::create_dir(d.join("tuned")).unwrap();
+    std::fs::write(d.join("tuned/index.toml"), "# index\n").unwrap();
+    let mut with_out = rz.to_vec();
+    with_out.extend_from_slice(&["-o", "tuned/r.toml"]);
+    let a = tune("1", "randomized", "a", &with_out);
+    assert!(a.status.success(), "{}", stderr(&a));
+    let b = tune("2", "randomized", "b", &rz);
+    assert!(b.status.success(), "{}", stderr(&b));
+    let n = tune("1", "nominal", "n", &rz);
+    assert!(n.status.success(), "{}", stderr(&n));
+    let json = |o: &std::process::Output| -> serde_json::Value {
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let (va, vb, vn) = (json(&a), json(&b), json(&n));
+    assert_eq!(va["robots"], "randomized");
+    assert_eq!(vn["robots"], "nominal");
+    // The same seed gives the same search, whatever the thread count.
+    for k in ["gains", "success_rate", "x4_abs_mean"] {
+        assert_eq!(va[k], vb[k], "{k}");
+    }
+    // The drawn robots (delays up to 3 periods, other lags) track differently from the
+    // configured one.
+    assert_ne!(va["x4_abs_mean"], vn["x4_abs_mean"]);
+    let header = std::fs::read_to_string(d.join("tuned/r.toml")).unwrap();
+    assert!(
+        header.contains("every episode on its own robot from train.randomize: command delay 0-3"),
+        "{header}"
+    );
+    let index = std::fs::read_to_string(d.join("tuned/index.toml")).unwrap();
+    assert!(
+        index.contains("file = \"r.toml\"") && index.contains("robots = \"randomized\""),
+        "{index}"
+    );
+}
+
+#[test]
 fn missing_or_corrupt_model_gives_a_clear_error_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

@@ -376,6 +376,10 @@ pub(super) struct TuneCli {
     /// Worker threads (default: one per core; the result does not depend on it).
     #[arg(long, default_value_t = 0)]
     pub(super) jobs: usize,
+    /// The robots every candidate drives: the configured one, or one per episode drawn from
+    /// train.randomize (delay, lags, ICR, mecanum, b_x; needs train.randomize.enabled).
+    #[arg(long, value_parser = ["nominal", "randomized"], default_value = "nominal")]
+    pub(super) robots: String,
     #[command(flatten)]
     pub(super) cfg: ConfigArgs,
 }

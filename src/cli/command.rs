@@ -414,10 +414,15 @@ fn tune(
         output,
         allow_heldout,
         jobs,
+        robots,
         cfg,
     }: TuneCli,
 ) -> Result<Command> {
     let config = load_config(&cfg)?;
+    let robots = match robots.as_str() {
+        "randomized" => crate::tune::TuneRobots::Randomized,
+        _ => crate::tune::TuneRobots::Nominal,
+    };
     Ok(Command::Tune {
         args: crate::commands::tune::TuneArgs {
             paths: path,
@@ -429,6 +434,7 @@ fn tune(
             output,
             allow_heldout,
             jobs,
+            robots,
         },
         config,
     })

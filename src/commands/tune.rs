@@ -30,6 +30,8 @@ pub struct TuneArgs {
     pub allow_heldout: bool,
     /// Worker threads (0 = one per core).
     pub jobs: usize,
+    /// The robots the candidates drive (randomized: drawn from `train.randomize`).
+    pub robots: tune::TuneRobots,
 }
 
 fn table(all: &[Candidate], names: &[String]) -> String {
@@ -78,6 +80,12 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
     if args.budget == 0 || args.episodes == 0 {
         return Err(InputError("--budget and --episodes must be at least 1".into()).into());
     }
+    if args.robots == tune::TuneRobots::Randomized && !cfg.train.randomize.enabled {
+        return Err(InputError(
+            "--robots randomized draws the robots from train.randomize: it needs train.randomize.enabled = true (e.g. --config configs/robot.toml)".into(),
+        )
+        .into());
+    }
     let tracks = load_many(&args.paths)?;
     crate::track::refuse_heldout(&tracks, args.allow_heldout, "tune")?;
     let names: Vec<String> = tracks.iter().map(|t| t.name.clone()).collect();
@@ -89,6 +97,7 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
         seed: args.seed,
         generation: 8,
         threads: args.jobs,
+        robots: args.robots,
     };
     let bar = Progress::stderr("tune", "candidates", args.budget as u64);
     let mut seen = 0;
@@ -106,12 +115,12 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
     bar.finish();
     let best = tune::best(&all).expect("budget >= 1").clone();
     let tuned = tune::with_fixed_gains(cfg, &best.gains);
-    let text = tuned_text(&best, &names, &tuned);
+    let text = tuned_text(&best, &names, &tuned, args.robots);
     let file = dir.join("tuned.toml");
     crate::atomic::write(&file, text.as_bytes())?;
     if let Some(o) = &args.output {
         crate::atomic::write(o, text.as_bytes())?;
-        register(o, &names)?;
+        register(o, &names, args.robots)?;
     }
     let shown = args.output.clone().unwrap_or(file);
     let rows = table(&all, &names);
@@ -133,6 +142,7 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
         "x4_abs_mean": best.x4_abs_mean,
         "config": shown,
         "paths": names,
+        "robots": args.robots,
         "run_dir": dir,
     });
     if args.json {
@@ -155,10 +165,19 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
 
 /// The tuned config's text: a header (the command, what it was tuned on, the result, the
 /// gains), then the full config.
-fn tuned_text(best: &Candidate, names: &[String], tuned: &Config) -> String {
+fn tuned_text(
+    best: &Candidate,
+    names: &[String],
+    tuned: &Config,
+    robots: tune::TuneRobots,
+) -> String {
     let g = best.gains;
+    let on = match robots {
+        tune::TuneRobots::Nominal => String::new(),
+        tune::TuneRobots::Randomized => robots_line(&tuned.train.randomize),
+    };
     format!(
-        "# Fixed gains tuned by `{}`\n\
+        "# Fixed gains tuned by `{}`\n{on}\
          # on {}: success {:.1}% (worst path {:.1}%), mean |x4| {:.4}.\n\
          # main (k_mp, k_mi, k_md) = ({:.4}, {:.4}, {:.4}); aux (k_cp, k_ci, k_cd) = ({:.4}, {:.4}, {:.4}).\n\
          # Use: sacpid eval --controller pid --config <this file>\n{}",
@@ -174,6 +193,22 @@ fn tuned_text(best: &Candidate, names: &[String], tuned: &Config) -> String {
         g[4],
         g[5],
         tuned.to_toml()
+    )
+}
+
+/// The header line of a tune on randomised robots: what the robots were drawn from.
+fn robots_line(rz: &crate::config::DynamicsRandomize) -> String {
+    let b_x = rz.b_x.map_or(String::from("control.b_x"), |[lo, hi]| {
+        format!("b_x {lo}-{hi} m/s")
+    });
+    format!(
+        "# every episode on its own robot from train.randomize: command delay 0-{} periods, lag x{}-{}, ICR factor {}-{}, mecanum p = {}, {b_x}\n",
+        rz.command_delay_max,
+        rz.lag_scale[0],
+        rz.lag_scale[1],
+        rz.icr_factor[0],
+        rz.icr_factor[1],
+        rz.mecanum_prob
     )
 }
 
@@ -193,7 +228,7 @@ fn command_line() -> String {
 
 /// With `-o DIR/F.toml` where DIR holds a tuned-config index (`configs/tuned/index.toml`),
 /// record there what F was tuned on, so `compare` finds it as the baseline for those paths.
-fn register(output: &std::path::Path, paths: &[String]) -> Result<()> {
+fn register(output: &std::path::Path, paths: &[String], robots: tune::TuneRobots) -> Result<()> {
     use crate::config::tuned::{Entry, INDEX, Index};
     let (Some(dir), Some(file)) = (output.parent(), output.file_name()) else {
         return Ok(());
@@ -209,6 +244,7 @@ fn register(output: &std::path::Path, paths: &[String]) -> Result<()> {
     index.upsert(Entry {
         file: file.to_string_lossy().into_owned(),
         paths: paths.to_vec(),
+        robots,
     });
     let header: String = text
         .lines()

@@ -21,6 +21,18 @@ pub struct Entry {
     pub file: String,
     /// The path names it was tuned on, in the order `sacpid tune` loaded them.
     pub paths: Vec<String>,
+    /// The robots it was tuned on (`sacpid tune --robots`; absent: nominal). `compare` and
+    /// `eval --table1` drive the configured robot, so they take nominal entries only.
+    #[serde(default = "nominal", skip_serializing_if = "is_nominal")]
+    pub robots: crate::config::EvalRobot,
+}
+
+fn nominal() -> crate::config::EvalRobot {
+    crate::config::EvalRobot::Nominal
+}
+
+fn is_nominal(r: &crate::config::EvalRobot) -> bool {
+    *r == crate::config::EvalRobot::Nominal
 }
 
 /// `configs/tuned/index.toml`.
@@ -63,14 +75,15 @@ pub fn embedded(file: &str) -> Option<&'static str> {
         .map(|(_, t)| *t)
 }
 
-/// The shipped tuned config for exactly these training paths: (file, TOML text). Of several,
+/// The shipped tuned config for exactly these training paths, tuned on the nominal robot:
+/// (file, TOML text). Of several,
 /// the one tuned with `vision` (a model's vision settings: gains tuned under another vision
 /// are not its strongest baseline), else the first in the index.
 pub fn for_paths(paths: &[String], vision: &VisionConfig) -> Option<(String, &'static str)> {
     let matching: Vec<(String, &'static str)> = Index::shipped()
         .tuned
         .into_iter()
-        .filter(|e| e.paths == paths)
+        .filter(|e| e.paths == paths && is_nominal(&e.robots))
         .filter_map(|e| embedded(&e.file).map(|text| (format!("configs/tuned/{}", e.file), text)))
         .collect();
     let same_vision = matching
@@ -90,6 +103,7 @@ mod tests {
         let e = |p: &str| Entry {
             file: "a.toml".into(),
             paths: vec![p.into()],
+            robots: crate::config::EvalRobot::Nominal,
         };
         i.upsert(e("path1"));
         i.upsert(e("path2"));
@@ -97,5 +111,14 @@ mod tests {
         let back = Index::parse(&toml::to_string(&i).unwrap(), "x").unwrap();
         assert_eq!(back, i);
         assert!(Index::parse("[[tuned]]\nfile = 1\n", "bad.toml").is_err());
+        // A tune on randomised robots says so; a nominal one writes no `robots` key.
+        i.upsert(Entry {
+            file: "r.toml".into(),
+            paths: vec!["path1".into()],
+            robots: crate::config::EvalRobot::Randomized,
+        });
+        let text = toml::to_string(&i).unwrap();
+        assert_eq!(text.matches("robots = \"randomized\"").count(), 1, "{text}");
+        assert_eq!(Index::parse(&text, "x").unwrap(), i);
     }
 }

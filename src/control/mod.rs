@@ -35,6 +35,11 @@ impl FixedPid {
             pid: DualPid::new(cfg),
         }
     }
+
+    /// Drive at cruise speed `b_x` (m/s) from now on instead of `control.b_x`.
+    pub fn set_cruise_speed(&mut self, b_x: f64) {
+        self.pid.set_cruise_speed(b_x);
+    }
 }
 
 impl Controller for FixedPid {
