@@ -14,7 +14,7 @@
 //!
 //! With [`TuneRobots::Randomized`] each episode drives its own robot drawn from
 //! `train.randomize` (command delay, lags, ICR factor, mecanum, cruise speed; the draw of
-//! [`crate::train::sampling::draw_robot`], stream 7 counted over paths and episodes, the same
+//! [`crate::sim::dynamics::draw_robot`], stream 7 counted over paths and episodes, the same
 //! for every candidate): the fixed PID tuned for robots that differ from the simulator, the
 //! baseline a model trained with `train.randomize` is measured against on a latency ladder.
 
@@ -23,8 +23,8 @@ use crate::control::{FixedPid, Gains};
 use crate::env::Env;
 use crate::episode;
 use crate::seed::rng_for;
+use crate::sim::dynamics::draw_robot;
 use crate::track::Track;
-use crate::train::sampling::draw_robot;
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 use serde::Serialize;

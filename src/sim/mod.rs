@@ -3,6 +3,7 @@
 //! vision pipeline and the controllers never read it.
 
 pub mod appearance;
+pub mod dynamics;
 pub mod render;
 pub mod robot;
 pub mod truth;

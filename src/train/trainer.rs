@@ -14,7 +14,7 @@
 //! buffer and the counters roll back to the episode's start (a cheap clone and an undo log),
 //! and the checkpoint holds that state, so `--resume` replays the dropped episode exactly.
 
-use super::sampling::{draw_robot, failure_weights, pick_weighted};
+use super::sampling::{failure_weights, pick_weighted};
 pub use super::stats::EpisodeStats;
 use super::stats::{EpisodeAcc, Exploring};
 use crate::config::{Config, EvalRobot, Exploration, PathSampling};
@@ -29,6 +29,7 @@ use crate::sac::training::replay::{Batch, Replay};
 use crate::sac::{ACT, Decision, SacPid};
 use crate::seed::rng_for;
 use crate::sim::Status;
+use crate::sim::dynamics::draw_robot;
 use crate::track::Track;
 use anyhow::{Result, bail};
 use rand::Rng;
