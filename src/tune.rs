@@ -14,8 +14,8 @@
 //!
 //! With [`TuneRobots::Randomized`] each episode drives its own robot drawn from
 //! `train.randomize` (command delay, lags, ICR factor, mecanum, cruise speed; the draw of
-//! [`crate::sim::dynamics::draw_robot`], stream 7 counted over paths and episodes, the same
-//! for every candidate): the fixed PID tuned for robots that differ from the simulator, the
+//! [`crate::sim::dynamics::compared_robot`], counted over paths and episodes, the same for
+//! every candidate): the fixed PID tuned for robots that differ from the simulator, the
 //! baseline a model trained with `train.randomize` is measured against on a latency ladder.
 
 use crate::config::{Config, GainRange};
@@ -23,7 +23,7 @@ use crate::control::{FixedPid, Gains};
 use crate::env::Env;
 use crate::episode;
 use crate::seed::rng_for;
-use crate::sim::dynamics::draw_robot;
+use crate::sim::dynamics::compared_robot;
 use crate::track::Track;
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -115,16 +115,15 @@ pub fn evaluate(
             };
             match robots {
                 TuneRobots::Nominal => {
-                    let mut f = |m: &episode::EpisodeMetrics| on_episode(m);
-                    episode::run_seeded(&c, t.clone(), &mut ctrl, episodes, seed, 0, &mut f, None);
+                    let f = &mut on_episode;
+                    episode::run_seeded(&c, t.clone(), &mut ctrl, episodes, seed, 0, f, None);
                 }
                 TuneRobots::Randomized => {
                     let mut env = Env::new(&c, t.clone());
                     env.count_forks(true);
                     for i in 0..episodes {
                         let draw = (ti * episodes + i) as u64;
-                        let (robot, b_x) =
-                            draw_robot(&c.train.randomize, &c.robot, &mut rng_for(seed, 7, draw));
+                        let (robot, b_x) = compared_robot(&c.train.randomize, &c.robot, seed, draw);
                         env.set_robot(&robot);
                         ctrl.set_cruise_speed(b_x.unwrap_or(c.control.b_x));
                         let m = episode::run(

@@ -76,7 +76,8 @@ fn table(all: &[Candidate], names: &[String]) -> String {
     t
 }
 
-pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
+/// The options' own errors, before anything is loaded or written.
+fn check(cfg: &Config, args: &TuneArgs) -> Result<()> {
     if args.budget == 0 || args.episodes == 0 {
         return Err(InputError("--budget and --episodes must be at least 1".into()).into());
     }
@@ -86,6 +87,11 @@ pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
         )
         .into());
     }
+    Ok(())
+}
+
+pub fn run(cfg: &Config, args: &TuneArgs) -> Result<()> {
+    check(cfg, args)?;
     let tracks = load_many(&args.paths)?;
     crate::track::refuse_heldout(&tracks, args.allow_heldout, "tune")?;
     let names: Vec<String> = tracks.iter().map(|t| t.name.clone()).collect();

@@ -5,6 +5,7 @@
 //! compare.
 
 use crate::config::{DynamicsRandomize, RobotConfig, RobotModel};
+use crate::seed::rng_for;
 use rand::Rng;
 
 /// One robot from `rz` around `base`: the command delay (control periods), the lag
@@ -28,10 +29,21 @@ pub fn draw_robot(
     (robot, b_x)
 }
 
+/// The `draw`-th robot of a comparison seeded `seed` (seed stream 7): every policy or
+/// candidate compared drives the same robots (`train.eval_robot = "randomized"`,
+/// `sacpid tune --robots randomized`).
+pub fn compared_robot(
+    rz: &DynamicsRandomize,
+    base: &RobotConfig,
+    seed: u64,
+    draw: u64,
+) -> (RobotConfig, Option<f64>) {
+    draw_robot(rz, base, &mut rng_for(seed, 7, draw))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::seed::rng_for;
 
     #[test]
     fn a_drawn_robot_stays_in_its_ranges_and_repeats_with_its_seed() {

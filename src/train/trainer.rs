@@ -29,7 +29,7 @@ use crate::sac::training::replay::{Batch, Replay};
 use crate::sac::{ACT, Decision, SacPid};
 use crate::seed::rng_for;
 use crate::sim::Status;
-use crate::sim::dynamics::draw_robot;
+use crate::sim::dynamics::{compared_robot, draw_robot};
 use crate::track::Track;
 use anyhow::{Result, bail};
 use rand::Rng;
@@ -364,11 +364,8 @@ impl Trainer {
             for i in 0..episodes {
                 if randomized {
                     let n = (ti * episodes + i) as u64;
-                    let (robot, b_x) = draw_robot(
-                        &cfg.train.randomize,
-                        &cfg.robot,
-                        &mut rng_for(cfg.seed, 7, n),
-                    );
+                    let (robot, b_x) =
+                        compared_robot(&cfg.train.randomize, &cfg.robot, cfg.seed, n);
                     env.set_robot(&robot);
                     ctrl.set_cruise_speed(b_x.unwrap_or(cfg.control.b_x));
                 }
