@@ -107,35 +107,22 @@ pub fn evaluate(
         .iter()
         .enumerate()
         .map(|(ti, t)| {
+            // One environment per track, seeds `seed + i`: `episode::run_seeded`'s loop, with
+            // the robot drawn before each episode when randomised.
+            let mut env = Env::new(&c, t.clone());
+            env.count_forks(true);
             let mut ok = 0usize;
-            let mut on_episode = |m: &episode::EpisodeMetrics| {
+            for i in 0..episodes {
+                if robots == TuneRobots::Randomized {
+                    let draw = (ti * episodes + i) as u64;
+                    let (robot, b_x) = compared_robot(&c.train.randomize, &c.robot, seed, draw);
+                    env.set_robot(&robot);
+                    ctrl.set_cruise_speed(b_x.unwrap_or(c.control.b_x));
+                }
+                let m = episode::run(&mut env, &mut ctrl, seed.wrapping_add(i as u64), None, None);
                 x4 += m.x4_abs_mean;
                 n += 1;
                 ok += m.success as usize;
-            };
-            match robots {
-                TuneRobots::Nominal => {
-                    let f = &mut on_episode;
-                    episode::run_seeded(&c, t.clone(), &mut ctrl, episodes, seed, 0, f, None);
-                }
-                TuneRobots::Randomized => {
-                    let mut env = Env::new(&c, t.clone());
-                    env.count_forks(true);
-                    for i in 0..episodes {
-                        let draw = (ti * episodes + i) as u64;
-                        let (robot, b_x) = compared_robot(&c.train.randomize, &c.robot, seed, draw);
-                        env.set_robot(&robot);
-                        ctrl.set_cruise_speed(b_x.unwrap_or(c.control.b_x));
-                        let m = episode::run(
-                            &mut env,
-                            &mut ctrl,
-                            seed.wrapping_add(i as u64),
-                            None,
-                            None,
-                        );
-                        on_episode(&m);
-                    }
-                }
             }
             ok as f64 / episodes.max(1) as f64
         })

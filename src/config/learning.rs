@@ -229,9 +229,10 @@ pub struct TrainConfig {
 }
 
 /// See [`TrainConfig::eval_robot`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum EvalRobot {
+    #[default]
     Nominal,
     Randomized,
 }

@@ -23,12 +23,8 @@ pub struct Entry {
     pub paths: Vec<String>,
     /// The robots it was tuned on (`sacpid tune --robots`; absent: nominal). `compare` and
     /// `eval --table1` drive the configured robot, so they take nominal entries only.
-    #[serde(default = "nominal", skip_serializing_if = "is_nominal")]
+    #[serde(default, skip_serializing_if = "is_nominal")]
     pub robots: crate::config::EvalRobot,
-}
-
-fn nominal() -> crate::config::EvalRobot {
-    crate::config::EvalRobot::Nominal
 }
 
 fn is_nominal(r: &crate::config::EvalRobot) -> bool {
