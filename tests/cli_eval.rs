@@ -97,37 +97,18 @@ fn test_is_an_alias_of_eval() {
 #[test]
 fn the_heading_rule_completes_more_laps_where_forks_and_crossings_mislead_the_paper_rule() {
     let dir = tempfile::tempdir().unwrap();
-    let root = env!("CARGO_MANIFEST_DIR");
-    let gains = format!("{root}/configs/tuned/suite-train-circle.toml");
     let successes = |weight: &str| -> Vec<u64> {
         let set = format!("vision.heading_weight={weight}");
-        let args = [
-            "eval",
-            "--controller",
-            "pid",
-            "--config",
-            &gains,
-            "--path",
-            "fork_curve_out,shallow_crossings,wide_tape_fork",
-            "--episodes",
-            "20",
-            "--seed",
-            "1",
-            "--set",
-            &set,
-            "--json",
-            "--out",
-            &format!("w{weight}"),
-        ];
-        let o = sacpid(dir.path(), &args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        v["rows"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|r| r["successes"].as_u64().unwrap())
-            .collect()
+        let paths = "fork_curve_out,shallow_crossings,wide_tape_fork";
+        let out = format!("w{weight}");
+        pid_successes(
+            dir.path(),
+            "suite-train-circle.toml",
+            paths,
+            20,
+            &[&set],
+            &out,
+        )
     };
     let (paper, heading) = (successes("0"), successes("0.5"));
     for (p, h) in paper.iter().zip(&heading) {
@@ -138,4 +119,60 @@ fn the_heading_rule_completes_more_laps_where_forks_and_crossings_mislead_the_pa
     }
     let (p, h): (u64, u64) = (paper.iter().sum(), heading.iter().sum());
     assert!(h > p, "paper rule {paper:?}, heading rule {heading:?}");
+}
+
+/// The fixed PID with the line memory (suite-train-v5-memory) past the shallow forks of
+/// wide_tape_shallow_forks (48 mm tape, 20 and 22 degrees on straights): every lap on the
+/// main line. Before the line below a split was measured without the merging branch's pull
+/// (vision/below.rs), 7 of these 10 seeds completed (15 of 20 at seeds 1-20).
+#[test]
+fn the_line_memory_holds_the_main_line_past_shallow_forks_on_wide_tape() {
+    let dir = tempfile::tempdir().unwrap();
+    let tuned = "suite-train-v5-memory.toml";
+    let n = pid_successes(dir.path(), tuned, "wide_tape_shallow_forks", 10, &[], "run");
+    assert_eq!(n, [10]);
+}
+
+/// Successes per path of the fixed PID in `configs/tuned/{tuned}` on `paths`, `episodes`
+/// jittered episodes from seed 1 with the `set` overrides, run in `dir` into folder `out`.
+fn pid_successes(
+    dir: &std::path::Path,
+    tuned: &str,
+    paths: &str,
+    episodes: u32,
+    set: &[&str],
+    out: &str,
+) -> Vec<u64> {
+    let gains = format!("{}/configs/tuned/{tuned}", env!("CARGO_MANIFEST_DIR"));
+    let episodes = episodes.to_string();
+    let mut args = vec![
+        "eval",
+        "--controller",
+        "pid",
+        "--config",
+        &gains,
+        "--path",
+        paths,
+    ];
+    args.extend([
+        "--episodes",
+        &episodes,
+        "--seed",
+        "1",
+        "--json",
+        "--out",
+        out,
+    ]);
+    for kv in set {
+        args.extend(["--set", kv]);
+    }
+    let o = sacpid(dir, &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    v["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["successes"].as_u64().unwrap())
+        .collect()
 }

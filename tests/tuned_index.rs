@@ -56,10 +56,18 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
     .unwrap()
     .vision;
     assert!(robot.track_weight > 0.0);
-    // Today's suite/train: fourteen paths, one tune on all of them (with the line memory),
+    // Today's suite/train: fifteen paths, one tune on all of them (with the line memory),
     // the baseline for any vision on them, robot's included.
-    let suite = owned(&group_names("suite/train"));
-    assert_eq!(suite.len(), 14);
+    let all = owned(&group_names("suite/train"));
+    assert_eq!(all.len(), 15);
+    for vision in [&general, &default, &robot] {
+        assert_eq!(
+            file(&all, vision).as_deref(),
+            Some("configs/tuned/suite-train-v6-memory.toml")
+        );
+    }
+    // The fourteen paths models/robot was trained on (before wide_tape_shallow_forks joined).
+    let suite = without(&all, &["wide_tape_shallow_forks"]);
     for vision in [&general, &default, &robot] {
         assert_eq!(
             file(&suite, vision).as_deref(),

@@ -88,6 +88,11 @@ pub const SHIPPED: &[(&str, &str, &str)] = &[
         include_str!("../../paths/suite/train/wide_tape_fork.toml"),
     ),
     (
+        "wide_tape_shallow_forks",
+        "suite/train",
+        include_str!("../../paths/suite/train/wide_tape_shallow_forks.toml"),
+    ),
+    (
         "chicane_rect",
         "suite/heldout",
         include_str!("../../paths/suite/heldout/chicane_rect.toml"),

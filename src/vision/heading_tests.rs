@@ -51,6 +51,7 @@ fn the_start_is_the_run_that_heads_along_the_expected_line_not_the_nearest_one()
         weight: 0.5,
         previous: None,
         track_weight: 0.0,
+        turning: 0.0,
     };
     grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
     assert_eq!(
@@ -81,6 +82,7 @@ fn the_previous_frames_line_decides_the_start_over_the_expected_bend() {
         weight: 0.5,
         previous: None,
         track_weight: 5.0,
+        turning: 0.0,
     };
     let mut t = Trace::default();
     grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
@@ -124,6 +126,7 @@ fn a_line_below_as_wide_across_itself_as_two_tapes_is_merged() {
         weight: 0.5,
         previous: None,
         track_weight: 0.0,
+        turning: 0.0,
     };
     let cands = [(28, 31), (40, 43)];
     // Rows 39..=31 below the split, `left..=right` shifted `slope` px per row.

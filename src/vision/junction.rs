@@ -25,12 +25,13 @@
 //! - The top view follows the line the camera image traced: its distances are measured from
 //!   where that line crosses the row ([`Junctions::column`]).
 
+use super::below::{
+    Below, HEADING_ROWS, angle_deg, floor_heading, floor_width, line_below, trace_heading,
+};
 use super::binarize::Mask;
 use super::span::{Span, runs};
 
-/// Maps an image position (px, pixel centres at +0.5) to the floor in the robot frame
-/// (m, x forward, y left); `None` where the pixel sees no floor.
-pub type FloorMap<'a> = &'a dyn Fn(f64, f64) -> Option<(f64, f64)>;
+pub use super::below::FloorMap;
 
 /// Distance (m) of a floor point (robot frame, m) from the previous frame's line and that
 /// line's heading there (rad), if known.
@@ -53,17 +54,10 @@ pub const MERGED_WIDTH: f64 = 1.6;
 /// crossing merged into the bottom rows is caught; docs/vision.md).
 pub const MERGED_WIDTH_WITH_MEMORY: f64 = 1.3;
 
-/// A row of the line below a split this many times as wide on the floor as its bottom rows
-/// holds the branch as well ([`unmerged`]).
-const MERGE_WIDENING: f64 = 1.3;
-
 /// With the line memory, a start candidate whose heading is further than this from the
 /// expected arc (degrees) is judged by the arc alone (docs/vision.md: without it the memory
 /// took steep crossing bands).
 const START_MEMORY_GATE: f64 = 45.0;
-
-/// Rows a candidate is followed to measure its heading.
-const HEADING_ROWS: usize = 8;
 
 /// Expected curvature is capped at this, 1/m (a hairpin of R = 0.33 m).
 const MAX_CURVATURE: f64 = 3.0;
@@ -85,14 +79,8 @@ pub struct Junctions<'a> {
     /// Degrees of heading error a candidate's cost gains per cm its mid point lies from the
     /// previous frame's line (`vision.track_weight`; 0: no memory of the line).
     pub track_weight: f64,
-}
-
-/// The traced line below a split: its heading (rad) and end point (m) over its last up to
-/// 8 spans.
-#[derive(Clone, Copy)]
-struct Below {
-    heading: f64,
-    end: (f64, f64),
+    /// The robot's own turn, 1/m (yaw rate over forward speed, from the odometry).
+    pub turning: f64,
 }
 
 fn centre(run: (usize, usize)) -> f64 {
@@ -192,7 +180,7 @@ impl Junctions<'_> {
         below: &[Span],
         pred: f64,
     ) -> Option<(usize, usize)> {
-        let line = self.line_below(below)?;
+        let line = self.line_below(below, mask.width)?;
         let mut errs = Vec::with_capacity(cands.len());
         for &r in cands {
             errs.push((r, self.continuation_error(mask, y, r, line)?));
@@ -214,7 +202,7 @@ impl Junctions<'_> {
         below: &[Span],
     ) -> Option<(usize, usize)> {
         let line = (below.len() >= MIN_LINE_BELOW)
-            .then(|| self.line_below(below))
+            .then(|| self.line_below(below, mask.width))
             .flatten();
         match line {
             Some(line) => min_by_score(cands, |r| {
@@ -240,11 +228,16 @@ impl Junctions<'_> {
     }
 
     /// Whether the line memory is on (`vision.track_weight` > 0): it brings the near-camera
-    /// rules with it (the start rule's memory, [`unmerged`] headings,
+    /// rules with it (the start rule's memory, [`super::below::unmerged`] headings,
     /// [`MERGED_WIDTH_WITH_MEMORY`]), measured together (docs/vision.md); off, the rules are as
     /// before it.
     fn memory_on(&self) -> bool {
         self.track_weight > 0.0
+    }
+
+    /// The line below a split for the continuation rule ([`line_below`]).
+    fn line_below(&self, below: &[Span], width: usize) -> Option<Below> {
+        line_below(below, self.floor, self.memory_on(), self.turning, width)
     }
 
     fn merged_width(&self) -> f64 {
@@ -255,37 +248,12 @@ impl Junctions<'_> {
         }
     }
 
-    /// The line below a split for the continuation rule: its heading (with the memory on, of
-    /// its [`unmerged`] part).
-    fn line_below(&self, below: &[Span]) -> Option<Below> {
-        let clean = if self.memory_on() {
-            unmerged(below, self.floor)
-        } else {
-            below
-        };
-        trace_heading(clean, self.floor)
-    }
-
     /// The previous frame's line near `p` (distance m, heading rad), with the memory on.
     fn previous_at(&self, p: (f64, f64)) -> Option<(f64, f64)> {
         self.previous
             .filter(|_| self.memory_on())
             .and_then(|f| f(p))
     }
-}
-
-/// Floor width (m), across a tape of floor heading `heading` (rad), of the run from column
-/// `left` to `right` (inclusive) in row `y`.
-fn floor_width(floor: FloorMap, y: usize, left: f64, right: f64, heading: f64) -> Option<f64> {
-    let v = y as f64 + 0.5;
-    let (a, b) = (floor(left, v)?, floor(right + 1.0, v)?);
-    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    Some((dx * heading.sin() - dy * heading.cos()).abs())
-}
-
-/// |angle| in degrees, wrapped to [0, 180].
-fn angle_deg(rad: f64) -> f64 {
-    ((rad.to_degrees() + 180.0).rem_euclid(360.0) - 180.0).abs()
 }
 
 /// Heading on the floor (rad, > 0 left of straight ahead) and mid point (m) of the tape that
@@ -319,66 +287,4 @@ fn run_heading(
     }
     floor_heading(floor, (centre(run), y), (centre(cur), y - rows))
         .map(|(heading, (x0, y0), (x1, y1))| (heading, ((x0 + x1) / 2.0, (y0 + y1) / 2.0)))
-}
-
-/// The line `below` a split without the rows where the branch already merges into it: the
-/// rows from the first of two running whose floor width (across the line's heading) exceeds
-/// [`MERGE_WIDENING`] times the width of its bottom rows. Those rows' centres lie between the
-/// tapes, so a heading through them already turns toward the branch.
-fn unmerged<'s>(below: &'s [Span], floor: FloorMap) -> &'s [Span] {
-    let Some(Below { heading, .. }) = trace_heading(&below[..below.len().min(HEADING_ROWS)], floor)
-    else {
-        return below;
-    };
-    let width = |s: &Span| floor_width(floor, s.row, s.left, s.right, heading);
-    let mut base: Vec<f64> = below.iter().take(3).filter_map(width).collect();
-    if base.is_empty() {
-        return below;
-    }
-    base.sort_by(f64::total_cmp);
-    let limit = MERGE_WIDENING * base[base.len() / 2];
-    let wide: Vec<bool> = below
-        .iter()
-        .map(|s| width(s).is_some_and(|w| w > limit))
-        .collect();
-    match (1..below.len()).find(|&i| wide[i] && wide.get(i + 1).copied().unwrap_or(true)) {
-        Some(i) if i >= 3 => &below[..i],
-        _ => below,
-    }
-}
-
-/// Heading (rad) and end point (m) on the floor of the traced line's last up to 8 spans.
-fn trace_heading(spans: &[Span], floor: FloorMap) -> Option<Below> {
-    let n = spans.len();
-    if n < 3 {
-        return None;
-    }
-    let (a, b) = (&spans[n.saturating_sub(HEADING_ROWS)], &spans[n - 1]);
-    floor_heading(floor, (a.centre(), a.row), (b.centre(), b.row))
-        .map(|(heading, _, end)| Below { heading, end })
-}
-
-/// Floor heading (rad) from image position `from` to `to` (column px, row), and both floor
-/// points (m); `None` if either is off the floor.
-#[allow(clippy::type_complexity)]
-fn floor_heading(
-    floor: FloorMap,
-    from: (f64, usize),
-    to: (f64, usize),
-) -> Option<(f64, (f64, f64), (f64, f64))> {
-    let p0 = floor(from.0 + 0.5, from.1 as f64 + 0.5)?;
-    let p1 = floor(to.0 + 0.5, to.1 as f64 + 0.5)?;
-    let heading = (p1.1 - p0.1).atan2(p1.0 - p0.0);
-    heading.is_finite().then_some((heading, p0, p1))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::angle_deg;
-
-    #[test]
-    fn angles_wrap() {
-        assert!((angle_deg(-0.5f64.to_radians()) - 0.5).abs() < 1e-9);
-        assert!((angle_deg(359f64.to_radians()) - 1.0).abs() < 1e-9);
-    }
 }

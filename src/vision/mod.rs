@@ -12,6 +12,7 @@
 //! 0` the previous frame's line ([`previous`]); [`Pipeline::reset`] forgets both (the
 //! environment calls it at every episode start).
 
+mod below;
 pub mod binarize;
 pub mod fork;
 #[cfg(test)]
@@ -86,6 +87,9 @@ pub struct Pipeline {
     expected: Vec<[f64; 2]>,
     /// Time between frames, s ([`Pipeline::with_frame_period`]).
     frame_period: f64,
+    /// The robot's turn for this frame, 1/m: c_robot, the yaw rate over the forward speed
+    /// (for the heading rule's merging-branch correction, [`junction::Junctions::turning`]).
+    turning: f64,
 }
 
 impl Pipeline {
@@ -112,6 +116,7 @@ impl Pipeline {
             previous: previous::PreviousLine::with_depth(cfg.track_frames),
             expected: Vec::new(),
             frame_period: 0.1,
+            turning: 0.0,
         }
     }
 
@@ -173,6 +178,7 @@ impl Pipeline {
             self.expected.clear();
             self.expected.extend_from_slice(self.previous.points());
         }
+        self.turning = w / v.abs().max(self.cfg.min_speed_for_curvature);
         self.binarize_frame(frame);
         self.trace_image();
         let presence = self.check_presence();
@@ -186,7 +192,7 @@ impl Pipeline {
         let c_line = fitted.as_ref().map(|f| f.0);
         self.top_poly = fitted.map(|f| f.1);
         self.remember_c_line(c_line.filter(|c| c.is_finite()).unwrap_or(0.0));
-        let c_robot = w / v.abs().max(self.cfg.min_speed_for_curvature);
+        let c_robot = self.turning;
         let (state, rows) = self.state_from_trace(c_line, c_robot, v, w);
         Perception {
             state,
@@ -279,6 +285,7 @@ impl Pipeline {
             weight: self.cfg.heading_weight,
             previous: None,
             track_weight: self.cfg.track_weight,
+            turning: self.turning,
         })
     }
 
