@@ -180,3 +180,46 @@ fn the_expected_curvature_is_the_median_of_the_last_frames() {
     pipe.reset();
     assert!(pipe.c_line_history.is_empty() && pipe.last_c_line == 0.0);
 }
+
+#[test]
+fn with_the_memory_a_bridge_over_a_few_rows_of_junction_ends_by_the_start_rule() {
+    let mask = fork_passed_under_the_camera();
+    let floor = |u: f64, v: f64| Some((0.3 + (40.0 - v) * 0.01, (32.0 - u) * 0.01));
+    // Six rows below the bridge, their centres turning left 1 px per row: a crossing merged
+    // into them, not the line's heading.
+    let below: Vec<Span> = (34..=39)
+        .rev()
+        .map(|row| {
+            let dx = (39 - row) as f64;
+            Span {
+                row,
+                left: 38.0 - dx,
+                right: 43.0 - dx,
+                fitted: false,
+            }
+        })
+        .collect();
+    // Row 20: the branch (7..=10) and the straight tape (40..=43).
+    let cands = [(7, 10), (40, 43)];
+    let mut previous = super::previous::PreviousLine::with_depth(1);
+    let line: Vec<[f64; 2]> = (0..40).map(|i| [0.3 + 0.01 * i as f64, -0.10]).collect();
+    previous.remember(&line);
+    let track = |p: (f64, f64)| previous.nearest(p);
+    let j = Junctions {
+        floor: &floor,
+        curvature: 0.0,
+        column: None,
+        weight: 0.5,
+        previous: Some(&track),
+        track_weight: 0.0,
+        turning: 0.0,
+    };
+    // Without the memory, six rows are enough for a heading: the branch continues them.
+    assert_eq!(j.restart(&mask, 20, &cands, &below), Some((7, 10)));
+    // With it, they are too few: the previous frame's line decides.
+    let memory = Junctions {
+        track_weight: 5.0,
+        ..j
+    };
+    assert_eq!(memory.restart(&mask, 20, &cands, &below), Some((40, 43)));
+}

@@ -201,7 +201,7 @@ impl Junctions<'_> {
         cands: &[(usize, usize)],
         below: &[Span],
     ) -> Option<(usize, usize)> {
-        let line = (below.len() >= MIN_LINE_BELOW)
+        let line = (below.len() >= self.min_line_below_bridge())
             .then(|| self.line_below(below, mask.width))
             .flatten();
         match line {
@@ -238,6 +238,19 @@ impl Junctions<'_> {
     /// The line below a split for the continuation rule ([`line_below`]).
     fn line_below(&self, below: &[Span], width: usize) -> Option<Below> {
         line_below(below, self.floor, self.memory_on(), self.turning, width)
+    }
+
+    /// Rows of line below a bridge that its end is measured against; with fewer, it ends by
+    /// the start rule. With the line memory on, [`HEADING_ROWS`]: below that, the rows are
+    /// mostly the junction the bridge crosses (an X crossing merged into them read 39 degrees
+    /// where the line ran at 5, and the bridge ended on the crossing band), and the start
+    /// rule weighs the previous frames' line instead (docs/vision.md).
+    fn min_line_below_bridge(&self) -> usize {
+        if self.memory_on() {
+            HEADING_ROWS
+        } else {
+            MIN_LINE_BELOW
+        }
     }
 
     fn merged_width(&self) -> f64 {
