@@ -16,9 +16,11 @@
 //!   and `track_weight` per cm of distance from it, [`super::previous`]), or without one the
 //!   arc of the recent frames' c_l from the robot; distance from the image centre.
 //! - A split further up, and a bridge that several runs could end: expected is the line
-//!   below (its floor heading over its last 8 spans, without the rows where the branch
-//!   already merges into it), bent on by the recent frames' c_l (their median, so one frame
-//!   that read a branch does not turn the next toward it). Each frame decides these alone:
+//!   below (its floor heading over its last 8 spans, [`super::below`]; with the memory on,
+//!   without the rows where the branch already merges into it and without that branch's
+//!   pull), bent on by the recent frames' c_l (their median, so one frame that read a branch
+//!   does not turn the next toward it). With the memory on, a bridge over fewer than 8 rows
+//!   of line below ends by the start rule instead. Each frame decides these alone:
 //!   with the previous frames' line counted here too, a wrong sighting of a fork in a tight
 //!   bend (the line leaving the view at the side, the branch still in it) was held until the
 //!   robot took the branch (docs/vision.md).
@@ -228,9 +230,9 @@ impl Junctions<'_> {
     }
 
     /// Whether the line memory is on (`vision.track_weight` > 0): it brings the near-camera
-    /// rules with it (the start rule's memory, [`super::below::unmerged`] headings,
-    /// [`MERGED_WIDTH_WITH_MEMORY`]), measured together (docs/vision.md); off, the rules are as
-    /// before it.
+    /// rules with it (the start rule's memory, [`super::below::line_below`]'s unmerged and
+    /// unpulled headings, [`MERGED_WIDTH_WITH_MEMORY`], [`Self::min_line_below_bridge`]),
+    /// measured together (docs/vision.md); off, the rules are as before it.
     fn memory_on(&self) -> bool {
         self.track_weight > 0.0
     }
