@@ -116,6 +116,16 @@ fn degenerate_path_files_exit_2_at_once_instead_of_hanging() {
 }
 
 #[test]
+fn a_missing_path_file_exits_2_naming_it_and_the_os_error_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sacpid(dir.path(), &["show", "--path", "paths/none.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("cannot read path file paths/none.toml"), "{e}");
+    assert_eq!(e.matches("(os error 2)").count(), 1, "{e}");
+}
+
+#[test]
 fn unknown_path_name_exits_2_listing_known_names() {
     let dir = tempfile::tempdir().unwrap();
     let o = sacpid(dir.path(), &["show", "--path", "path7"]);

@@ -175,9 +175,9 @@ pub fn load_many(arg: &str) -> Result<Vec<Track>, PathError> {
         let p = Path::new(item);
         if p.is_dir() {
             let mut files: Vec<_> = std::fs::read_dir(p)
-                .map_err(|source| PathError::Io {
+                .map_err(|error| PathError::Io {
                     file: item.to_string(),
-                    source,
+                    error,
                 })?
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|f| f.extension().is_some_and(|x| x == "toml"))
@@ -241,9 +241,9 @@ impl Track {
                 known: known_list(),
             });
         }
-        let text = std::fs::read_to_string(p).map_err(|source| PathError::Io {
+        let text = std::fs::read_to_string(p).map_err(|error| PathError::Io {
             file: name_or_file.to_string(),
-            source,
+            error,
         })?;
         let stem = p
             .file_stem()

@@ -103,11 +103,9 @@ pub struct PathSpec {
 pub enum PathError {
     #[error("unknown path '{name}': known paths are {known}; or give a path to a .toml file")]
     UnknownName { name: String, known: String },
-    #[error("cannot read path file {file}: {source}")]
-    Io {
-        file: String,
-        source: std::io::Error,
-    },
+    /// Not a `source`: the message carries the OS error once (main prints the chain).
+    #[error("cannot read path file {file}: {error}")]
+    Io { file: String, error: std::io::Error },
     #[error("invalid path file {file}: {message}")]
     Syntax { file: String, message: String },
     #[error("invalid path file {file}, line {line}: {message}")]
