@@ -7,11 +7,12 @@
 # table per rung (successes per path and controller) and writes $OUT (default ladder.json).
 # Every controller runs on the nominal camera (models/robot's own config randomises it);
 # SET="--set k=v ..." adds overrides for every controller.
-# Usage: bash scripts/ladder.sh [PATHS] [EPISODES] [CONTROLLERS]   (after cargo build --release)
+# Usage: bash scripts/ladder.sh [PATHS] [EPISODES] [CONTROLLERS]   (after cargo build --release;
+#   B=path/to/sacpid runs another binary, e.g. a copy kept while the tree is rebuilt)
 #   CONTROLLERS: space-separated model names, or pid:CONFIG for a fixed PID.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-B=target/release/sacpid
+B=${B:-target/release/sacpid}
 PATHS=${1:-suite/heldout}
 N=${2:-50}
 CTRLS=${3:-"robot general pid:configs/tuned/suite-train-v4.toml"}

@@ -12,8 +12,8 @@ use super::binarize::Mask;
 use super::fork::{BoundaryKind, classify};
 use super::junction::{Junctions, MIN_LINE_BELOW};
 use super::polyfit::{Poly, fit};
-use super::span::runs;
 pub use super::span::{Span, Trace};
+use super::span::{join_fragments, runs};
 use crate::config::VisionConfig;
 
 fn boundary_normal(mask: &Mask, x: isize, y: usize, cfg: &VisionConfig) -> bool {
@@ -128,7 +128,10 @@ impl Pass<'_, '_> {
     }
 
     /// The start: the run nearest the image centre in the lowest row (of the bottom third)
-    /// with tape, pushed as the first span; returns its row. A run across the whole width is
+    /// with tape, pushed as the first span; returns its row. With the heading rule, a tape
+    /// the row broke into a piece and a sliver is one run ([`join_fragments`]): the rule
+    /// scores each run's own heading, and a sliver started on traced the tape above it only
+    /// through the piece, so that the presence check, rejecting it, erased the tape too. A run across the whole width is
     /// a crossing under the camera, not the line: its ends are the image borders, and a
     /// boundary fit through them points anywhere.
     fn start(&self, trace: &mut Trace, rs: &mut Vec<(usize, usize)>) -> Option<usize> {
@@ -138,6 +141,9 @@ impl Pass<'_, '_> {
         while y > h - h / 3 {
             y -= 1;
             runs(self.mask, y, rs);
+            if self.junctions.is_some() {
+                join_fragments(self.mask, y, rs);
+            }
             let cands = rs.iter().filter(|r| !(r.0 == 0 && r.1 == w - 1));
             let run = match self.junctions {
                 Some(j) => j.start(self.mask, y, &cands.copied().collect::<Vec<_>>()),
@@ -412,6 +418,40 @@ mod tests {
         for s in &t.spans {
             assert!((s.centre() - 19.5).abs() < 0.51, "{s:?}");
         }
+    }
+
+    #[test]
+    fn with_the_heading_rule_a_tape_broken_in_the_bottom_row_starts_whole() {
+        // Tape at columns 20..=29; the sensor's last row breaks it into a piece and a sliver.
+        let m = mask_from(40, 30, |x, y| {
+            (20..=29).contains(&x) && !(y == 29 && x == 27)
+        });
+        let floor = |u: f64, v: f64| Some((0.3 + (30.0 - v) * 0.01, (20.0 - u) * 0.01));
+        let j = Junctions {
+            floor: &floor,
+            curvature: 0.0,
+            column: None,
+            weight: 0.5,
+            previous: None,
+            track_weight: 0.0,
+            turning: 0.0,
+        };
+        let mut t = Trace::default();
+        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new(), None);
+        assert_eq!(
+            (t.spans[0].left, t.spans[0].right),
+            (20.0, 26.0),
+            "the paper's rule"
+        );
+        grow(
+            &m,
+            &VisionConfig::default(),
+            &mut t,
+            &mut Vec::new(),
+            Some(&j),
+        );
+        assert_eq!((t.spans[0].left, t.spans[0].right), (20.0, 29.0));
+        assert_eq!(t.spans.len(), 30);
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! The row-level pieces of a traced line, shared by region growing ([`super::region`]) and the
 //! junction heading rule ([`super::junction`]): a [`Span`] of tape in one row, the grown
-//! [`Trace`], and [`runs`], the maximal tape runs of a mask row.
+//! [`Trace`], [`runs`], the maximal tape runs of a mask row, and [`join_fragments`], which
+//! makes one run of a tape a camera's last row broke in two.
 
 use super::binarize::Mask;
 
@@ -73,6 +74,48 @@ pub fn runs(mask: &Mask, y: usize, out: &mut Vec<(usize, usize)>) {
     }
 }
 
+/// Runs of the start row `y` at most this many px apart that one run of the row above joins
+/// are one tape broken by the sensor's edge row or noise, not two tapes.
+const FRAGMENT_GAP: usize = 3;
+
+/// Joins the runs `rs` of row `y` that are pieces of one tape: at most [`FRAGMENT_GAP`] px
+/// apart, one at most half as wide as the other, and both overlapped by the same run of the
+/// row above. A real camera's last row is
+/// often lighter or noisier than the rest (r2d2's frames), and breaks the tape there into a
+/// piece and a sliver; started on the sliver, the line never held the tape above it.
+pub fn join_fragments(mask: &Mask, y: usize, rs: &mut Vec<(usize, usize)>) {
+    if y == 0 || rs.len() < 2 {
+        return;
+    }
+    let mut above = Vec::new();
+    runs(mask, y - 1, &mut above);
+    let one_above = |a: (usize, usize), b: (usize, usize)| {
+        above
+            .iter()
+            .any(|&(l, r)| l <= a.1 && r >= a.0 && l <= b.1 && r >= b.0)
+    };
+    // Two tapes meeting (an X crossing right above the bottom row) are two runs of about the
+    // same width; a broken tape is a piece and a sliver.
+    let sliver = |a: (usize, usize), b: (usize, usize)| {
+        let (wa, wb) = (a.1 - a.0 + 1, b.1 - b.0 + 1);
+        2 * wa.min(wb) <= wa.max(wb)
+    };
+    let mut joined: Vec<(usize, usize)> = Vec::with_capacity(rs.len());
+    for &run in rs.iter() {
+        match joined.last_mut() {
+            Some(last)
+                if run.0 - last.1 - 1 <= FRAGMENT_GAP
+                    && sliver(*last, run)
+                    && one_above(*last, run) =>
+            {
+                last.1 = run.1;
+            }
+            _ => joined.push(run),
+        }
+    }
+    *rs = joined;
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -90,5 +133,42 @@ mod tests {
         assert_eq!(out, vec![(0, 1), (4, 4), (6, 7)]);
         let s = Span::seen(3, (4, 6));
         assert_eq!((s.centre(), s.width(), s.fitted), (5.0, 3.0, false));
+    }
+
+    #[test]
+    fn only_a_sliver_joined_from_above_is_one_tape_with_its_piece() {
+        // Row 1: the runs; row 0 above them.
+        let joined = |bottom: &[(usize, usize)], above: &[(usize, usize)]| {
+            let m = Mask {
+                width: 40,
+                height: 2,
+                data: (0..2)
+                    .flat_map(|y| (0..40).map(move |x| (x, y)))
+                    .map(|(x, y)| {
+                        let rs = if y == 1 { bottom } else { above };
+                        rs.iter().any(|&(l, r)| (l..=r).contains(&x)) as u8
+                    })
+                    .collect(),
+                threshold: Some(100),
+            };
+            let mut rs = bottom.to_vec();
+            join_fragments(&m, 1, &mut rs);
+            rs
+        };
+        assert_eq!(joined(&[(10, 19), (22, 24)], &[(10, 24)]), vec![(10, 24)]);
+        // Two tapes of a width meeting above (an X right above the bottom row) stay two.
+        assert_eq!(
+            joined(&[(10, 15), (18, 23)], &[(10, 23)]),
+            vec![(10, 15), (18, 23)]
+        );
+        // Too far apart, or not joined above.
+        assert_eq!(
+            joined(&[(10, 19), (24, 25)], &[(10, 25)]),
+            vec![(10, 19), (24, 25)]
+        );
+        assert_eq!(
+            joined(&[(10, 19), (22, 24)], &[(10, 19), (22, 24)]),
+            vec![(10, 19), (22, 24)]
+        );
     }
 }
