@@ -87,33 +87,28 @@ pub fn join_fragments(mask: &Mask, y: usize, rs: &mut Vec<(usize, usize)>) {
     if y == 0 || rs.len() < 2 {
         return;
     }
-    let mut above = Vec::new();
-    runs(mask, y - 1, &mut above);
-    let one_above = |a: (usize, usize), b: (usize, usize)| {
-        above
-            .iter()
-            .any(|&(l, r)| l <= a.1 && r >= a.0 && l <= b.1 && r >= b.0)
-    };
+    // One run of the row above overlaps both `a` and `b` (a left of `b`) exactly when that
+    // row is tape from `a`'s right end to `b`'s left end.
+    let above = &mask.data[(y - 1) * mask.width..y * mask.width];
+    let one_above = |a: (usize, usize), b: (usize, usize)| above[a.1..=b.0].iter().all(|&p| p == 1);
     // Two tapes meeting (an X crossing right above the bottom row) are two runs of about the
     // same width; a broken tape is a piece and a sliver.
     let sliver = |a: (usize, usize), b: (usize, usize)| {
         let (wa, wb) = (a.1 - a.0 + 1, b.1 - b.0 + 1);
         2 * wa.min(wb) <= wa.max(wb)
     };
-    let mut joined: Vec<(usize, usize)> = Vec::with_capacity(rs.len());
-    for &run in rs.iter() {
-        match joined.last_mut() {
-            Some(last)
-                if run.0 - last.1 - 1 <= FRAGMENT_GAP
-                    && sliver(*last, run)
-                    && one_above(*last, run) =>
-            {
-                last.1 = run.1;
-            }
-            _ => joined.push(run),
+    // In place: `kept` runs so far, the last of them open to a join.
+    let mut kept = 1;
+    for i in 1..rs.len() {
+        let (last, run) = (rs[kept - 1], rs[i]);
+        if run.0 - last.1 - 1 <= FRAGMENT_GAP && sliver(last, run) && one_above(last, run) {
+            rs[kept - 1].1 = run.1;
+        } else {
+            rs[kept] = run;
+            kept += 1;
         }
     }
-    *rs = joined;
+    rs.truncate(kept);
 }
 
 #[cfg(test)]
