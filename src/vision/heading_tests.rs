@@ -7,6 +7,19 @@ use super::region::grow;
 use super::span::{Span, Trace};
 use crate::config::VisionConfig;
 
+/// The heading rule at weight 0.5 on `floor`, expecting a straight line, no memory.
+fn rule<'a>(floor: FloorMap<'a>) -> Junctions<'a> {
+    Junctions {
+        floor,
+        curvature: 0.0,
+        column: None,
+        weight: 0.5,
+        previous: None,
+        track_weight: 0.0,
+        turning: 0.0,
+    }
+}
+
 /// 64 x 40 mask: a straight line at columns 40..=43 and, nearer the centre at the bottom,
 /// a branch leaving at 45 degrees (one column per row to the left).
 fn fork_passed_under_the_camera() -> Mask {
@@ -44,15 +57,7 @@ fn the_start_is_the_run_that_heads_along_the_expected_line_not_the_nearest_one()
         27.5,
         "the paper's rule: nearest the centre"
     );
-    let j = Junctions {
-        floor: &floor,
-        curvature: 0.0,
-        column: None,
-        weight: 0.5,
-        previous: None,
-        track_weight: 0.0,
-        turning: 0.0,
-    };
+    let j = rule(&floor);
     grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
     assert_eq!(
         t.spans[0].centre(),
@@ -119,15 +124,7 @@ fn a_line_below_as_wide_across_itself_as_two_tapes_is_merged() {
         threshold: Some(100),
     };
     let floor = |u: f64, v: f64| Some((0.3 + (40.0 - v) * 0.01, (32.0 - u) * 0.01));
-    let j = Junctions {
-        floor: &floor,
-        curvature: 0.0,
-        column: None,
-        weight: 0.5,
-        previous: None,
-        track_weight: 0.0,
-        turning: 0.0,
-    };
+    let j = rule(&floor);
     let cands = [(28, 31), (40, 43)];
     // Rows 39..=31 below the split, `left..=right` shifted `slope` px per row.
     let below = |left: f64, right: f64, slope: f64| -> Vec<Span> {
@@ -222,4 +219,30 @@ fn with_the_memory_a_bridge_over_a_few_rows_of_junction_ends_by_the_start_rule()
         ..j
     };
     assert_eq!(memory.restart(&mask, 20, &cands, &below), Some((40, 43)));
+}
+
+#[test]
+fn with_the_heading_rule_a_tape_broken_in_the_bottom_row_starts_whole() {
+    // Tape at columns 20..=29 of a 40 x 30 mask; the sensor's last row breaks it into a
+    // piece and a sliver (column 27 is floor in row 29).
+    let (w, h) = (40, 30);
+    let data = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| ((20..=29).contains(&x) && !(y == 29 && x == 27)) as u8)
+        .collect();
+    let mask = Mask {
+        width: w,
+        height: h,
+        data,
+        threshold: Some(100),
+    };
+    let floor = |u: f64, v: f64| Some((0.3 + (30.0 - v) * 0.01, (20.0 - u) * 0.01));
+    let cfg = VisionConfig::default();
+    let mut t = Trace::default();
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), None);
+    let start = |t: &Trace| (t.spans[0].left, t.spans[0].right);
+    assert_eq!(start(&t), (20.0, 26.0), "the paper's rule");
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&rule(&floor)));
+    assert_eq!(start(&t), (20.0, 29.0));
+    assert_eq!(t.spans.len(), 30);
 }

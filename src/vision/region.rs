@@ -421,40 +421,6 @@ mod tests {
     }
 
     #[test]
-    fn with_the_heading_rule_a_tape_broken_in_the_bottom_row_starts_whole() {
-        // Tape at columns 20..=29; the sensor's last row breaks it into a piece and a sliver.
-        let m = mask_from(40, 30, |x, y| {
-            (20..=29).contains(&x) && !(y == 29 && x == 27)
-        });
-        let floor = |u: f64, v: f64| Some((0.3 + (30.0 - v) * 0.01, (20.0 - u) * 0.01));
-        let j = Junctions {
-            floor: &floor,
-            curvature: 0.0,
-            column: None,
-            weight: 0.5,
-            previous: None,
-            track_weight: 0.0,
-            turning: 0.0,
-        };
-        let mut t = Trace::default();
-        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new(), None);
-        assert_eq!(
-            (t.spans[0].left, t.spans[0].right),
-            (20.0, 26.0),
-            "the paper's rule"
-        );
-        grow(
-            &m,
-            &VisionConfig::default(),
-            &mut t,
-            &mut Vec::new(),
-            Some(&j),
-        );
-        assert_eq!((t.spans[0].left, t.spans[0].right), (20.0, 29.0));
-        assert_eq!(t.spans.len(), 30);
-    }
-
-    #[test]
     fn no_tape_gives_an_empty_trace() {
         let m = mask_from(40, 30, |_, _| false);
         let mut t = Trace::default();
