@@ -125,7 +125,7 @@ pub fn floor_width(floor: FloorMap, y: usize, left: f64, right: f64, heading: f6
 }
 
 /// An angle in degrees, wrapped to [-180, 180).
-fn signed_deg(rad: f64) -> f64 {
+pub fn signed_deg(rad: f64) -> f64 {
     (rad.to_degrees() + 180.0).rem_euclid(360.0) - 180.0
 }
 

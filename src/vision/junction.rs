@@ -28,7 +28,8 @@
 //!   where that line crosses the row ([`Junctions::column`]).
 
 use super::below::{
-    Below, HEADING_ROWS, angle_deg, floor_heading, floor_width, line_below, trace_heading,
+    Below, HEADING_ROWS, angle_deg, floor_heading, floor_width, line_below, signed_deg,
+    trace_heading,
 };
 use super::binarize::Mask;
 use super::span::{Span, runs};
@@ -215,7 +216,9 @@ impl Junctions<'_> {
     }
 
     /// How far (degrees) the heading of the tape starting with `run` in row `y` is from where
-    /// the line below (its heading and end point) runs on with the expected curvature.
+    /// the line below (its heading and end point) runs on with the expected curvature. With
+    /// the line memory on, a run that leaves the view at the image's side is judged by
+    /// [`Self::leaving_side_error`].
     fn continuation_error(
         &self,
         mask: &Mask,
@@ -223,10 +226,54 @@ impl Junctions<'_> {
         run: (usize, usize),
         below: Below,
     ) -> Option<f64> {
-        let (heading, mid) = run_heading(mask, y, run, self.floor)?;
-        let dist = (mid.0 - below.end.0).hypot(mid.1 - below.end.1);
+        let Some((heading, mid)) = run_heading(mask, y, run, self.floor) else {
+            return self
+                .memory_on()
+                .then(|| self.leaving_side_error(mask, y, run, below))
+                .flatten();
+        };
+        Some(angle_deg(heading - self.expected_heading(below, mid)))
+    }
+
+    /// The heading (rad) the line below runs on with at floor point `p` (m): its own, bent
+    /// by the expected curvature over the distance from its end.
+    fn expected_heading(&self, below: Below, p: (f64, f64)) -> f64 {
+        let dist = (p.0 - below.end.0).hypot(p.1 - below.end.1);
         let k = self.curvature.clamp(-MAX_CURVATURE, MAX_CURVATURE);
-        Some(angle_deg(heading - (below.heading + k * dist)))
+        below.heading + k * dist
+    }
+
+    /// The continuation error (degrees) of a `run` in row `y` at the image's side that
+    /// cannot be followed up for 2 rows: the tape leaves the view there, so it heads at least
+    /// as far toward that side as the image's edge itself runs on the floor (from row `y` up
+    /// [`HEADING_ROWS`] rows). Its error is how far the expected heading falls short of the
+    /// edge's, 0 where the line is expected to leave that way. A line bending out of the
+    /// view at the side, past a fork whose branch stays in it, had no heading before, and
+    /// lost every such split to the branch (docs/vision.md). `None` for a run at neither side
+    /// or both.
+    fn leaving_side_error(
+        &self,
+        mask: &Mask,
+        y: usize,
+        run: (usize, usize),
+        below: Below,
+    ) -> Option<f64> {
+        let (left, right) = (run.0 == 0, run.1 + 1 == mask.width);
+        let top = y.saturating_sub(HEADING_ROWS);
+        if left == right || top == y {
+            return None;
+        }
+        let u = if left { -0.5 } else { mask.width as f64 - 0.5 };
+        let (edge, _, _) = floor_heading(self.floor, (u, y), (u, top))?;
+        let mid = (self.floor)(centre(run) + 0.5, y as f64 + 0.5)?;
+        let expected = self.expected_heading(below, mid);
+        // > 0 left of straight ahead: the left edge's tape heads left of the edge.
+        let short = if left {
+            edge - expected
+        } else {
+            expected - edge
+        };
+        Some(signed_deg(short).max(0.0))
     }
 
     /// Whether the line memory is on (`vision.track_weight` > 0): it brings the near-camera
@@ -302,4 +349,62 @@ fn run_heading(
     }
     floor_heading(floor, (centre(run), y), (centre(cur), y - rows))
         .map(|(heading, (x0, y0), (x1, y1))| (heading, ((x0 + x1) / 2.0, (y0 + y1) / 2.0)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 64 x 40 mask: a run at the left side in row 20 that leaves the view there (nothing
+    /// above it), and a branch straight up the image at columns 30..=33 from row 20.
+    fn side_and_branch() -> Mask {
+        let (w, h) = (64, 40);
+        let data = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| ((y == 20 && x <= 2) || (y <= 20 && (30..=33).contains(&x))) as u8)
+            .collect();
+        Mask {
+            width: w,
+            height: h,
+            data,
+            threshold: Some(100),
+        }
+    }
+
+    #[test]
+    fn a_line_leaving_the_view_at_the_side_is_judged_by_the_edge_it_leaves_through() {
+        let mask = side_and_branch();
+        // A perspective-like floor: 1 cm rows, lateral scale growing with distance, so the
+        // image's left edge runs 47 degrees left of straight ahead.
+        let floor = |u: f64, v: f64| {
+            let x = 0.3 + (40.0 - v) * 0.01;
+            Some((x, (32.0 - u) * 0.01 * x / 0.3))
+        };
+        let j = |track_weight| Junctions {
+            floor: &floor,
+            curvature: 0.0,
+            column: None,
+            weight: 0.5,
+            previous: None,
+            track_weight,
+            turning: 0.0,
+        };
+        let end = floor(31.5, 21.5).unwrap();
+        let (side, branch) = ((0, 2), (30, 33));
+        let below = |deg: f64| Below {
+            heading: deg.to_radians(),
+            end,
+        };
+        let err = |j: &Junctions, run, deg| j.continuation_error(&mask, 20, run, below(deg));
+        // The line below bends left past the edge's 47 degrees: leaving there is expected.
+        let memory = j(5.0);
+        assert_eq!(err(&memory, side, 60.0), Some(0.0));
+        assert!(err(&memory, branch, 60.0).unwrap() > 55.0);
+        // Straight below: the side run is 47 degrees off, the branch runs on.
+        let e = err(&memory, side, 0.0).unwrap();
+        assert!((e - 46.8).abs() < 1.0, "{e}");
+        assert!(err(&memory, branch, 0.0).unwrap() < 2.0);
+        // Without the line memory the side run has no heading, as before.
+        assert_eq!(err(&j(0.0), side, 60.0), None);
+    }
 }
