@@ -20,7 +20,10 @@
 //!   without the rows where the branch already merges into it and without that branch's
 //!   pull), bent on by the recent frames' c_l (their median, so one frame that read a branch
 //!   does not turn the next toward it). With the memory on, a bridge over fewer than 8 rows
-//!   of line below ends by the start rule instead. Each frame decides these alone:
+//!   of line below ends by the start rule instead, and so does a split or bridge whose line
+//!   below the remembered line crosses steeply ([`Junctions::contradicts_memory`]); a run
+//!   leaving the view at the image's side is judged by the edge it leaves through
+//!   ([`Junctions::leaving_side_error`]). Each frame decides these alone:
 //!   with the previous frames' line counted here too, a wrong sighting of a fork in a tight
 //!   bend (the line leaving the view at the side, the branch still in it) was held until the
 //!   robot took the branch (docs/vision.md).
@@ -61,6 +64,14 @@ pub const MERGED_WIDTH_WITH_MEMORY: f64 = 1.3;
 /// expected arc (degrees) is judged by the arc alone (docs/vision.md: without it the memory
 /// took steep crossing bands).
 const START_MEMORY_GATE: f64 = 45.0;
+
+/// With the line memory, a line below a split whose heading is further than this (degrees)
+/// from the remembered line's where it ends is a junction merged into the rows below, not
+/// the line ([`Junctions::contradicts_memory`]).
+const MEMORY_DISAGREEMENT: f64 = 30.0;
+
+/// The remembered line must pass this close (m) to the line below's end to judge it.
+const MEMORY_NEAR: f64 = 0.05;
 
 /// Expected curvature is capped at this, 1/m (a hairpin of R = 0.33 m).
 const MAX_CURVATURE: f64 = 3.0;
@@ -152,6 +163,12 @@ impl Junctions<'_> {
         cands: &[(usize, usize)],
         below: &[Span],
     ) -> bool {
+        if self
+            .line_below(below, mask.width)
+            .is_some_and(|l| self.contradicts_memory(&l))
+        {
+            return true;
+        }
         // The blob's heading over its first rows (the rows the bottom span belongs to).
         let Some(Below { heading, .. }) =
             trace_heading(&below[..below.len().min(HEADING_ROWS)], self.floor)
@@ -206,7 +223,8 @@ impl Junctions<'_> {
     ) -> Option<(usize, usize)> {
         let line = (below.len() >= self.min_line_below_bridge())
             .then(|| self.line_below(below, mask.width))
-            .flatten();
+            .flatten()
+            .filter(|l| !self.contradicts_memory(l));
         match line {
             Some(line) => min_by_score(cands, |r| {
                 self.continuation_error(mask, y, r, line).unwrap_or(180.0)
@@ -310,6 +328,18 @@ impl Junctions<'_> {
         }
     }
 
+    /// Whether the line memory says the line `below` a split is not the line: the
+    /// remembered line passes within [`MEMORY_NEAR`] of its end, heading more than
+    /// [`MEMORY_DISAGREEMENT`] degrees from it. An X crossing whose vertex has reached the
+    /// bottom rows makes those rows one blob that reads the crossing band's heading (51
+    /// degrees where the line ran at 0 on eight_crossings), and the continuation rule
+    /// measured against it took the band (docs/vision.md).
+    fn contradicts_memory(&self, below: &Below) -> bool {
+        self.previous_at(below.end).is_some_and(|(d, h)| {
+            d < MEMORY_NEAR && angle_deg(below.heading - h) > MEMORY_DISAGREEMENT
+        })
+    }
+
     /// The previous frame's line near `p` (distance m, heading rad), with the memory on.
     fn previous_at(&self, p: (f64, f64)) -> Option<(f64, f64)> {
         self.previous
@@ -352,59 +382,5 @@ fn run_heading(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// 64 x 40 mask: a run at the left side in row 20 that leaves the view there (nothing
-    /// above it), and a branch straight up the image at columns 30..=33 from row 20.
-    fn side_and_branch() -> Mask {
-        let (w, h) = (64, 40);
-        let data = (0..h)
-            .flat_map(|y| (0..w).map(move |x| (x, y)))
-            .map(|(x, y)| ((y == 20 && x <= 2) || (y <= 20 && (30..=33).contains(&x))) as u8)
-            .collect();
-        Mask {
-            width: w,
-            height: h,
-            data,
-            threshold: Some(100),
-        }
-    }
-
-    #[test]
-    fn a_line_leaving_the_view_at_the_side_is_judged_by_the_edge_it_leaves_through() {
-        let mask = side_and_branch();
-        // A perspective-like floor: 1 cm rows, lateral scale growing with distance, so the
-        // image's left edge runs 47 degrees left of straight ahead.
-        let floor = |u: f64, v: f64| {
-            let x = 0.3 + (40.0 - v) * 0.01;
-            Some((x, (32.0 - u) * 0.01 * x / 0.3))
-        };
-        let j = |track_weight| Junctions {
-            floor: &floor,
-            curvature: 0.0,
-            column: None,
-            weight: 0.5,
-            previous: None,
-            track_weight,
-            turning: 0.0,
-        };
-        let end = floor(31.5, 21.5).unwrap();
-        let (side, branch) = ((0, 2), (30, 33));
-        let below = |deg: f64| Below {
-            heading: deg.to_radians(),
-            end,
-        };
-        let err = |j: &Junctions, run, deg| j.continuation_error(&mask, 20, run, below(deg));
-        // The line below bends left past the edge's 47 degrees: leaving there is expected.
-        let memory = j(5.0);
-        assert_eq!(err(&memory, side, 60.0), Some(0.0));
-        assert!(err(&memory, branch, 60.0).unwrap() > 55.0);
-        // Straight below: the side run is 47 degrees off, the branch runs on.
-        let e = err(&memory, side, 0.0).unwrap();
-        assert!((e - 46.8).abs() < 1.0, "{e}");
-        assert!(err(&memory, branch, 0.0).unwrap() < 2.0);
-        // Without the line memory the side run has no heading, as before.
-        assert_eq!(err(&j(0.0), side, 60.0), None);
-    }
-}
+#[path = "junction_tests.rs"]
+mod tests;
