@@ -206,12 +206,15 @@ impl Pipeline {
     /// Step 2b: is the traced region tape ([`presence`])? A region that is not is taken out
     /// of the mask and the line grown again from what is left (a vignette's corner or a
     /// crossing band nearer the centre than the line), at most twice; after that the line is
-    /// lost. Returns the verdict on the region finally traced.
+    /// lost. The first region rejected as too wide or of too little contrast is split by its
+    /// own grey levels instead, where they split clearly ([`presence::split_dark`]: tape
+    /// inside a shadow). Returns the verdict on the region finally traced.
     fn check_presence(&mut self) -> Option<presence::Verdict> {
         if !self.cfg.presence.enabled || self.trace.spans.is_empty() {
             return None;
         }
         let mut verdict = None;
+        let mut split = false;
         for attempt in 0..3 {
             if self.trace.spans.is_empty() {
                 break;
@@ -227,7 +230,14 @@ impl Pipeline {
             if v.is_tape() {
                 return verdict;
             }
-            presence::erase(&mut self.mask, &self.trace);
+            let splittable = matches!(
+                v.rejected,
+                Some(presence::Rejection::Width | presence::Rejection::LowContrast)
+            );
+            if !(splittable && !split && presence::split_dark(&g, &mut self.mask, &self.trace)) {
+                presence::erase(&mut self.mask, &self.trace);
+            }
+            split |= splittable;
             self.trace.clear();
             self.trace_floor.clear();
             if attempt < 2 {

@@ -322,6 +322,44 @@ pub fn erase(mask: &mut Mask, trace: &Trace) {
     }
 }
 
+/// A rejected region whose own pixels split this clearly in two (the darker class's mean at
+/// most this fraction of the lighter's) holds something darker inside it: tape inside a
+/// shadow, the shadow having joined the floor under it to the tape's region.
+const SPLIT_DARK_RATIO: f64 = 0.6;
+
+/// Split the region of `trace` in `mask` by its own grey levels (`g`, Otsu's threshold over
+/// its pixels): where they form a clearly darker class ([`SPLIT_DARK_RATIO`]), only that
+/// class stays in the mask. A shadow over the floor binarises with the tape as one dark
+/// region, wider than tape and of low contrast; erased whole, it took the tape with it.
+/// Returns false (the mask untouched) where the region does not split.
+pub fn split_dark(g: &Grey, mask: &mut Mask, trace: &Trace) -> bool {
+    let runs: Vec<Span> = trace
+        .spans
+        .iter()
+        .filter_map(|s| run_through(mask, s))
+        .collect();
+    let mut hist = [0u32; 256];
+    for r in &runs {
+        let row = r.row * mask.width;
+        for &v in &g.data[row + r.left as usize..=row + r.right as usize] {
+            hist[v as usize] += 1;
+        }
+    }
+    let Some((t, dark, light)) = super::binarize::otsu(&hist) else {
+        return false;
+    };
+    if dark > SPLIT_DARK_RATIO * light {
+        return false;
+    }
+    for r in &runs {
+        let row = r.row * mask.width;
+        for x in r.left as usize..=r.right as usize {
+            mask.data[row + x] = (g.data[row + x] < t) as u8;
+        }
+    }
+    true
+}
+
 /// Judge the region of `trace` in `mask` (see the module docs).
 pub fn judge(
     g: &Grey,

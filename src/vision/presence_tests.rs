@@ -1,6 +1,6 @@
 //! Unit tests of the line-presence check ([`super::presence`]) on generated cases: tape,
 //! tape at the frame edge, a faint region, a shadow-edge band, a vignette ramp, ragged edges,
-//! a half-frame dark region, a one-row stub.
+//! a half-frame dark region, a one-row stub, tape inside a shadow.
 use super::binarize::Mask;
 use super::presence::*;
 use super::span::{Span, Trace};
@@ -134,4 +134,53 @@ fn a_one_row_stub_is_too_short() {
     let data = image(|x, _| if (60..64).contains(&x) { 40 } else { 200 });
     let v = verdict(&data, 120, &spans(71..72, |_| (60.0, 63.0)));
     assert_eq!(v.rejected, Some(Rejection::TooShort), "{v:?}");
+}
+
+#[test]
+fn tape_inside_a_shadow_is_split_out_of_it_and_a_bare_shadow_is_not() {
+    // A shadow over the left half (floor 90, light floor 200) with tape at 30..=33 (25).
+    let data = image(|x, _| match x {
+        30..=33 => 25,
+        0..=63 => 90 + (x % 3) as u8,
+        _ => 200,
+    });
+    let mut mask = Mask {
+        width: 128,
+        height: 72,
+        data: data.iter().map(|&g| u8::from(g < 150)).collect(),
+        threshold: Some(150),
+    };
+    let g = Grey {
+        data: &data,
+        width: 128,
+        height: 72,
+        content: (0, 127),
+    };
+    // The traced region is the whole shadow: rejected, and split down to the tape.
+    let shadow = spans(20..72, |_| (0.0, 63.0));
+    let v = verdict(&data, 150, &shadow);
+    assert!(!v.is_tape(), "{v:?}");
+    assert!(split_dark(&g, &mut mask, &shadow));
+    for y in 20..72 {
+        let row = &mask.data[y * 128..(y + 1) * 128];
+        let kept: Vec<usize> = (0..64).filter(|&x| row[x] == 1).collect();
+        assert_eq!(kept, vec![30, 31, 32, 33], "row {y}");
+    }
+    // A shadow with no tape in it does not split (its grey levels are one class).
+    let bare = image(|x, _| if x < 64 { 90 + (x % 3) as u8 } else { 200 });
+    let mut mask = Mask {
+        width: 128,
+        height: 72,
+        data: bare.iter().map(|&g| u8::from(g < 150)).collect(),
+        threshold: Some(150),
+    };
+    let g = Grey {
+        data: &bare,
+        width: 128,
+        height: 72,
+        content: (0, 127),
+    };
+    let before = mask.data.clone();
+    assert!(!split_dark(&g, &mut mask, &shadow));
+    assert_eq!(mask.data, before);
 }
