@@ -17,6 +17,7 @@ fn rule<'a>(floor: FloorMap<'a>) -> Junctions<'a> {
         previous: None,
         track_weight: 0.0,
         turning: 0.0,
+        sides: None,
     }
 }
 
@@ -88,6 +89,7 @@ fn the_previous_frames_line_decides_the_start_over_the_expected_bend() {
         previous: None,
         track_weight: 5.0,
         turning: 0.0,
+        sides: None,
     };
     let mut t = Trace::default();
     grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
@@ -210,6 +212,7 @@ fn with_the_memory_a_bridge_over_a_few_rows_of_junction_ends_by_the_start_rule()
         previous: Some(&track),
         track_weight: 0.0,
         turning: 0.0,
+        sides: None,
     };
     // Without the memory, six rows are enough for a heading: the branch continues them.
     assert_eq!(j.restart(&mask, 20, &cands, &below), Some((7, 10)));

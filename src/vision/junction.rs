@@ -95,6 +95,9 @@ pub struct Junctions<'a> {
     pub track_weight: f64,
     /// The robot's own turn, 1/m (yaw rate over forward speed, from the odometry).
     pub turning: f64,
+    /// First and last column (px) of the camera's image in the mask where it does not fill
+    /// the width (a 4:3 frame padded at the sides); None: the whole width.
+    pub sides: Option<(usize, usize)>,
 }
 
 fn centre(run: (usize, usize)) -> f64 {
@@ -261,7 +264,7 @@ impl Junctions<'_> {
         below.heading + k * dist
     }
 
-    /// The continuation error (degrees) of a `run` in row `y` at the image's side that
+    /// The continuation error (degrees) of a `run` in row `y` at the image's side ([`Self::sides`]) that
     /// cannot be followed up for 2 rows: the tape leaves the view there, so it heads at least
     /// as far toward that side as the image's edge itself runs on the floor (from row `y` up
     /// [`HEADING_ROWS`] rows). Its error is how far the expected heading falls short of the
@@ -276,12 +279,17 @@ impl Junctions<'_> {
         run: (usize, usize),
         below: Below,
     ) -> Option<f64> {
-        let (left, right) = (run.0 == 0, run.1 + 1 == mask.width);
+        let (lo, hi) = self.sides.unwrap_or((0, mask.width - 1));
+        let (left, right) = (run.0 <= lo, run.1 >= hi);
         let top = y.saturating_sub(HEADING_ROWS);
         if left == right || top == y {
             return None;
         }
-        let u = if left { -0.5 } else { mask.width as f64 - 0.5 };
+        let u = if left {
+            lo as f64 - 0.5
+        } else {
+            hi as f64 + 0.5
+        };
         let (edge, _, _) = floor_heading(self.floor, (u, y), (u, top))?;
         let mid = (self.floor)(centre(run) + 0.5, y as f64 + 0.5)?;
         let expected = self.expected_heading(below, mid);

@@ -36,6 +36,7 @@ fn a_line_leaving_the_view_at_the_side_is_judged_by_the_edge_it_leaves_through()
         previous: None,
         track_weight,
         turning: 0.0,
+        sides: None,
     };
     let end = floor(31.5, 21.5).unwrap();
     let (side, branch) = ((0, 2), (30, 33));
@@ -69,6 +70,7 @@ fn a_line_below_that_the_remembered_line_crosses_steeply_is_a_merged_junction() 
         previous: Some(&track),
         track_weight,
         turning: 0.0,
+        sides: None,
     };
     let below = |deg: f64, y: f64| Below {
         heading: deg.to_radians(),
@@ -81,4 +83,38 @@ fn a_line_below_that_the_remembered_line_crosses_steeply_is_a_merged_junction() 
     // Far from the remembered line, or without the memory, nothing is judged.
     assert!(!j(5.0).contradicts_memory(&below(51.0, 0.2)));
     assert!(!j(0.0).contradicts_memory(&below(51.0, 0.0)));
+}
+
+#[test]
+fn on_a_padded_frame_the_side_is_the_camera_image_s_edge() {
+    // The side run of `side_and_branch` moved to columns 10..=12: a 4:3 frame padded with
+    // floor left of column 10.
+    let mut mask = side_and_branch();
+    for x in 0..=2 {
+        mask.data[20 * 64 + x] = 0;
+    }
+    for x in 10..=12 {
+        mask.data[20 * 64 + x] = 1;
+    }
+    let floor = |u: f64, v: f64| {
+        let x = 0.3 + (40.0 - v) * 0.01;
+        Some((x, (32.0 - u) * 0.01 * x / 0.3))
+    };
+    let mut j = Junctions {
+        floor: &floor,
+        curvature: 0.0,
+        column: None,
+        weight: 0.5,
+        previous: None,
+        track_weight: 5.0,
+        turning: 0.0,
+        sides: None,
+    };
+    let below = Below {
+        heading: 60f64.to_radians(),
+        end: floor(31.5, 21.5).unwrap(),
+    };
+    assert_eq!(j.continuation_error(&mask, 20, (10, 12), below), None);
+    j.sides = Some((10, 53));
+    assert_eq!(j.continuation_error(&mask, 20, (10, 12), below), Some(0.0));
 }

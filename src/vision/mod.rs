@@ -296,6 +296,7 @@ impl Pipeline {
             previous: None,
             track_weight: self.cfg.track_weight,
             turning: self.turning,
+            sides: None,
         })
     }
 
@@ -309,6 +310,7 @@ impl Pipeline {
         let mut j = self.junctions(&image_floor, None);
         if let Some(j) = j.as_mut() {
             j.previous = Some(&track);
+            j.sides = (self.content != (0, self.mask.width - 1)).then_some(self.content);
         }
         region::grow(
             &self.mask,
