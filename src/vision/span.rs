@@ -80,9 +80,9 @@ const FRAGMENT_GAP: usize = 3;
 
 /// Joins the runs `rs` of row `y` that are pieces of one tape: at most [`FRAGMENT_GAP`] px
 /// apart, one at most half as wide as the other, and both overlapped by the same run of the
-/// row above. A real camera's last row is
-/// often lighter or noisier than the rest (r2d2's frames), and breaks the tape there into a
-/// piece and a sliver; started on the sliver, the line never held the tape above it.
+/// row above. A real camera's last row is often lighter or noisier than the rest (r2d2's
+/// frames), and breaks the tape there into a piece and a sliver; started on the sliver, the
+/// line never held the tape above it.
 pub fn join_fragments(mask: &Mask, y: usize, rs: &mut Vec<(usize, usize)>) {
     if y == 0 || rs.len() < 2 {
         return;
