@@ -3,6 +3,21 @@
 
 use super::*;
 
+/// The heading rule at weight 0.5 on `floor`, expecting a straight line, with the line
+/// memory at `track_weight` (none remembered).
+fn rule<'a>(floor: FloorMap<'a>, track_weight: f64) -> Junctions<'a> {
+    Junctions {
+        floor,
+        curvature: 0.0,
+        column: None,
+        weight: 0.5,
+        previous: None,
+        track_weight,
+        turning: 0.0,
+        sides: None,
+    }
+}
+
 /// 64 x 40 mask: a run at the left side in row 20 that leaves the view there (nothing
 /// above it), and a branch straight up the image at columns 30..=33 from row 20.
 fn side_and_branch() -> Mask {
@@ -28,16 +43,7 @@ fn a_line_leaving_the_view_at_the_side_is_judged_by_the_edge_it_leaves_through()
         let x = 0.3 + (40.0 - v) * 0.01;
         Some((x, (32.0 - u) * 0.01 * x / 0.3))
     };
-    let j = |track_weight| Junctions {
-        floor: &floor,
-        curvature: 0.0,
-        column: None,
-        weight: 0.5,
-        previous: None,
-        track_weight,
-        turning: 0.0,
-        sides: None,
-    };
+    let j = |track_weight| rule(&floor, track_weight);
     let end = floor(31.5, 21.5).unwrap();
     let (side, branch) = ((0, 2), (30, 33));
     let below = |deg: f64| Below {
@@ -63,14 +69,8 @@ fn a_line_below_that_the_remembered_line_crosses_steeply_is_a_merged_junction() 
     // The remembered line runs straight ahead along y = 0.
     let track = |p: (f64, f64)| Some((p.1.abs(), 0.0));
     let j = |track_weight| Junctions {
-        floor: &floor,
-        curvature: 0.0,
-        column: None,
-        weight: 0.5,
         previous: Some(&track),
-        track_weight,
-        turning: 0.0,
-        sides: None,
+        ..rule(&floor, track_weight)
     };
     let below = |deg: f64, y: f64| Below {
         heading: deg.to_radians(),
@@ -100,16 +100,7 @@ fn on_a_padded_frame_the_side_is_the_camera_image_s_edge() {
         let x = 0.3 + (40.0 - v) * 0.01;
         Some((x, (32.0 - u) * 0.01 * x / 0.3))
     };
-    let mut j = Junctions {
-        floor: &floor,
-        curvature: 0.0,
-        column: None,
-        weight: 0.5,
-        previous: None,
-        track_weight: 5.0,
-        turning: 0.0,
-        sides: None,
-    };
+    let mut j = rule(&floor, 5.0);
     let below = Below {
         heading: 60f64.to_radians(),
         end: floor(31.5, 21.5).unwrap(),

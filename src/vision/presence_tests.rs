@@ -136,6 +136,23 @@ fn a_one_row_stub_is_too_short() {
     assert_eq!(v.rejected, Some(Rejection::TooShort), "{v:?}");
 }
 
+/// The mask (grey < 150) and grey view of a 128 x 72 grey image.
+fn mask_and_grey(data: &[u8]) -> (Mask, Grey<'_>) {
+    let mask = Mask {
+        width: 128,
+        height: 72,
+        data: data.iter().map(|&g| u8::from(g < 150)).collect(),
+        threshold: Some(150),
+    };
+    let g = Grey {
+        data,
+        width: 128,
+        height: 72,
+        content: (0, 127),
+    };
+    (mask, g)
+}
+
 #[test]
 fn tape_inside_a_shadow_is_split_out_of_it_and_a_bare_shadow_is_not() {
     // A shadow over the left half (floor 90, light floor 200) with tape at 30..=33 (25).
@@ -144,18 +161,7 @@ fn tape_inside_a_shadow_is_split_out_of_it_and_a_bare_shadow_is_not() {
         0..=63 => 90 + (x % 3) as u8,
         _ => 200,
     });
-    let mut mask = Mask {
-        width: 128,
-        height: 72,
-        data: data.iter().map(|&g| u8::from(g < 150)).collect(),
-        threshold: Some(150),
-    };
-    let g = Grey {
-        data: &data,
-        width: 128,
-        height: 72,
-        content: (0, 127),
-    };
+    let (mut mask, g) = mask_and_grey(&data);
     // The traced region is the whole shadow: rejected, and split down to the tape.
     let shadow = spans(20..72, |_| (0.0, 63.0));
     let v = verdict(&data, 150, &shadow);
@@ -168,18 +174,7 @@ fn tape_inside_a_shadow_is_split_out_of_it_and_a_bare_shadow_is_not() {
     }
     // A shadow with no tape in it does not split (its grey levels are one class).
     let bare = image(|x, _| if x < 64 { 90 + (x % 3) as u8 } else { 200 });
-    let mut mask = Mask {
-        width: 128,
-        height: 72,
-        data: bare.iter().map(|&g| u8::from(g < 150)).collect(),
-        threshold: Some(150),
-    };
-    let g = Grey {
-        data: &bare,
-        width: 128,
-        height: 72,
-        content: (0, 127),
-    };
+    let (mut mask, g) = mask_and_grey(&bare);
     let before = mask.data.clone();
     assert!(!split_dark(&g, &mut mask, &shadow));
     assert_eq!(mask.data, before);
