@@ -7,15 +7,16 @@ use super::region::grow;
 use super::span::{Span, Trace};
 use crate::config::VisionConfig;
 
-/// The heading rule at weight 0.5 on `floor`, expecting a straight line, no memory.
-fn rule<'a>(floor: FloorMap<'a>) -> Junctions<'a> {
+/// The heading rule at weight 0.5 on `floor`, expecting a straight line, with the line
+/// memory at `track_weight` (none remembered); shared with [`super::junction`]'s tests.
+pub(super) fn rule<'a>(floor: FloorMap<'a>, track_weight: f64) -> Junctions<'a> {
     Junctions {
         floor,
         curvature: 0.0,
         column: None,
         weight: 0.5,
         previous: None,
-        track_weight: 0.0,
+        track_weight,
         turning: 0.0,
         sides: None,
     }
@@ -58,7 +59,7 @@ fn the_start_is_the_run_that_heads_along_the_expected_line_not_the_nearest_one()
         27.5,
         "the paper's rule: nearest the centre"
     );
-    let j = rule(&floor);
+    let j = rule(&floor, 0.0);
     grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
     assert_eq!(
         t.spans[0].centre(),
@@ -126,7 +127,7 @@ fn a_line_below_as_wide_across_itself_as_two_tapes_is_merged() {
         threshold: Some(100),
     };
     let floor = |u: f64, v: f64| Some((0.3 + (40.0 - v) * 0.01, (32.0 - u) * 0.01));
-    let j = rule(&floor);
+    let j = rule(&floor, 0.0);
     let cands = [(28, 31), (40, 43)];
     // Rows 39..=31 below the split, `left..=right` shifted `slope` px per row.
     let below = |left: f64, right: f64, slope: f64| -> Vec<Span> {
@@ -245,7 +246,13 @@ fn with_the_heading_rule_a_tape_broken_in_the_bottom_row_starts_whole() {
     grow(&mask, &cfg, &mut t, &mut Vec::new(), None);
     let start = |t: &Trace| (t.spans[0].left, t.spans[0].right);
     assert_eq!(start(&t), (20.0, 26.0), "the paper's rule");
-    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&rule(&floor)));
+    grow(
+        &mask,
+        &cfg,
+        &mut t,
+        &mut Vec::new(),
+        Some(&rule(&floor, 0.0)),
+    );
     assert_eq!(start(&t), (20.0, 29.0));
     assert_eq!(t.spans.len(), 30);
 }

@@ -2,21 +2,7 @@
 //! and the memory's check of the line below.
 
 use super::*;
-
-/// The heading rule at weight 0.5 on `floor`, expecting a straight line, with the line
-/// memory at `track_weight` (none remembered).
-fn rule<'a>(floor: FloorMap<'a>, track_weight: f64) -> Junctions<'a> {
-    Junctions {
-        floor,
-        curvature: 0.0,
-        column: None,
-        weight: 0.5,
-        previous: None,
-        track_weight,
-        turning: 0.0,
-        sides: None,
-    }
-}
+use crate::vision::heading_tests::rule;
 
 /// 64 x 40 mask: a run at the left side in row 20 that leaves the view there (nothing
 /// above it), and a branch straight up the image at columns 30..=33 from row 20.
