@@ -214,6 +214,61 @@ fn vision_eval_json_meets_the_accuracy_bounds_on_every_path() {
 }
 
 #[test]
+fn vision_eval_realism_meets_the_presence_bounds_and_saves_what_it_got_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let conditions = "clean,vignette,edge_darkening,textured_floor,shadow,mixed";
+    let args = [
+        "vision-eval",
+        "--realism",
+        "--samples",
+        "200",
+        "--seed",
+        "1",
+        "--condition",
+        conditions,
+        "--json",
+        "--failures",
+        "fails",
+    ];
+    let o = sacpid(dir.path(), &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v["conditions"].as_array().unwrap();
+    assert_eq!(rows.len(), 6);
+    for r in rows {
+        let f = |key: &str| r[key].as_f64().unwrap();
+        let n = |key: &str| r[key].as_u64().unwrap() as usize;
+        let name = r["condition"].as_str().unwrap();
+        // The bounds (99 % found, < 0.5 % false lines) with room for 200 samples;
+        // three to five conditions at once are looser.
+        let (recall, false_rate, p95) = if name == "mixed" {
+            (0.85, 0.06, 0.12)
+        } else {
+            (0.97, 0.01, 0.08)
+        };
+        assert!(
+            f("recall") >= recall && f("false_line_rate") <= false_rate,
+            "{r}"
+        );
+        assert!(f("x4_err_p95") <= p95, "{r}");
+        // Every miss (lost or in the wrong place) and every false line is saved, 40 a kind.
+        let saved = |kind: &str| {
+            std::fs::read_dir(dir.path().join("fails").join(name))
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .filter(|p| {
+                    let file = p.file_name().unwrap().to_string_lossy().into_owned();
+                    file.starts_with(kind) && image::open(p).is_ok()
+                })
+                .count()
+        };
+        let misses = n("tape_frames") - n("found") + n("wrong_place");
+        assert_eq!(saved("miss_"), misses.min(40), "{r}");
+        assert_eq!(saved("false_"), n("false_lines").min(40), "{r}");
+    }
+}
+
+#[test]
 fn the_readme_path_file_example_is_a_valid_track() {
     let readme =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();

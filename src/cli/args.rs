@@ -158,6 +158,10 @@ pub(super) struct VisionEvalCli {
     /// With --realism: only these conditions (comma-separated names).
     #[arg(long, requires = "realism", value_delimiter = ',')]
     pub(super) condition: Vec<String>,
+    /// With --realism: save the first 40 misses and false lines of each condition as PNGs
+    /// under this folder (`sacpid vision --image F` shows why each went wrong).
+    #[arg(long, requires = "realism")]
+    pub(super) failures: Option<PathBuf>,
     /// Instead: score the pipeline on the PNG/JPEG frames of this folder (e.g. a real
     /// robot's), padded to the pipeline's aspect, with a contact sheet of debug views.
     #[arg(long, conflicts_with_all = ["path", "all", "randomize"])]

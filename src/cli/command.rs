@@ -145,6 +145,7 @@ fn vision_eval(
         history,
         realism,
         condition,
+        failures,
         images,
         labels,
         split,
@@ -163,6 +164,7 @@ fn vision_eval(
                 samples,
                 seed: seed.unwrap_or(config.seed),
                 json,
+                failures,
             },
             config,
         });

@@ -84,7 +84,13 @@ pub struct RealismArgs {
     pub samples: usize,
     pub seed: u64,
     pub json: bool,
+    /// Save the first frames each condition got wrong here, as `<condition>/miss_<i>.png`
+    /// and `<condition>/false_<i>.png` (`sacpid vision --image` shows why).
+    pub failures: Option<std::path::PathBuf>,
 }
+
+/// Frames of each kind `--failures` saves per condition.
+const FAILURES_KEPT: usize = 40;
 
 pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
     let tracks = crate::track::load_many(&args.paths)?;
@@ -99,12 +105,20 @@ pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
         &args.conditions,
         args.samples,
         args.seed,
+        if args.failures.is_some() {
+            FAILURES_KEPT
+        } else {
+            0
+        },
         |r| {
             bar.set_message(format!("{}: recall {:.1}%", r.condition, 100.0 * r.recall));
             bar.item_done(None);
         },
     );
     bar.finish();
+    if let Some(dir) = &args.failures {
+        save_failures(dir, &rows)?;
+    }
     if args.json {
         println!(
             "{}",
@@ -124,11 +138,14 @@ pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
         "x4_med",
         "x4_p95",
         "wrong",
-        "tape_rej s/c/e/w/r",
-        "bare_rej s/c/e/w/r"
+        "tape_rej s/c/e/w/r/n",
+        "bare_rej s/c/e/w/r/n"
     );
     for r in &rows {
-        let rej = |r: &[usize; 5]| format!("{}/{}/{}/{}/{}", r[0], r[1], r[2], r[3], r[4]);
+        let rej = |r: &[usize; 6]| {
+            let s: Vec<String> = r.iter().map(|n| n.to_string()).collect();
+            s.join("/")
+        };
         println!(
             "{:<16} {:>6} {:>7.1}% {:>6} {:>9} {:>8.2}% {:>8.2}% {:>8.4} {:>8.4} {:>6}  {:<16} {:<16}",
             r.condition,
@@ -145,5 +162,22 @@ pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
             rej(&r.bare_rejected)
         );
     }
+    Ok(())
+}
+
+fn save_failures(
+    dir: &std::path::Path,
+    rows: &[crate::evaluate::realism::RealismRow],
+) -> Result<()> {
+    use anyhow::Context;
+    for r in rows {
+        let sub = dir.join(&r.condition);
+        std::fs::create_dir_all(&sub).with_context(|| format!("creating {}", sub.display()))?;
+        for f in &r.failures {
+            let name = format!("{}_{:04}.png", f.kind, f.sample);
+            crate::atomic::write_png(&sub.join(name), &f.frame)?;
+        }
+    }
+    eprintln!("failures saved under {}", dir.display());
     Ok(())
 }

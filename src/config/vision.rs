@@ -147,8 +147,13 @@ pub struct PresenceConfig {
     pub min_contrast_at_border: f64,
     pub min_sharpness_at_border: f64,
     /// Median width of the region across its floor heading, m: [min, max] (tape is 19-60 mm;
-    /// the band allows for an uncalibrated camera).
+    /// the band allows for blur, binarisation and a roughly calibrated camera). Along a
+    /// frame side, which cuts tape, only the upper bound.
     pub width: [f64; 2],
+    /// Along a frame side: the most the farthest third of the region may measure across on
+    /// the floor where it is wider than the nearest third, m (a vignette's band keeps its
+    /// width in pixels and so widens on the floor; tape cut by the side does not).
+    pub max_far_width_at_border: f64,
     /// Edge points within `edge_tolerance` of the line through their 7-row neighbourhood,
     /// and rows whose run continues the one below (overlapping, width within 30 % + 2 px),
     /// fractions, the lesser of the two (texture blobs and speckle are ragged, tape smooth).
@@ -156,6 +161,33 @@ pub struct PresenceConfig {
     /// Edge tolerance, px at the 128-px-wide image scale, widened by half the edge's local
     /// slope in px per row.
     pub edge_tolerance: f64,
+    /// Regions judged per frame at most: each one rejected is taken out of the mask and
+    /// the line grown again from what is left; after the last, the line is lost.
+    pub max_regions: usize,
+    /// From this many regions rejected on, a region must also clear `strict`: every
+    /// further region judged is one more chance for a bare floor's blob to pass.
+    pub strict_after: usize,
+    pub strict: StrictPresence,
+}
+
+/// `[vision.presence.strict]`: the thresholds for a region judged after
+/// `presence.strict_after` others in the same frame (fractions, as in `[vision.presence]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StrictPresence {
+    pub min_contrast: f64,
+    pub min_sharpness: f64,
+    pub min_smooth_edges: f64,
+}
+
+impl Default for StrictPresence {
+    fn default() -> Self {
+        Self {
+            min_contrast: 0.7,
+            min_sharpness: 0.7,
+            min_smooth_edges: 0.9,
+        }
+    }
 }
 
 impl Default for PresenceConfig {
@@ -168,8 +200,12 @@ impl Default for PresenceConfig {
             min_contrast_at_border: 0.65,
             min_sharpness_at_border: 0.45,
             width: [0.006, 0.2],
+            max_far_width_at_border: 0.07,
             min_smooth_edges: 0.6,
             edge_tolerance: 1.5,
+            max_regions: 8,
+            strict_after: 2,
+            strict: StrictPresence::default(),
         }
     }
 }

@@ -38,12 +38,27 @@ pub struct RealismRow {
     /// Found tape frames with |x4 error| > 0.2 (another line, or none of the tape's).
     pub wrong_place: usize,
     /// Regions traced but not taken for tape, by the presence check that failed: too short,
-    /// low contrast, soft edges, width, ragged edges; on tape frames and on bare floors.
-    pub tape_rejected: [usize; 5],
-    pub bare_rejected: [usize; 5],
+    /// low contrast, soft edges, width, ragged edges, not clearly (a later region short of
+    /// the strict thresholds); on tape frames and on bare floors.
+    pub tape_rejected: [usize; 6],
+    pub bare_rejected: [usize; 6],
+    /// The first frames the pipeline got wrong (at most `keep` of each kind), to look at.
+    #[serde(skip)]
+    pub failures: Vec<Failure>,
 }
 
-fn count_rejection(p: &crate::vision::Perception, into: &mut [usize; 5]) {
+/// A frame the pipeline got wrong.
+#[derive(Debug, Clone)]
+pub struct Failure {
+    /// `miss`: a tape frame with no line found (or found more than 0.2 off); `false`: a
+    /// bare floor read as a line.
+    pub kind: &'static str,
+    /// The sample's index within its condition (0..samples).
+    pub sample: usize,
+    pub frame: image::RgbImage,
+}
+
+fn count_rejection(p: &crate::vision::Perception, into: &mut [usize; 6]) {
     use crate::vision::presence::Rejection;
     if let Some(r) = p.presence.and_then(|v| v.rejected) {
         into[match r {
@@ -52,6 +67,7 @@ fn count_rejection(p: &crate::vision::Perception, into: &mut [usize; 5]) {
             Rejection::SoftEdges => 2,
             Rejection::Width => 3,
             Rejection::RaggedEdges => 4,
+            Rejection::NotClearly => 5,
         }] += 1;
     }
 }
@@ -125,13 +141,30 @@ fn eval_condition(
     cond: Condition,
     samples: usize,
     seed: u64,
+    keep: usize,
 ) -> RealismRow {
     let calib = scenes[0].renderers[0].calib;
     let mut pipe = Pipeline::new(calib, &cfg.vision);
     let mut rng = StdRng::seed_from_u64(seed);
     let (mut found, mut false_lines, mut wrong) = (0, 0, 0);
     let mut errs = Vec::new();
-    let (mut tape_rejected, mut bare_rejected) = ([0; 5], [0; 5]);
+    let (mut tape_rejected, mut bare_rejected) = ([0; 6], [0; 6]);
+    let mut failures = Vec::new();
+    let mut keep_failure = |kind: &'static str, sample: usize, frame: &image::RgbImage| {
+        if failures
+            .iter()
+            .filter(|f: &&Failure| f.kind == kind)
+            .count()
+            < keep
+        {
+            let frame = frame.clone();
+            failures.push(Failure {
+                kind,
+                sample,
+                frame,
+            });
+        }
+    };
     for i in 0..samples {
         let scene = &scenes[i % scenes.len()];
         let (k, s, pose) = tape_pose(scene, &mut rng);
@@ -140,20 +173,26 @@ fn eval_condition(
         count_rejection(&p, &mut tape_rejected);
         if let Some(st) = p.state {
             found += 1;
-            match truth::x_at_row(&scene.track, &pose, s, &calib, p.rows[3]) {
-                Some(x) => {
-                    let e = (st.x4() - x).abs();
-                    wrong += usize::from(e > 0.2);
-                    errs.push(e);
-                }
-                None => wrong += 1,
+            let err = truth::x_at_row(&scene.track, &pose, s, &calib, p.rows[3])
+                .map(|x| (st.x4() - x).abs());
+            if let Some(e) = err {
+                errs.push(e);
             }
+            if err.is_none_or(|e| e > 0.2) {
+                wrong += 1;
+                keep_failure("miss", i, &frame);
+            }
+        } else {
+            keep_failure("miss", i, &frame);
         }
         let bare = scenes[i % scenes.len()].renderers[0].render(&bare_pose(&mut rng));
         let frame = apply(&bare, cond, &mut rng);
         let p = pipe.process_still(&frame, 0.3, 0.0);
         count_rejection(&p, &mut bare_rejected);
-        false_lines += usize::from(p.state.is_some());
+        if p.state.is_some() {
+            false_lines += 1;
+            keep_failure("false", i, &frame);
+        }
     }
     let ratio = |a: usize, b: usize| if b == 0 { 1.0 } else { a as f64 / b as f64 };
     RealismRow {
@@ -170,17 +209,20 @@ fn eval_condition(
         wrong_place: wrong,
         tape_rejected,
         bare_rejected,
+        failures,
     }
 }
 
 /// Every condition of `conds` on the paths `tracks`, `samples` frames of each kind; the
-/// seed of condition k is `seed + k`. `done` is called after each condition.
+/// seed of condition k is `seed + k`. Each row keeps its first `keep` failures of each kind.
+/// `done` is called after each condition.
 pub fn eval_realism(
     cfg: &Config,
     tracks: &[Track],
     conds: &[Condition],
     samples: usize,
     seed: u64,
+    keep: usize,
     mut done: impl FnMut(&RealismRow),
 ) -> Vec<RealismRow> {
     let scenes = scenes(cfg, tracks);
@@ -188,7 +230,7 @@ pub fn eval_realism(
         .iter()
         .enumerate()
         .map(|(k, &c)| {
-            let row = eval_condition(cfg, &scenes, c, samples, seed.wrapping_add(k as u64));
+            let row = eval_condition(cfg, &scenes, c, samples, seed.wrapping_add(k as u64), keep);
             done(&row);
             row
         })

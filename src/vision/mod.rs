@@ -26,6 +26,7 @@ mod previous;
 pub mod region;
 pub mod span;
 mod state;
+mod tape_width;
 pub mod topview;
 
 use crate::camera::Calibration;
@@ -204,18 +205,23 @@ impl Pipeline {
     }
 
     /// Step 2b: is the traced region tape ([`presence`])? A region that is not is taken out
-    /// of the mask and the line grown again from what is left (a vignette's corner or a
-    /// crossing band nearer the centre than the line), at most twice; after that the line is
-    /// lost. The first region rejected as too wide or of too little contrast is split by its
-    /// own grey levels instead, where they split clearly ([`presence::split_dark`]: tape
-    /// inside a shadow). Returns the verdict on the region finally traced.
+    /// of the mask and the line grown again from what is left (a vignette's corner, a
+    /// crossing band nearer the centre than the line, a texture blob beside it), up to
+    /// `presence.max_regions` regions; after that the line is lost. From the
+    /// `presence.strict_after`-th region on, a region must clear the stricter thresholds
+    /// ([`presence::Verdict::clears`]): each further region judged is one more chance for
+    /// a bare floor's blob to pass. The first region rejected as too wide, too faint or
+    /// soft-edged is split by its own grey levels instead, where they split clearly
+    /// ([`presence::split_dark`]: tape inside a shadow). Returns the verdict on the region
+    /// finally traced.
     fn check_presence(&mut self) -> Option<presence::Verdict> {
-        if !self.cfg.presence.enabled || self.trace.spans.is_empty() {
+        let cfg = self.cfg.presence.clone();
+        if !cfg.enabled || self.trace.spans.is_empty() {
             return None;
         }
         let mut verdict = None;
         let mut split = false;
-        for attempt in 0..3 {
+        for judged in 0..cfg.max_regions.max(1) {
             if self.trace.spans.is_empty() {
                 break;
             }
@@ -225,14 +231,22 @@ impl Pipeline {
                 height: self.mask.height,
                 content: self.content,
             };
-            let v = presence::judge(&g, &self.mask, &self.trace, &self.calib, &self.cfg.presence);
+            let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, &cfg);
+            if judged >= cfg.strict_after && v.is_tape() && !v.clears(&cfg.strict) {
+                v.rejected = Some(presence::Rejection::NotClearly);
+            }
             verdict = Some(v);
             if v.is_tape() {
                 return verdict;
             }
             let splittable = matches!(
                 v.rejected,
-                Some(presence::Rejection::Width | presence::Rejection::LowContrast)
+                Some(
+                    presence::Rejection::Width
+                        | presence::Rejection::LowContrast
+                        | presence::Rejection::SoftEdges
+                        | presence::Rejection::NotClearly
+                )
             );
             if !(splittable && !split && presence::split_dark(&g, &mut self.mask, &self.trace)) {
                 presence::erase(&mut self.mask, &self.trace);
@@ -240,7 +254,7 @@ impl Pipeline {
             split |= splittable;
             self.trace.clear();
             self.trace_floor.clear();
-            if attempt < 2 {
+            if judged + 1 < cfg.max_regions {
                 self.trace_image();
             }
         }

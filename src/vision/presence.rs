@@ -9,8 +9,10 @@
 
 use super::binarize::Mask;
 use super::span::{Span, Trace};
+pub use super::tape_width::FloorWidth;
+use super::tape_width::{floor_width, line_at, median, width_plausible};
 use crate::camera::Calibration;
-use crate::config::PresenceConfig;
+use crate::config::{PresenceConfig, StrictPresence};
 
 /// Why a region was not taken for tape.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -20,6 +22,9 @@ pub enum Rejection {
     SoftEdges,
     Width,
     RaggedEdges,
+    /// Tape-like, but judged after `presence.strict_after` other regions of the frame and
+    /// short of the stricter thresholds (`presence.strict`).
+    NotClearly,
 }
 
 /// The measures of one traced region and the verdict.
@@ -38,6 +43,8 @@ pub struct Verdict {
     pub smooth: f64,
     /// Most of its rows touch the frame's left or right edge.
     pub border: bool,
+    /// Its widths on the floor, near and far.
+    pub width: FloorWidth,
     /// None: tape.
     pub rejected: Option<Rejection>,
 }
@@ -45,6 +52,13 @@ pub struct Verdict {
 impl Verdict {
     pub fn is_tape(&self) -> bool {
         self.rejected.is_none()
+    }
+
+    /// Whether its measures clear the stricter thresholds `t`.
+    pub fn clears(&self, t: &StrictPresence) -> bool {
+        self.contrast >= t.min_contrast
+            && self.sharpness >= t.min_sharpness
+            && self.smooth >= t.min_smooth_edges
     }
 }
 
@@ -55,14 +69,6 @@ pub struct Grey<'a> {
     pub height: usize,
     /// First and last column of the camera's image (the rest is padding).
     pub content: (usize, usize),
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// The floor beside a run on one side: the brightest mean of `k` pixels starting 2 to
@@ -169,53 +175,6 @@ fn span_measures(g: &Grey, s: &Span, steep: [bool; 2]) -> Option<(f64, Option<f6
     }
     let sharpness = (!sharp.is_empty()).then(|| sharp.iter().sum::<f64>() / sharp.len() as f64);
     Some((contrast.max(0.0), sharpness))
-}
-
-/// Median width of the seen spans across the line's heading on the floor, m.
-fn floor_width(spans: &[&Span], calib: &Calibration) -> f64 {
-    // At most 16 rows, evenly spread (three rays each).
-    let step = spans.len().div_ceil(16).max(1);
-    let pts: Vec<([f64; 2], [f64; 2], [f64; 2])> = spans
-        .iter()
-        .step_by(step)
-        .filter_map(|s| {
-            let v = s.row as f64 + 0.5;
-            Some((
-                calib.unproject(s.left, v)?,
-                calib.unproject(s.right + 1.0, v)?,
-                calib.unproject(s.centre() + 0.5, v)?,
-            ))
-        })
-        .collect();
-    if pts.is_empty() {
-        return f64::NAN;
-    }
-    // The line's heading on the floor: a straight fit of the centres (lateral against ahead).
-    let xs: Vec<f64> = pts.iter().map(|p| p.2[0]).collect();
-    let ys: Vec<f64> = pts.iter().map(|p| p.2[1]).collect();
-    let pts_xy: Vec<(f64, f64)> = xs.iter().copied().zip(ys.iter().copied()).collect();
-    let slope = line_at(&pts_xy, 0.0).0;
-    let cos = 1.0 / (1.0 + slope * slope).sqrt();
-    let mut w: Vec<f64> = pts
-        .iter()
-        .map(|(a, b, _)| ((a[0] - b[0]).hypot(a[1] - b[1])) * cos)
-        .collect();
-    median(&mut w)
-}
-
-/// The least-squares line through `pts` (row, x): its slope and its value at row `r`.
-fn line_at(pts: &[(f64, f64)], r: f64) -> (f64, f64) {
-    let n = pts.len() as f64;
-    let (mr, mx) = pts
-        .iter()
-        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for p in pts {
-        sxy += (p.0 - mr) * (p.1 - mx);
-        sxx += (p.0 - mr) * (p.0 - mr);
-    }
-    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
-    (slope, mx + slope * (r - mr))
 }
 
 /// Fraction of the inner edge points (not on the image border) within `tol` px of the line
@@ -397,7 +356,8 @@ pub fn judge(
     // Width and edges of the traced spans themselves (seen, not bridged): the mask's runs
     // widen where a branch or a crossbar joins.
     let traced: Vec<&Span> = trace.spans.iter().filter(|s| !s.fitted).collect();
-    let width_m = floor_width(&traced, calib);
+    let fw = floor_width(&traced, calib);
+    let width_m = fw.median;
     let scale = g.width as f64 / 128.0;
     let smooth = smoothness(&traced, g.width, cfg.edge_tolerance * scale).min(continuity(&seen));
     let border = along_border(&seen, g.content);
@@ -413,7 +373,7 @@ pub fn judge(
         Some(Rejection::LowContrast)
     } else if sharpness < min_sharpness {
         Some(Rejection::SoftEdges)
-    } else if width_m.is_finite() && !(cfg.width[0]..=cfg.width[1]).contains(&width_m) {
+    } else if !width_plausible(&fw, border, cfg) {
         Some(Rejection::Width)
     } else if smooth < cfg.min_smooth_edges {
         Some(Rejection::RaggedEdges)
@@ -427,6 +387,7 @@ pub fn judge(
         width_m,
         smooth,
         border,
+        width: fw,
         rejected,
     }
 }

@@ -179,3 +179,35 @@ fn tape_inside_a_shadow_is_split_out_of_it_and_a_bare_shadow_is_not() {
     assert!(!split_dark(&g, &mut mask, &shadow));
     assert_eq!(mask.data, before);
 }
+
+#[test]
+fn a_band_along_the_side_that_widens_on_the_floor_is_not_tape_and_cut_tape_is() {
+    // A sharp band of constant width in pixels up the whole left side (edge darkening or
+    // a lens's rim): on the floor it widens with distance, as tape never does.
+    let rim = |_: usize| 14usize;
+    let data = image(|x, y| if x <= rim(y) { 40 } else { 200 });
+    let v = verdict(&data, 120, &spans(0..72, |y| (0.0, rim(y) as f64)));
+    assert!(
+        v.border && v.width.far > 0.07 && v.width.far > v.width.near,
+        "{v:?}"
+    );
+    assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
+    // Tape leaving the frame by its left side: the part in view narrows as it goes.
+    let cut = |y: usize| 3 + y / 6;
+    let data = image(|x, y| if x <= cut(y) { 40 } else { 200 });
+    let v = verdict(&data, 120, &spans(20..72, |y| (0.0, cut(y) as f64)));
+    assert!(v.border && v.width.far < v.width.near, "{v:?}");
+    assert!(v.is_tape(), "{v:?}");
+}
+
+#[test]
+fn the_strict_thresholds_ask_more_of_every_measure() {
+    let data = image(|x, _| if (60..64).contains(&x) { 40 } else { 200 });
+    let v = verdict(&data, 120, &spans(30..72, |_| (60.0, 63.0)));
+    let strict = crate::config::StrictPresence::default();
+    assert!(v.clears(&strict), "{v:?}");
+    // Tape-like but faint (contrast about 0.5): tape, yet short of the strict thresholds.
+    let data = image(|x, _| if (60..64).contains(&x) { 100 } else { 200 });
+    let v = verdict(&data, 150, &spans(30..72, |_| (60.0, 63.0)));
+    assert!(v.is_tape() && !v.clears(&strict), "{v:?}");
+}
