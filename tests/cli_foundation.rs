@@ -269,6 +269,49 @@ fn vision_eval_realism_meets_the_presence_bounds_and_saves_what_it_got_wrong() {
 }
 
 #[test]
+fn wide_tape_at_the_side_of_a_close_up_camera_is_found_on_its_side_with_the_default_calibration() {
+    // A 4:3 camera 8 cm above the floor, 50 mm tape to its left touching the frame's side,
+    // read with the default calibration (30 cm up): on the floor the tape seems 0.1-0.18 m
+    // wide and widening, yet its crisp edge makes it tape, on the left.
+    let dir = tempfile::tempdir().unwrap();
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/paths/tape/path4_tape50mm.toml"
+    );
+    for offset in ["-0.05", "-0.07"] {
+        let o = sacpid(
+            dir.path(),
+            &[
+                "render",
+                "--path",
+                path,
+                "--at",
+                "2",
+                "--offset",
+                offset,
+                "--realism",
+                "aspect_4_3",
+                "--seed",
+                "1",
+                "--set",
+                "camera.mount_height=0.08",
+                "--set",
+                "camera.mount_forward=0.05",
+                "-o",
+                "close.png",
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = sacpid(dir.path(), &["vision", "--image", "close.png", "--json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["line_lost"], false, "{v}");
+        let x4 = v["state"][6].as_f64().unwrap();
+        assert!((-0.75..-0.4).contains(&x4), "offset {offset}: x4 {x4}");
+    }
+}
+
+#[test]
 fn the_readme_path_file_example_is_a_valid_track() {
     let readme =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();

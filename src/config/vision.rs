@@ -150,10 +150,14 @@ pub struct PresenceConfig {
     /// the band allows for blur, binarisation and a roughly calibrated camera). Along a
     /// frame side, which cuts tape, only the upper bound.
     pub width: [f64; 2],
-    /// Along a frame side: the most the farthest third of the region may measure across on
-    /// the floor where it is wider than the nearest third, m (a vignette's band keeps its
-    /// width in pixels and so widens on the floor; tape cut by the side does not).
+    /// Along a frame side: the most the farthest third of a soft-edged region may measure
+    /// across on the floor where it is wider than the nearest third, m (a vignette's band
+    /// keeps its width in pixels and so widens on the floor; tape cut by the side does not).
     pub max_far_width_at_border: f64,
+    /// Sharpness from which a region along a side is exempt from that test: a crisp step is
+    /// tape's (the test needs a calibrated camera: a close-up camera read with the default
+    /// calibration sees tape cut by the side widen too).
+    pub crisp_sharpness: f64,
     /// Edge points within `edge_tolerance` of the line through their 7-row neighbourhood,
     /// and rows whose run continues the one below (overlapping, width within 30 % + 2 px),
     /// fractions, the lesser of the two (texture blobs and speckle are ragged, tape smooth).
@@ -201,6 +205,7 @@ impl Default for PresenceConfig {
             min_sharpness_at_border: 0.45,
             width: [0.006, 0.2],
             max_far_width_at_border: 0.07,
+            crisp_sharpness: 0.8,
             min_smooth_edges: 0.6,
             edge_tolerance: 1.5,
             max_regions: 8,

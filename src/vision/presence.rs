@@ -373,7 +373,7 @@ pub fn judge(
         Some(Rejection::LowContrast)
     } else if sharpness < min_sharpness {
         Some(Rejection::SoftEdges)
-    } else if !width_plausible(&fw, border, cfg) {
+    } else if !width_plausible(&fw, border, sharpness, cfg) {
         Some(Rejection::Width)
     } else if smooth < cfg.min_smooth_edges {
         Some(Rejection::RaggedEdges)

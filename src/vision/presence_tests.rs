@@ -181,17 +181,33 @@ fn tape_inside_a_shadow_is_split_out_of_it_and_a_bare_shadow_is_not() {
 }
 
 #[test]
-fn a_band_along_the_side_that_widens_on_the_floor_is_not_tape_and_cut_tape_is() {
-    // A sharp band of constant width in pixels up the whole left side (edge darkening or
-    // a lens's rim): on the floor it widens with distance, as tape never does.
-    let rim = |_: usize| 14usize;
-    let data = image(|x, y| if x <= rim(y) { 40 } else { 200 });
-    let v = verdict(&data, 120, &spans(0..72, |y| (0.0, rim(y) as f64)));
+fn a_soft_band_along_the_side_that_widens_on_the_floor_is_not_tape_and_cut_tape_is() {
+    // A band of constant width in pixels up the whole left side, its inner edge a 2-px
+    // ramp (edge darkening, a lens's rim): on the floor it widens with distance.
+    let rim = 14usize;
+    let band = |edge: u8| {
+        image(move |x, _| match x {
+            x if x + 1 < rim => 40,
+            x if x + 1 == rim => edge,
+            x if x == rim => edge + 10,
+            _ => 200,
+        })
+    };
+    let t = spans(0..72, |_| (0.0, rim as f64));
+    let v = verdict(&band(100), 120, &t);
     assert!(
         v.border && v.width.far > 0.07 && v.width.far > v.width.near,
         "{v:?}"
     );
+    assert!(v.sharpness > 0.45 && v.sharpness < 0.8, "{v:?}");
     assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
+    // The same band with a crisp step: tape cut by the side of a close-up camera, read with
+    // the default calibration, widens on the floor too, and is tape.
+    let v = verdict(&band(40), 120, &t);
+    assert!(
+        v.width.far > 0.07 && v.sharpness >= 0.8 && v.is_tape(),
+        "{v:?}"
+    );
     // Tape leaving the frame by its left side: the part in view narrows as it goes.
     let cut = |y: usize| 3 + y / 6;
     let data = image(|x, y| if x <= cut(y) { 40 } else { 200 });

@@ -83,11 +83,18 @@ pub(super) fn line_at(pts: &[(f64, f64)], r: f64) -> (f64, f64) {
 
 /// Whether a region's floor widths `fw` can be tape's (NaN, without a calibration ray, can).
 /// Away from the frame's sides the median must lie in `cfg.width`. A frame side cuts tape,
-/// so along one only the upper bound holds, and the region must not widen with distance to
-/// beyond `max_far_width_at_border`: tape cut by the side keeps or loses width as it goes,
-/// while the dark band of a vignette or edge darkening keeps its width in pixels and so
-/// widens on the floor.
-pub(super) fn width_plausible(fw: &FloorWidth, border: bool, cfg: &PresenceConfig) -> bool {
+/// so along one only the upper bound holds; and a soft-edged region there (`sharpness`
+/// under `cfg.crisp_sharpness`) must not widen with distance to beyond
+/// `max_far_width_at_border`: the dark band of a vignette or edge darkening keeps its width
+/// in pixels and so widens on the floor, while tape cut by the side does not. A crisp edge
+/// is exempt: the floor widths hold only for a calibrated camera, and tape cut by the side
+/// of a close-up camera read with the default calibration widens too.
+pub(super) fn width_plausible(
+    fw: &FloorWidth,
+    border: bool,
+    sharpness: f64,
+    cfg: &PresenceConfig,
+) -> bool {
     if !fw.median.is_finite() {
         return true;
     }
@@ -95,5 +102,5 @@ pub(super) fn width_plausible(fw: &FloorWidth, border: bool, cfg: &PresenceConfi
         return (cfg.width[0]..=cfg.width[1]).contains(&fw.median);
     }
     let widening = fw.far > cfg.max_far_width_at_border && fw.far > fw.near;
-    fw.median <= cfg.width[1] && !widening
+    fw.median <= cfg.width[1] && !(widening && sharpness < cfg.crisp_sharpness)
 }
