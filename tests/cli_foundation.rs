@@ -216,7 +216,8 @@ fn vision_eval_json_meets_the_accuracy_bounds_on_every_path() {
 #[test]
 fn vision_eval_realism_meets_the_presence_bounds_and_saves_what_it_got_wrong() {
     let dir = tempfile::tempdir().unwrap();
-    let conditions = "clean,vignette,edge_darkening,textured_floor,shadow,mixed";
+    let conditions =
+        "clean,vignette,edge_darkening,textured_floor,shadow,mixed,dark_textured_floor";
     let args = [
         "vision-eval",
         "--realism",
@@ -234,17 +235,18 @@ fn vision_eval_realism_meets_the_presence_bounds_and_saves_what_it_got_wrong() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let rows = v["conditions"].as_array().unwrap();
-    assert_eq!(rows.len(), 6);
+    assert_eq!(rows.len(), 7);
     for r in rows {
         let f = |key: &str| r[key].as_f64().unwrap();
         let n = |key: &str| r[key].as_u64().unwrap() as usize;
         let name = r["condition"].as_str().unwrap();
         // The bounds (99 % found, < 0.5 % false lines) with room for 200 samples;
-        // three to five conditions at once are looser.
-        let (recall, false_rate, p95) = if name == "mixed" {
-            (0.85, 0.06, 0.12)
-        } else {
-            (0.97, 0.01, 0.08)
+        // three to five conditions at once are looser, and on a dark, noisy, blotchy floor
+        // half the tape is as faint as the noise (what is found must be in place).
+        let (recall, false_rate, p95) = match name {
+            "mixed" => (0.85, 0.04, 0.12),
+            "dark_textured_floor" => (0.4, 0.025, 0.15),
+            _ => (0.97, 0.01, 0.08),
         };
         assert!(
             f("recall") >= recall && f("false_line_rate") <= false_rate,

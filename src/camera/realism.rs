@@ -46,11 +46,14 @@ pub enum Condition {
     Noise,
     /// Three to five of the above at once (never the clean frame).
     Mixed,
+    /// A dark, blotchy floor with sensor noise: dark_floor, textured_floor and noise at
+    /// once (a dim room's carpet or concrete; its blobs are the darkest thing in view).
+    DarkTexturedFloor,
 }
 
 impl Condition {
     /// Every condition, in report order.
-    pub const ALL: [Condition; 15] = [
+    pub const ALL: [Condition; 16] = [
         Condition::Clean,
         Condition::Vignette,
         Condition::EdgeDarkening,
@@ -66,7 +69,11 @@ impl Condition {
         Condition::Shadow,
         Condition::Noise,
         Condition::Mixed,
+        Condition::DarkTexturedFloor,
     ];
+
+    /// The single conditions `mixed` draws from (every one but clean and the combinations).
+    const SINGLE: std::ops::Range<usize> = 1..14;
 
     pub fn name(self) -> &'static str {
         match self {
@@ -85,6 +92,7 @@ impl Condition {
             Condition::Shadow => "shadow",
             Condition::Noise => "noise",
             Condition::Mixed => "mixed",
+            Condition::DarkTexturedFloor => "dark_textured_floor",
         }
     }
 
@@ -103,7 +111,7 @@ impl Condition {
             Condition::Noise => 4,
             Condition::LowRes80x48 | Condition::LowRes160x120 | Condition::Aspect4x3 => 5,
             Condition::Jpeg => 6,
-            Condition::Clean | Condition::Mixed => 7,
+            Condition::Clean | Condition::Mixed | Condition::DarkTexturedFloor => 7,
         }
     }
 }
@@ -113,6 +121,13 @@ pub fn apply<R: Rng>(frame: &RgbImage, cond: Condition, rng: &mut R) -> RgbImage
     let mut img = frame.clone();
     match cond {
         Condition::Mixed => mixed(&img, rng),
+        Condition::DarkTexturedFloor => [
+            Condition::DarkFloor,
+            Condition::TexturedFloor,
+            Condition::Noise,
+        ]
+        .into_iter()
+        .fold(img, |img, c| apply(&img, c, rng)),
         Condition::Clean => img,
         Condition::Vignette => {
             let (k, p) = (rng.random_range(0.3..0.7), rng.random_range(2.0..4.0));
@@ -187,7 +202,7 @@ pub fn apply<R: Rng>(frame: &RgbImage, cond: Condition, rng: &mut R) -> RgbImage
 
 /// Three to five distinct conditions (one resolution change at most), in imaging order.
 fn mixed<R: Rng>(frame: &RgbImage, rng: &mut R) -> RgbImage {
-    let pool = &Condition::ALL[1..Condition::ALL.len() - 1];
+    let pool = &Condition::ALL[Condition::SINGLE];
     let n = rng.random_range(3..=5);
     let mut picked: Vec<Condition> = Vec::new();
     while picked.len() < n {

@@ -58,6 +58,8 @@ pub struct PresenceRow {
     pub sharpness: f64,
     pub width_m: f64,
     pub smooth: f64,
+    /// Contrast in grey levels over the frame's sensor noise.
+    pub snr: f64,
     /// Why the region was not taken for tape (None: it was).
     pub rejected: Option<String>,
 }
@@ -172,6 +174,7 @@ fn score_frame(
             sharpness: v.sharpness,
             width_m: v.width_m,
             smooth: v.smooth,
+            snr: v.snr,
             rejected: v.rejected.map(|r| format!("{r:?}")),
         }),
         part: None,
@@ -275,9 +278,10 @@ fn print_table(rows: &[FrameRow]) {
         };
         let presence = r.presence.as_ref().map_or("-".to_string(), |p| {
             format!(
-                "rows {} contrast {:.2} sharp {:.2} width {:.3} m smooth {:.2}{}",
+                "rows {} contrast {:.2} snr {:.1} sharp {:.2} width {:.3} m smooth {:.2}{}",
                 p.rows,
                 p.contrast,
+                p.snr,
                 p.sharpness,
                 p.width_m,
                 p.smooth,

@@ -165,6 +165,10 @@ pub struct PresenceConfig {
     /// Edge tolerance, px at the 128-px-wide image scale, widened by half the edge's local
     /// slope in px per row.
     pub edge_tolerance: f64,
+    /// Median contrast of the region in grey levels (floor beside - tape) over the frame's
+    /// sensor noise (std), at least: on a dark, noisy floor the relative contrast of the
+    /// noise's own darker blobs is high, their contrast over the noise is not.
+    pub min_snr: f64,
     /// Regions judged per frame at most: each one rejected is taken out of the mask and
     /// the line grown again from what is left; after the last, the line is lost.
     pub max_regions: usize,
@@ -208,6 +212,7 @@ impl Default for PresenceConfig {
             crisp_sharpness: 0.8,
             min_smooth_edges: 0.6,
             edge_tolerance: 1.5,
+            min_snr: 3.0,
             max_regions: 8,
             strict_after: 2,
             strict: StrictPresence::default(),

@@ -65,6 +65,9 @@ pub struct Pipeline {
     /// Columns of the frame that hold the camera's image, first and last (a frame of
     /// another aspect is padded at the sides: the padding is no evidence of floor).
     content: (usize, usize),
+    /// How much the frame was enlarged to the calibration's size (1 when not): enlarging
+    /// interpolates, and neighbouring pixels then differ by less than the sensor noise.
+    upscale: f64,
     padded: Option<RgbImage>,
     mask: Mask,
     trace: Trace,
@@ -102,6 +105,7 @@ impl Pipeline {
             grey: Vec::new(),
             raw_grey: Vec::new(),
             content: (0, calib.width.max(1) as usize - 1),
+            upscale: 1.0,
             padded: None,
             mask: Mask::default(),
             trace: Trace::default(),
@@ -221,6 +225,8 @@ impl Pipeline {
         }
         let mut verdict = None;
         let mut split = false;
+        let (wd, ht) = (self.mask.width, self.mask.height);
+        let noise = presence::noise_level(&self.raw_grey, wd, ht, self.content) * self.upscale;
         for judged in 0..cfg.max_regions.max(1) {
             if self.trace.spans.is_empty() {
                 break;
@@ -230,6 +236,7 @@ impl Pipeline {
                 width: self.mask.width,
                 height: self.mask.height,
                 content: self.content,
+                noise,
             };
             let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, &cfg);
             if judged >= cfg.strict_after && v.is_tape() && !v.clears(&cfg.strict) {
@@ -282,6 +289,7 @@ impl Pipeline {
         } else {
             frame
         };
+        self.upscale = (cw as f64 / frame.width().max(1) as f64).max(1.0);
         let rgb: &[u8] = if frame.dimensions() != (cw, ch) {
             let r = image::imageops::resize(frame, cw, ch, image::imageops::FilterType::Triangle);
             self.resized.insert(r).as_raw()

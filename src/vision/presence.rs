@@ -45,6 +45,9 @@ pub struct Verdict {
     pub border: bool,
     /// Its widths on the floor, near and far.
     pub width: FloorWidth,
+    /// Median over the seen rows of (floor beside - tape), grey levels, on the weaker side,
+    /// over the frame's sensor noise ([`Grey::noise`]).
+    pub snr: f64,
     /// None: tape.
     pub rejected: Option<Rejection>,
 }
@@ -69,6 +72,40 @@ pub struct Grey<'a> {
     pub height: usize,
     /// First and last column of the camera's image (the rest is padding).
     pub content: (usize, usize),
+    /// The sensor noise of the frame, grey levels (std; [`noise_level`]).
+    pub noise: f64,
+}
+
+/// The sensor noise of a grey image, grey levels (std): the median absolute difference of
+/// horizontal neighbours over every other row of the camera's image `content`, / (0.6745
+/// sqrt 2). Texture and edges change little from one pixel to the next; noise does.
+pub fn noise_level(data: &[u8], width: usize, height: usize, content: (usize, usize)) -> f64 {
+    let mut hist = [0u32; 256];
+    let mut n = 0u32;
+    for y in (0..height).step_by(2) {
+        let row = &data[y * width..(y + 1) * width];
+        for x in content.0..content.1.min(width - 1) {
+            hist[row[x].abs_diff(row[x + 1]) as usize] += 1;
+            n += 1;
+        }
+    }
+    // The median, interpolated within its bin (a difference d stands for d - 0.5..d + 0.5,
+    // and 0 for 0..0.5): whole grey levels would step the estimate by 1.05.
+    let (half, mut seen) = (n as f64 / 2.0, 0.0);
+    for (d, &c) in hist.iter().enumerate() {
+        let c = c as f64;
+        if c > 0.0 && seen + c >= half {
+            let (lo, width) = if d == 0 {
+                (0.0, 0.5)
+            } else {
+                (d as f64 - 0.5, 1.0)
+            };
+            let median = lo + width * (half - seen) / c;
+            return median / (0.6745 * std::f64::consts::SQRT_2);
+        }
+        seen += c;
+    }
+    0.0
 }
 
 /// The floor beside a run on one side: the brightest mean of `k` pixels starting 2 to
@@ -114,7 +151,7 @@ fn beside(
 ///   the edge).
 ///
 /// None for a run across the whole row.
-fn span_measures(g: &Grey, s: &Span, steep: [bool; 2]) -> Option<(f64, Option<f64>)> {
+fn span_measures(g: &Grey, s: &Span, steep: [bool; 2]) -> Option<(f64, Option<f64>, f64)> {
     let (lo, hi) = (g.content.0 as isize, g.content.1 as isize);
     let (l, r) = (
         s.left.max(0.0) as isize,
@@ -138,6 +175,7 @@ fn span_measures(g: &Grey, s: &Span, steep: [bool; 2]) -> Option<(f64, Option<f6
     let open = |dir: isize, edge: isize| if dir < 0 { edge > lo } else { edge < hi };
     let one_sided = sides.iter().filter(|(d, e, _, _)| open(*d, *e)).count() == 1;
     let mut contrast = f64::INFINITY;
+    let mut weak_depth = 0.0;
     let mut sharp = Vec::new();
     for (dir, edge, inner, steep) in sides {
         if !open(dir, edge) {
@@ -146,7 +184,10 @@ fn span_measures(g: &Grey, s: &Span, steep: [bool; 2]) -> Option<(f64, Option<f6
         let Some(b) = beside(row, g.content, edge, dir, k, reach) else {
             continue;
         };
-        contrast = contrast.min(if b > 0.0 { 1.0 - dark / b } else { 0.0 });
+        let c = if b > 0.0 { 1.0 - dark / b } else { 0.0 };
+        if c < contrast {
+            (contrast, weak_depth) = (c, b - dark);
+        }
         // The boundary itself on a run of 1-2 px.
         let inner = if width >= 3 { inner } else { edge };
         let depth = b - dark;
@@ -174,7 +215,7 @@ fn span_measures(g: &Grey, s: &Span, steep: [bool; 2]) -> Option<(f64, Option<f6
         return None;
     }
     let sharpness = (!sharp.is_empty()).then(|| sharp.iter().sum::<f64>() / sharp.len() as f64);
-    Some((contrast.max(0.0), sharpness))
+    Some((contrast.max(0.0), sharpness, weak_depth.max(0.0)))
 }
 
 /// Fraction of the inner edge points (not on the image border) within `tol` px of the line
@@ -337,7 +378,7 @@ pub fn judge(
     let seen: Vec<&Span> = runs.iter().collect();
     // Contrast and sharpness on at most 24 rows, evenly spread (their medians are the test).
     let step = seen.len().div_ceil(24).max(1);
-    let measures: Vec<(f64, Option<f64>)> = (0..seen.len())
+    let measures: Vec<(f64, Option<f64>, f64)> = (0..seen.len())
         .step_by(step)
         .filter_map(|i| span_measures(g, seen[i], steep_edges(&seen, i)))
         .collect();
@@ -352,6 +393,13 @@ pub fn judge(
         1.0
     } else {
         median(&mut sharps)
+    };
+    // The contrast in grey levels against the frame's sensor noise.
+    let mut depths: Vec<f64> = measures.iter().map(|m| m.2).collect();
+    let snr = if depths.is_empty() {
+        0.0
+    } else {
+        median(&mut depths) / g.noise.max(1.0)
     };
     // Width and edges of the traced spans themselves (seen, not bridged): the mask's runs
     // widen where a branch or a crossbar joins.
@@ -369,7 +417,7 @@ pub fn judge(
     let min_rows = (cfg.min_rows * g.height as f64).ceil() as usize;
     let rejected = if trace.spans.len() < min_rows.max(2) || seen.is_empty() {
         Some(Rejection::TooShort)
-    } else if !(contrast >= min_contrast) {
+    } else if !(contrast >= min_contrast) || snr < cfg.min_snr {
         Some(Rejection::LowContrast)
     } else if sharpness < min_sharpness {
         Some(Rejection::SoftEdges)
@@ -388,6 +436,7 @@ pub fn judge(
         smooth,
         border,
         width: fw,
+        snr,
         rejected,
     }
 }

@@ -42,6 +42,7 @@ fn verdict(data: &[u8], cut: u8, t: &Trace) -> Verdict {
         width: 128,
         height: 72,
         content: (0, 127),
+        noise: 0.0,
     };
     let calib = Calibration::from_config(&crate::config::CameraConfig::default());
     judge(&g, &mask, t, &calib, &PresenceConfig::default())
@@ -88,6 +89,7 @@ fn a_band_darker_than_the_floor_on_one_side_only_is_a_shadow_edge() {
         width: 128,
         height: 72,
         content: (0, 127),
+        noise: 0.0,
     };
     let calib = Calibration::from_config(&crate::config::CameraConfig::default());
     let t = spans(30..72, |_| (60.0, 65.0));
@@ -149,6 +151,7 @@ fn mask_and_grey(data: &[u8]) -> (Mask, Grey<'_>) {
         width: 128,
         height: 72,
         content: (0, 127),
+        noise: 0.0,
     };
     (mask, g)
 }
@@ -226,4 +229,55 @@ fn the_strict_thresholds_ask_more_of_every_measure() {
     let data = image(|x, _| if (60..64).contains(&x) { 100 } else { 200 });
     let v = verdict(&data, 150, &spans(30..72, |_| (60.0, 63.0)));
     assert!(v.is_tape() && !v.clears(&strict), "{v:?}");
+}
+
+#[test]
+fn the_noise_level_reads_sensor_noise_and_not_texture() {
+    use rand::{Rng, SeedableRng};
+    // A flat floor with noise of std 10 (a uniform draw of +-17.3 has std 10).
+    let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+    let noisy: Vec<u8> = (0..128 * 72)
+        .map(|_| (100.0 + rng.random_range(-17.3..17.3f64)) as u8)
+        .collect();
+    let n = noise_level(&noisy, 128, 72, (0, 127));
+    assert!((8.0..12.0).contains(&n), "{n}");
+    // Smooth blobs and a tape edge, no noise: next to nothing.
+    let blotchy = image(|x, y| {
+        let b = 150.0 + 40.0 * ((x as f64 / 7.0).sin() * (y as f64 / 5.0).cos());
+        if (60..64).contains(&x) { 30 } else { b as u8 }
+    });
+    assert!(noise_level(&blotchy, 128, 72, (0, 127)) < 4.0);
+}
+
+#[test]
+fn a_dark_band_as_faint_as_the_noise_is_not_tape() {
+    // A band 12 grey levels darker than a floor of 40 (relative contrast 0.3 would pass
+    // a lower threshold; against noise of std 8 it is 1.5 sigma).
+    let data = image(|x, _| if (60..64).contains(&x) { 28 } else { 40 });
+    let mask = Mask {
+        width: 128,
+        height: 72,
+        data: data.iter().map(|&g| u8::from(g < 34)).collect(),
+        threshold: Some(34),
+    };
+    let calib = Calibration::from_config(&crate::config::CameraConfig::default());
+    let t = spans(30..72, |_| (60.0, 63.0));
+    let cfg = PresenceConfig {
+        min_contrast: 0.2,
+        ..PresenceConfig::default()
+    };
+    let judge_at = |noise: f64| {
+        let g = Grey {
+            data: &data,
+            width: 128,
+            height: 72,
+            content: (0, 127),
+            noise,
+        };
+        judge(&g, &mask, &t, &calib, &cfg)
+    };
+    let quiet = judge_at(1.0);
+    assert!(quiet.is_tape() && quiet.snr > 10.0, "{quiet:?}");
+    let noisy = judge_at(8.0);
+    assert_eq!(noisy.rejected, Some(Rejection::LowContrast), "{noisy:?}");
 }
