@@ -77,14 +77,15 @@ pub struct Grey<'a> {
 }
 
 /// The sensor noise of a grey image, grey levels (std): the median absolute difference of
-/// horizontal neighbours over every other row of the camera's image `content`, / (0.6745
-/// sqrt 2). Texture and edges change little from one pixel to the next; noise does.
+/// horizontal neighbours (every other pair of every fourth row of the camera's image
+/// `content`: about 1150 pairs at 128x72), / (0.6745 sqrt 2). Texture and edges change
+/// little from one pixel to the next; noise does.
 pub fn noise_level(data: &[u8], width: usize, height: usize, content: (usize, usize)) -> f64 {
     let mut hist = [0u32; 256];
     let mut n = 0u32;
-    for y in (0..height).step_by(2) {
+    for y in (0..height).step_by(4) {
         let row = &data[y * width..(y + 1) * width];
-        for x in content.0..content.1.min(width - 1) {
+        for x in (content.0..content.1.min(width - 1)).step_by(2) {
             hist[row[x].abs_diff(row[x + 1]) as usize] += 1;
             n += 1;
         }
