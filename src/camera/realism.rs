@@ -121,13 +121,7 @@ pub fn apply<R: Rng>(frame: &RgbImage, cond: Condition, rng: &mut R) -> RgbImage
     let mut img = frame.clone();
     match cond {
         Condition::Mixed => mixed(&img, rng),
-        Condition::DarkTexturedFloor => [
-            Condition::DarkFloor,
-            Condition::TexturedFloor,
-            Condition::Noise,
-        ]
-        .into_iter()
-        .fold(img, |img, c| apply(&img, c, rng)),
+        Condition::DarkTexturedFloor => all_of(img, &DARK_TEXTURED, rng),
         Condition::Clean => img,
         Condition::Vignette => {
             let (k, p) = (rng.random_range(0.3..0.7), rng.random_range(2.0..4.0));
@@ -200,6 +194,18 @@ pub fn apply<R: Rng>(frame: &RgbImage, cond: Condition, rng: &mut R) -> RgbImage
     }
 }
 
+/// What `dark_textured_floor` applies, in imaging order.
+const DARK_TEXTURED: [Condition; 3] = [
+    Condition::DarkFloor,
+    Condition::TexturedFloor,
+    Condition::Noise,
+];
+
+/// `conds` applied one after another.
+fn all_of<R: Rng>(img: RgbImage, conds: &[Condition], rng: &mut R) -> RgbImage {
+    conds.iter().fold(img, |img, &c| apply(&img, c, rng))
+}
+
 /// Three to five distinct conditions (one resolution change at most), in imaging order.
 fn mixed<R: Rng>(frame: &RgbImage, rng: &mut R) -> RgbImage {
     let pool = &Condition::ALL[Condition::SINGLE];
@@ -213,11 +219,7 @@ fn mixed<R: Rng>(frame: &RgbImage, rng: &mut R) -> RgbImage {
         }
     }
     picked.sort_by_key(|c| c.stage());
-    let mut img = frame.clone();
-    for c in picked {
-        img = apply(&img, c, rng);
-    }
-    img
+    all_of(frame.clone(), &picked, rng)
 }
 
 /// Multiply every pixel by `f(x + 0.5, y + 0.5)`.

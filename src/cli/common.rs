@@ -45,3 +45,8 @@ impl ConfigArgs {
 pub(super) fn load_config(a: &ConfigArgs) -> Result<Config> {
     Config::load(a.config.as_deref(), &a.set).context("loading the configuration")
 }
+
+/// `--path P` or, without it, the paper's shipped paths.
+pub(super) fn path_list(path: Option<String>) -> String {
+    path.unwrap_or_else(|| "paper".into())
+}

@@ -7,6 +7,7 @@ mod command;
 mod common;
 mod deploy;
 mod sweep;
+mod vision;
 
 use crate::commands::Command;
 use anyhow::Result;

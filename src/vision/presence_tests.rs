@@ -31,21 +31,12 @@ fn image(f: impl Fn(usize, usize) -> u8) -> Vec<u8> {
 
 /// The verdict on grey image `data` with the traced spans of `t` (mask: grey < `cut`).
 fn verdict(data: &[u8], cut: u8, t: &Trace) -> Verdict {
-    let mask = Mask {
-        width: 128,
-        height: 72,
-        data: data.iter().map(|&g| u8::from(g < cut)).collect(),
-        threshold: Some(cut),
-    };
-    let g = Grey {
-        data,
-        width: 128,
-        height: 72,
-        content: (0, 127),
-        noise: 0.0,
-    };
-    let calib = Calibration::from_config(&crate::config::CameraConfig::default());
-    judge(&g, &mask, t, &calib, &PresenceConfig::default())
+    let (mask, g) = mask_and_grey(data, cut);
+    judge(&g, &mask, t, &calibration(), &PresenceConfig::default())
+}
+
+fn calibration() -> Calibration {
+    Calibration::from_config(&crate::config::CameraConfig::default())
 }
 
 #[test]
@@ -138,13 +129,13 @@ fn a_one_row_stub_is_too_short() {
     assert_eq!(v.rejected, Some(Rejection::TooShort), "{v:?}");
 }
 
-/// The mask (grey < 150) and grey view of a 128 x 72 grey image.
-fn mask_and_grey(data: &[u8]) -> (Mask, Grey<'_>) {
+/// The mask (grey < `cut`) and grey view (no noise) of a 128 x 72 grey image.
+fn mask_and_grey(data: &[u8], cut: u8) -> (Mask, Grey<'_>) {
     let mask = Mask {
         width: 128,
         height: 72,
-        data: data.iter().map(|&g| u8::from(g < 150)).collect(),
-        threshold: Some(150),
+        data: data.iter().map(|&g| u8::from(g < cut)).collect(),
+        threshold: Some(cut),
     };
     let g = Grey {
         data,
@@ -164,7 +155,7 @@ fn tape_inside_a_shadow_is_split_out_of_it_and_a_bare_shadow_is_not() {
         0..=63 => 90 + (x % 3) as u8,
         _ => 200,
     });
-    let (mut mask, g) = mask_and_grey(&data);
+    let (mut mask, g) = mask_and_grey(&data, 150);
     // The traced region is the whole shadow: rejected, and split down to the tape.
     let shadow = spans(20..72, |_| (0.0, 63.0));
     let v = verdict(&data, 150, &shadow);
@@ -177,7 +168,7 @@ fn tape_inside_a_shadow_is_split_out_of_it_and_a_bare_shadow_is_not() {
     }
     // A shadow with no tape in it does not split (its grey levels are one class).
     let bare = image(|x, _| if x < 64 { 90 + (x % 3) as u8 } else { 200 });
-    let (mut mask, g) = mask_and_grey(&bare);
+    let (mut mask, g) = mask_and_grey(&bare, 150);
     let before = mask.data.clone();
     assert!(!split_dark(&g, &mut mask, &shadow));
     assert_eq!(mask.data, before);
@@ -254,28 +245,13 @@ fn a_dark_band_as_faint_as_the_noise_is_not_tape() {
     // A band 12 grey levels darker than a floor of 40 (relative contrast 0.3 would pass
     // a lower threshold; against noise of std 8 it is 1.5 sigma).
     let data = image(|x, _| if (60..64).contains(&x) { 28 } else { 40 });
-    let mask = Mask {
-        width: 128,
-        height: 72,
-        data: data.iter().map(|&g| u8::from(g < 34)).collect(),
-        threshold: Some(34),
-    };
-    let calib = Calibration::from_config(&crate::config::CameraConfig::default());
+    let (mask, g) = mask_and_grey(&data, 34);
     let t = spans(30..72, |_| (60.0, 63.0));
     let cfg = PresenceConfig {
         min_contrast: 0.2,
         ..PresenceConfig::default()
     };
-    let judge_at = |noise: f64| {
-        let g = Grey {
-            data: &data,
-            width: 128,
-            height: 72,
-            content: (0, 127),
-            noise,
-        };
-        judge(&g, &mask, &t, &calib, &cfg)
-    };
+    let judge_at = |noise: f64| judge(&Grey { noise, ..g }, &mask, &t, &calibration(), &cfg);
     let quiet = judge_at(1.0);
     assert!(quiet.is_tape() && quiet.snr > 10.0, "{quiet:?}");
     let noisy = judge_at(8.0);
