@@ -93,7 +93,7 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             "top_fork_pixels": pipe.top_trace().forks.len(),
             "presence": p.presence.map(|v| serde_json::json!({
                 "rows": v.rows, "contrast": v.contrast, "sharpness": v.sharpness,
-                "width_m": v.width_m, "smooth": v.smooth, "snr": v.snr,
+                "width_m": v.width.median, "smooth": v.smooth, "snr": v.snr,
                 "rejected": v.rejected.map(|r| format!("{r:?}")),
             })),
             "spans": pipe.trace().spans.iter().map(|s| (s.row, s.left, s.right, s.fitted)).collect::<Vec<_>>(),
@@ -106,7 +106,7 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
                 Some((v, r)) => println!(
                     "line lost: the traced region is not tape ({r:?}: {} rows, contrast {:.2} \
                      ({:.1} x the noise), sharpness {:.2}, width {:.3} m, smooth edges {:.2})",
-                    v.rows, v.contrast, v.snr, v.sharpness, v.width_m, v.smooth
+                    v.rows, v.contrast, v.snr, v.sharpness, v.width.median, v.smooth
                 ),
                 None => println!("line lost (no tape found in the bottom third of the frame)"),
             },

@@ -172,7 +172,7 @@ fn score_frame(
             rows: v.rows,
             contrast: v.contrast,
             sharpness: v.sharpness,
-            width_m: v.width_m,
+            width_m: v.width.median,
             smooth: v.smooth,
             snr: v.snr,
             rejected: v.rejected.map(|r| format!("{r:?}")),

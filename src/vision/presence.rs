@@ -36,14 +36,13 @@ pub struct Verdict {
     pub contrast: f64,
     /// Median sharpness of the inner edges (1: a step, low: a ramp).
     pub sharpness: f64,
-    /// Median width across the floor heading, m (NaN without a calibration ray).
-    pub width_m: f64,
     /// The lesser of: the fraction of edge points within the tolerance of their local line,
     /// and the fraction of consecutive rows whose runs continue each other (1 with too few).
     pub smooth: f64,
     /// Most of its rows touch the frame's left or right edge.
     pub border: bool,
-    /// Its widths on the floor, near and far.
+    /// Its widths across the floor heading, m: the median, near and far (NaN without a
+    /// calibration ray).
     pub width: FloorWidth,
     /// Median over the seen rows of (floor beside - tape), grey levels, on the weaker side,
     /// over the frame's sensor noise ([`Grey::noise`]).
@@ -406,7 +405,6 @@ pub fn judge(
     // widen where a branch or a crossbar joins.
     let traced: Vec<&Span> = trace.spans.iter().filter(|s| !s.fitted).collect();
     let fw = floor_width(&traced, calib);
-    let width_m = fw.median;
     let scale = g.width as f64 / 128.0;
     let smooth = smoothness(&traced, g.width, cfg.edge_tolerance * scale).min(continuity(&seen));
     let border = along_border(&seen, g.content);
@@ -433,7 +431,6 @@ pub fn judge(
         rows: trace.spans.len(),
         contrast,
         sharpness,
-        width_m,
         smooth,
         border,
         width: fw,
