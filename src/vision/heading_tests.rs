@@ -7,6 +7,16 @@ use super::region::grow;
 use super::span::{Span, Trace};
 use crate::config::VisionConfig;
 
+/// A binary mask (1: tape) of `w` x `h` pixels, for the heading rule's tests.
+pub(super) fn test_mask(w: usize, h: usize, data: Vec<u8>) -> Mask {
+    Mask {
+        width: w,
+        height: h,
+        data,
+        threshold: Some(100),
+    }
+}
+
 /// The heading rule at weight 0.5 on `floor`, expecting a straight line, with the line
 /// memory at `track_weight` (none remembered); shared with [`super::junction`]'s tests.
 pub(super) fn rule<'a>(floor: FloorMap<'a>, track_weight: f64) -> Junctions<'a> {
@@ -38,12 +48,7 @@ fn fork_passed_under_the_camera() -> Mask {
             }
         }
     }
-    Mask {
-        width: w,
-        height: h,
-        data,
-        threshold: Some(100),
-    }
+    test_mask(w, h, data)
 }
 
 #[test]
@@ -120,12 +125,7 @@ fn a_line_below_as_wide_across_itself_as_two_tapes_is_merged() {
             data[y * w + x] = 1;
         }
     }
-    let mask = Mask {
-        width: w,
-        height: h,
-        data,
-        threshold: Some(100),
-    };
+    let mask = test_mask(w, h, data);
     let floor = |u: f64, v: f64| Some((0.3 + (40.0 - v) * 0.01, (32.0 - u) * 0.01));
     let j = rule(&floor, 0.0);
     let cands = [(28, 31), (40, 43)];
@@ -234,12 +234,7 @@ fn with_the_heading_rule_a_tape_broken_in_the_bottom_row_starts_whole() {
         .flat_map(|y| (0..w).map(move |x| (x, y)))
         .map(|(x, y)| ((20..=29).contains(&x) && !(y == 29 && x == 27)) as u8)
         .collect();
-    let mask = Mask {
-        width: w,
-        height: h,
-        data,
-        threshold: Some(100),
-    };
+    let mask = test_mask(w, h, data);
     let floor = |u: f64, v: f64| Some((0.3 + (30.0 - v) * 0.01, (20.0 - u) * 0.01));
     let cfg = VisionConfig::default();
     let mut t = Trace::default();

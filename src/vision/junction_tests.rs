@@ -2,7 +2,7 @@
 //! and the memory's check of the line below.
 
 use super::*;
-use crate::vision::heading_tests::rule;
+use crate::vision::heading_tests::{rule, test_mask};
 
 /// 64 x 40 mask: a run at the left side in row 20 that leaves the view there (nothing
 /// above it), and a branch straight up the image at columns 30..=33 from row 20.
@@ -12,12 +12,7 @@ fn side_and_branch() -> Mask {
         .flat_map(|y| (0..w).map(move |x| (x, y)))
         .map(|(x, y)| ((y == 20 && x <= 2) || (y <= 20 && (30..=33).contains(&x))) as u8)
         .collect();
-    Mask {
-        width: w,
-        height: h,
-        data,
-        threshold: Some(100),
-    }
+    test_mask(w, h, data)
 }
 
 #[test]
