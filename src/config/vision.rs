@@ -158,6 +158,9 @@ pub struct PresenceConfig {
     /// tape's (the test needs a calibrated camera: a close-up camera read with the default
     /// calibration sees tape cut by the side widen too).
     pub crisp_sharpness: f64,
+    /// Fraction of a region's rows that may span the camera's whole view, side to side (a
+    /// crossing tape does for a few rows; a shadow or a flattened dark floor for many).
+    pub max_across_view: f64,
     /// Edge points within `edge_tolerance` of the line through their 7-row neighbourhood,
     /// and rows whose run continues the one below (overlapping, width within 30 % + 2 px),
     /// fractions, the lesser of the two (texture blobs and speckle are ragged, tape smooth).
@@ -169,6 +172,12 @@ pub struct PresenceConfig {
     /// sensor noise (std), at least: on a dark, noisy floor the relative contrast of the
     /// noise's own darker blobs is high, their contrast over the noise is not.
     pub min_snr: f64,
+    /// A region spanning fewer rows than this fraction of the image height is short: its
+    /// contrast over the noise must reach `min_snr_short` (a few rows are little evidence,
+    /// and a dark, noisy floor's blobs are a few rows tall; tape leaving the view at a
+    /// corner stands far above the noise).
+    pub short_rows: f64,
+    pub min_snr_short: f64,
     /// Regions judged per frame at most: each one rejected is taken out of the mask and
     /// the line grown again from what is left; after the last, the line is lost.
     pub max_regions: usize,
@@ -210,9 +219,12 @@ impl Default for PresenceConfig {
             width: [0.006, 0.2],
             max_far_width_at_border: 0.07,
             crisp_sharpness: 0.8,
+            max_across_view: 0.25,
             min_smooth_edges: 0.6,
             edge_tolerance: 1.5,
             min_snr: 3.0,
+            short_rows: 0.06,
+            min_snr_short: 6.0,
             max_regions: 8,
             strict_after: 2,
             strict: StrictPresence::default(),

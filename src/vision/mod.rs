@@ -302,6 +302,14 @@ impl Pipeline {
         }
         let (wd, ht) = (cw as usize, ch as usize);
         binarize::binarize(&mut self.grey, wd, ht, &self.cfg, &mut self.mask);
+        // The padding is floor: flattened beside a glare spot it can binarise dark.
+        let (lo, hi) = self.content;
+        if (lo, hi) != (0, wd - 1) {
+            for row in self.mask.data.chunks_mut(wd) {
+                row[..lo].fill(0);
+                row[hi + 1..].fill(0);
+            }
+        }
     }
 
     /// The heading rule's context (`vision.heading_weight` > 0), else None.

@@ -404,7 +404,7 @@ pub fn judge(
     // Width and edges of the traced spans themselves (seen, not bridged): the mask's runs
     // widen where a branch or a crossbar joins.
     let traced: Vec<&Span> = trace.spans.iter().filter(|s| !s.fitted).collect();
-    let fw = floor_width(&traced, calib);
+    let fw = floor_width(&traced, calib, g.content);
     let scale = g.width as f64 / 128.0;
     let smooth = smoothness(&traced, g.width, cfg.edge_tolerance * scale).min(continuity(&seen));
     let border = along_border(&seen, g.content);
@@ -413,10 +413,15 @@ pub fn judge(
     } else {
         (cfg.min_contrast, cfg.min_sharpness)
     };
-    let min_rows = (cfg.min_rows * g.height as f64).ceil() as usize;
-    let rejected = if trace.spans.len() < min_rows.max(2) || seen.is_empty() {
+    let rows_of = |f: f64| (f * g.height as f64).ceil() as usize;
+    let min_snr = if trace.spans.len() < rows_of(cfg.short_rows) {
+        cfg.min_snr.max(cfg.min_snr_short)
+    } else {
+        cfg.min_snr
+    };
+    let rejected = if trace.spans.len() < rows_of(cfg.min_rows).max(2) || seen.is_empty() {
         Some(Rejection::TooShort)
-    } else if !(contrast >= min_contrast) || snr < cfg.min_snr {
+    } else if !(contrast >= min_contrast) || snr < min_snr {
         Some(Rejection::LowContrast)
     } else if sharpness < min_sharpness {
         Some(Rejection::SoftEdges)

@@ -1,6 +1,7 @@
 //! Unit tests of the line-presence check ([`super::presence`]) on generated cases: tape,
 //! tape at the frame edge, a faint region, a shadow-edge band, a vignette ramp, ragged edges,
-//! a half-frame dark region, a one-row stub, tape inside a shadow.
+//! a half-frame dark region, a one-row stub, tape inside a shadow, a band along a side,
+//! noise, a few faint rows, a region across the whole view, a 4:3 frame's padding.
 use super::binarize::Mask;
 use super::presence::*;
 use super::span::{Span, Trace};
@@ -256,4 +257,93 @@ fn a_dark_band_as_faint_as_the_noise_is_not_tape() {
     assert!(quiet.is_tape() && quiet.snr > 10.0, "{quiet:?}");
     let noisy = judge_at(8.0);
     assert_eq!(noisy.rejected, Some(Rejection::LowContrast), "{noisy:?}");
+}
+
+#[test]
+fn a_few_rows_must_stand_further_above_the_noise_than_a_long_band() {
+    // A band 100 grey levels darker than a floor of 200: against noise of std 20 it is 5
+    // sigma.
+    let data = image(|x, _| if (60..64).contains(&x) { 100 } else { 200 });
+    let (mask, g) = mask_and_grey(&data, 150);
+    let g = Grey { noise: 20.0, ..g };
+    let judge_rows = |rows: std::ops::Range<usize>| {
+        judge(
+            &g,
+            &mask,
+            &spans(rows, |_| (60.0, 63.0)),
+            &calibration(),
+            &PresenceConfig::default(),
+        )
+    };
+    // Over 42 rows it is tape; as three rows at the bottom (a noisy floor's blob is as tall)
+    // it is not, and the same three rows at 25 sigma are (tape leaving the view).
+    let long = judge_rows(30..72);
+    assert!(long.is_tape() && (4.0..6.0).contains(&long.snr), "{long:?}");
+    let short = judge_rows(69..72);
+    assert_eq!(short.rejected, Some(Rejection::LowContrast), "{short:?}");
+    let clear = judge(
+        &Grey { noise: 4.0, ..g },
+        &mask,
+        &spans(69..72, |_| (60.0, 63.0)),
+        &calibration(),
+        &PresenceConfig::default(),
+    );
+    assert!(clear.is_tape(), "{clear:?}");
+}
+
+#[test]
+fn a_region_across_the_whole_view_is_not_tape_and_a_crossing_through_tape_is() {
+    let both = |y: usize, full: std::ops::Range<usize>| full.contains(&y);
+    // A shadow across the lower 14 of 42 rows (the median row is the band above it); tape
+    // crossed by a band for 4.
+    let shadow = image(|x, y| {
+        if both(y, 58..72) || (60..64).contains(&x) {
+            40
+        } else {
+            200
+        }
+    });
+    let t = spans(
+        30..72,
+        |r| if r >= 58 { (0.0, 127.0) } else { (60.0, 63.0) },
+    );
+    let v = verdict(&shadow, 120, &t);
+    assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
+    assert!(v.width.across_view > 0.25, "{v:?}");
+    let crossed = image(|x, y| {
+        if both(y, 60..64) || (60..64).contains(&x) {
+            40
+        } else {
+            200
+        }
+    });
+    let t = spans(30..72, |r| {
+        if (60..64).contains(&r) {
+            (0.0, 127.0)
+        } else {
+            (60.0, 63.0)
+        }
+    });
+    let v = verdict(&crossed, 120, &t);
+    assert!(v.is_tape() && v.width.across_view > 0.0, "{v:?}");
+}
+
+#[test]
+fn the_padding_beside_a_4_3_frame_is_never_traced() {
+    // A dark 4:3 frame (mixed: dark floor, vignette, glare) with a glare spot against its
+    // left side: flattened beside the glare, the floor-coloured padding binarised dark, and
+    // the padding itself was read as a line at x4 -0.88.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/presence/glare_beside_4_3_padding.png"
+    );
+    let frame = image::open(path).unwrap().to_rgb8();
+    let cfg = crate::config::VisionConfig::default();
+    let mut pipe = super::Pipeline::new(calibration(), &cfg);
+    let p = pipe.process_still(&frame, 0.3, 0.0);
+    assert!(p.state.is_none(), "{:?}", p.presence);
+    // 96 of 128 columns are the camera's: 16 of padding on each side.
+    for row in pipe.mask().data.chunks(128) {
+        assert!(row[..16].iter().chain(&row[112..]).all(|&m| m == 0));
+    }
 }

@@ -22,19 +22,29 @@ pub struct FloorWidth {
     /// Median of the nearest and of the farthest third of the rows measured.
     pub near: f64,
     pub far: f64,
+    /// Fraction of the rows measured that span the camera's whole view (side to side).
+    pub across_view: f64,
 }
 
 /// The floor widths of `spans` (bottom first) across the line's heading: at most 16 rows,
-/// evenly spread.
-pub(super) fn floor_width(spans: &[&Span], calib: &Calibration) -> FloorWidth {
+/// evenly spread. A span from one side of the camera's image `content` to the other is at
+/// least the view's width, more than anything measured: infinite (a shadow or a dark floor
+/// across the whole view, or a crossing tape's rows).
+pub(super) fn floor_width(
+    spans: &[&Span],
+    calib: &Calibration,
+    content: (usize, usize),
+) -> FloorWidth {
+    let whole_view = |s: &Span| s.left <= content.0 as f64 && s.right >= content.1 as f64;
     let step = spans.len().div_ceil(16).max(1);
-    let pts: Vec<([f64; 2], [f64; 2], [f64; 2])> = spans
+    let pts: Vec<([f64; 2], bool, [f64; 2], [f64; 2])> = spans
         .iter()
         .step_by(step)
         .filter_map(|s| {
             let v = s.row as f64 + 0.5;
             Some((
                 calib.unproject(s.left, v)?,
+                whole_view(s),
                 calib.unproject(s.right + 1.0, v)?,
                 calib.unproject(s.centre() + 0.5, v)?,
             ))
@@ -45,16 +55,24 @@ pub(super) fn floor_width(spans: &[&Span], calib: &Calibration) -> FloorWidth {
             median: f64::NAN,
             near: f64::NAN,
             far: f64::NAN,
+            across_view: 0.0,
         };
     }
     // The line's heading on the floor: a straight fit of the centres (lateral against ahead).
-    let pts_xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.2[0], p.2[1])).collect();
+    let pts_xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.3[0], p.3[1])).collect();
     let slope = line_at(&pts_xy, 0.0).0;
     let cos = 1.0 / (1.0 + slope * slope).sqrt();
     let mut w: Vec<f64> = pts
         .iter()
-        .map(|(a, b, _)| ((a[0] - b[0]).hypot(a[1] - b[1])) * cos)
+        .map(|&(a, whole, b, _)| {
+            if whole {
+                f64::INFINITY
+            } else {
+                (a[0] - b[0]).hypot(a[1] - b[1]) * cos
+            }
+        })
         .collect();
+    let across_view = w.iter().filter(|x| x.is_infinite()).count() as f64 / w.len() as f64;
     // The thirds first (each sorted in place, apart but for one row), then the whole.
     let (n, third) = (w.len(), w.len().div_ceil(3));
     let near = median(&mut w[..third]);
@@ -63,6 +81,7 @@ pub(super) fn floor_width(spans: &[&Span], calib: &Calibration) -> FloorWidth {
         median: median(&mut w),
         near,
         far,
+        across_view,
     }
 }
 
@@ -82,6 +101,8 @@ pub(super) fn line_at(pts: &[(f64, f64)], r: f64) -> (f64, f64) {
 }
 
 /// Whether a region's floor widths `fw` can be tape's (NaN, without a calibration ray, can).
+/// More than `cfg.max_across_view` of its rows across the whole view cannot be (a crossing
+/// tape spans it for a few rows; a shadow or a flattened dark floor for many).
 /// Away from the frame's sides the median must lie in `cfg.width`. A frame side cuts tape,
 /// so along one only the upper bound holds; and a soft-edged region there (`sharpness`
 /// under `cfg.crisp_sharpness`) must not widen with distance to beyond
@@ -95,7 +116,10 @@ pub(super) fn width_plausible(
     sharpness: f64,
     cfg: &PresenceConfig,
 ) -> bool {
-    if !fw.median.is_finite() {
+    if fw.across_view > cfg.max_across_view {
+        return false;
+    }
+    if fw.median.is_nan() {
         return true;
     }
     if !border {
