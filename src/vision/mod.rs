@@ -26,6 +26,7 @@ mod previous;
 pub mod region;
 pub mod span;
 mod state;
+mod tape_edges;
 mod tape_width;
 pub mod topview;
 
@@ -34,24 +35,8 @@ use crate::config::VisionConfig;
 use binarize::Mask;
 use image::RgbImage;
 use span::Trace;
-pub use state::{STATE_DIM, State};
+pub use state::{Perception, STATE_DIM, State};
 use topview::TopView;
-
-/// Everything one frame produced (the state and the intermediate results for debugging).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Perception {
-    /// None when the line is lost.
-    pub state: Option<State>,
-    /// Image row (px) of each centre point, 1..5.
-    pub rows: [usize; 5],
-    /// Line curvature from the top view, 1/m (None if the top view found no line).
-    pub c_line: Option<f64>,
-    /// Robot curvature w / v, 1/m.
-    pub c_robot: f64,
-    /// The line-presence measures of the traced region (None with `vision.presence` off or
-    /// nothing traced); a rejected region leaves `state` None.
-    pub presence: Option<presence::Verdict>,
-}
 
 /// The vision pipeline with its reusable buffers.
 #[derive(Debug, Clone)]
@@ -390,8 +375,8 @@ impl Pipeline {
         );
     }
 
-    /// Step 4: the state from the image trace: five centre points (clamped to [-1, 1]), e_c
-    /// and the odometry; `None` (line lost) with no trace or a non-finite point.
+    /// Step 4: the state from the image trace ([`state::from_trace`]), e_c from the
+    /// curvatures.
     fn state_from_trace(
         &self,
         c_line: Option<f64>,
@@ -399,39 +384,9 @@ impl Pipeline {
         v: f64,
         w: f64,
     ) -> (Option<State>, [usize; 5]) {
-        let (wd, ht) = (self.calib.width as f64, self.calib.height as f64);
-        let spans = &self.trace.spans;
-        if spans.is_empty() {
-            return (None, [0; 5]);
-        }
-        let bottom = spans[0].row;
-        let top = spans[spans.len() - 1].row;
-        let mut s = [0f32; STATE_DIM];
-        let mut rows = [0usize; 5];
-        for d in 0..5 {
-            // Point 1 at the top (min row), 5 at the bottom (max row).
-            let row = top + ((bottom - top) as f64 * d as f64 / 4.0).round() as usize;
-            let span = &spans[bottom - row];
-            rows[d] = row;
-            // A bridged span (fitted across a fork) can reach past the image edge: clamped,
-            // so the state contract (every x_d, y_d in [-1, 1]) holds on any frame.
-            let x = (span.centre() + 0.5 - wd / 2.0) / (wd / 2.0);
-            s[2 * d] = x.clamp(-1.0, 1.0) as f32;
-            s[2 * d + 1] = ((row as f64 + 0.5 - ht / 2.0) / (ht / 2.0)) as f32;
-        }
+        let size = (self.calib.width as f64, self.calib.height as f64);
         let ec = (c_robot - c_line.unwrap_or(0.0)) / self.cfg.ec_scale;
-        // NaN (a degenerate fit, or NaN odometry) would pass a clamp: e_c is then 0.
-        s[10] = if ec.is_finite() {
-            ec.clamp(-1.0, 1.0) as f32
-        } else {
-            0.0
-        };
-        if s[..10].iter().any(|v| !v.is_finite()) {
-            return (None, rows);
-        }
-        s[11] = v as f32;
-        s[12] = w as f32;
-        (Some(State(s)), rows)
+        state::from_trace(&self.trace.spans, size, ec, v, w)
     }
 
     /// Intermediate results of the last frame (for debug pictures).
