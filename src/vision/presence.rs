@@ -333,39 +333,49 @@ pub fn judge(
     let fw = floor_width(&traced, calib, g.content);
     let scale = g.width as f64 / 128.0;
     let smooth = smoothness(&traced, g.width, cfg.edge_tolerance * scale).min(continuity(&seen));
-    let border = along_border(&seen, g.content);
-    let (min_contrast, min_sharpness) = if border {
-        (cfg.min_contrast_at_border, cfg.min_sharpness_at_border)
-    } else {
-        (cfg.min_contrast, cfg.min_sharpness)
-    };
-    let rows_of = |f: f64| (f * g.height as f64).ceil() as usize;
-    let min_snr = if trace.spans.len() < rows_of(cfg.short_rows) {
-        cfg.min_snr.max(cfg.min_snr_short)
-    } else {
-        cfg.min_snr
-    };
-    let rejected = if trace.spans.len() < rows_of(cfg.min_rows).max(2) || seen.is_empty() {
-        Some(Rejection::TooShort)
-    } else if !(contrast >= min_contrast) || snr < min_snr {
-        Some(Rejection::LowContrast)
-    } else if sharpness < min_sharpness {
-        Some(Rejection::SoftEdges)
-    } else if !width_plausible(&fw, border, sharpness, cfg) {
-        Some(Rejection::Width)
-    } else if smooth < cfg.min_smooth_edges {
-        Some(Rejection::RaggedEdges)
-    } else {
-        None
-    };
-    Verdict {
+    let mut v = Verdict {
         rows: trace.spans.len(),
         contrast,
         sharpness,
         smooth,
-        border,
+        border: along_border(&seen, g.content),
         width: fw,
         snr,
-        rejected,
+        rejected: None,
+    };
+    v.rejected = if seen.is_empty() {
+        Some(Rejection::TooShort)
+    } else {
+        rejection(&v, g.height, cfg)
+    };
+    v
+}
+
+/// The first threshold of `cfg` that the measures `v` of a region in an image `height` rows
+/// tall fall short of, in the order the module docs give them.
+fn rejection(v: &Verdict, height: usize, cfg: &PresenceConfig) -> Option<Rejection> {
+    let (min_contrast, min_sharpness) = if v.border {
+        (cfg.min_contrast_at_border, cfg.min_sharpness_at_border)
+    } else {
+        (cfg.min_contrast, cfg.min_sharpness)
+    };
+    let rows_of = |f: f64| (f * height as f64).ceil() as usize;
+    let min_snr = if v.rows < rows_of(cfg.short_rows) {
+        cfg.min_snr.max(cfg.min_snr_short)
+    } else {
+        cfg.min_snr
+    };
+    if v.rows < rows_of(cfg.min_rows).max(2) {
+        Some(Rejection::TooShort)
+    } else if !(v.contrast >= min_contrast) || v.snr < min_snr {
+        Some(Rejection::LowContrast)
+    } else if v.sharpness < min_sharpness {
+        Some(Rejection::SoftEdges)
+    } else if !width_plausible(&v.width, v.border, v.sharpness, cfg) {
+        Some(Rejection::Width)
+    } else if v.smooth < cfg.min_smooth_edges {
+        Some(Rejection::RaggedEdges)
+    } else {
+        None
     }
 }
