@@ -74,6 +74,8 @@ pub struct Pipeline {
     /// The latest remembered line this frame was judged against: [`Self::previous`]'s as
     /// carried on, before this frame's trace joined it (for the debug picture).
     expected: Vec<[f64; 2]>,
+    /// Whether the presence check took a region out of the mask this frame.
+    taken: bool,
     /// Time between frames, s ([`Pipeline::with_frame_period`]).
     frame_period: f64,
     /// The robot's turn for this frame, 1/m: c_robot, the yaw rate over the forward speed
@@ -105,6 +107,7 @@ impl Pipeline {
             trace_floor: Vec::new(),
             previous: previous::PreviousLine::with_depth(cfg.track_frames),
             expected: Vec::new(),
+            taken: false,
             frame_period: 0.1,
             turning: 0.0,
         }
@@ -171,7 +174,18 @@ impl Pipeline {
         self.turning = w / v.abs().max(self.cfg.min_speed_for_curvature);
         self.binarize_frame(frame);
         self.trace_image();
+        self.taken = false;
         let presence = self.check_presence();
+        if self.taken {
+            // What the presence check took out of the mask is floor for the top view too.
+            if let Some(t) = self.mask.threshold {
+                for (g, &m) in self.grey.iter_mut().zip(&self.mask.data) {
+                    if m == 0 && *g < t {
+                        *g = 255;
+                    }
+                }
+            }
+        }
         if self.cfg.track_weight > 0.0 {
             let calib = self.calib;
             let floor = |u, v| calib.unproject(u, v);
@@ -240,6 +254,7 @@ impl Pipeline {
                         | presence::Rejection::NotClearly
                 )
             );
+            self.taken = true;
             if !(splittable && !split && presence::split_dark(&g, &mut self.mask, &self.trace)) {
                 presence::erase(&mut self.mask, &self.trace);
             }
@@ -290,9 +305,11 @@ impl Pipeline {
         // The padding is floor: flattened beside a glare spot it can binarise dark.
         let (lo, hi) = self.content;
         if (lo, hi) != (0, wd - 1) {
-            for row in self.mask.data.chunks_mut(wd) {
+            for (row, grey) in self.mask.data.chunks_mut(wd).zip(self.grey.chunks_mut(wd)) {
                 row[..lo].fill(0);
                 row[hi + 1..].fill(0);
+                grey[..lo].fill(255);
+                grey[hi + 1..].fill(255);
             }
         }
     }

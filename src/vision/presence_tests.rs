@@ -329,7 +329,7 @@ fn a_region_across_the_whole_view_is_not_tape_and_a_crossing_through_tape_is() {
 }
 
 #[test]
-fn the_padding_beside_a_4_3_frame_is_never_traced() {
+fn the_padding_beside_a_4_3_frame_is_never_traced_in_either_view() {
     // A dark 4:3 frame (mixed: dark floor, vignette, glare) with a glare spot against its
     // left side: flattened beside the glare, the floor-coloured padding binarised dark, and
     // the padding itself was read as a line at x4 -0.88.
@@ -342,6 +342,9 @@ fn the_padding_beside_a_4_3_frame_is_never_traced() {
     let mut pipe = super::Pipeline::new(calibration(), &cfg);
     let p = pipe.process_still(&frame, 0.3, 0.0);
     assert!(p.state.is_none(), "{:?}", p.presence);
+    // Neither the padding nor the rejected region is a line in the top view (c_l was -0.30
+    // 1/m from them, and the heading rule remembers c_l).
+    assert!(p.c_line.is_none(), "{:?}", p.c_line);
     // 96 of 128 columns are the camera's: 16 of padding on each side.
     for row in pipe.mask().data.chunks(128) {
         assert!(row[..16].iter().chain(&row[112..]).all(|&m| m == 0));
