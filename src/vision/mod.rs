@@ -74,8 +74,6 @@ pub struct Pipeline {
     /// The latest remembered line this frame was judged against: [`Self::previous`]'s as
     /// carried on, before this frame's trace joined it (for the debug picture).
     expected: Vec<[f64; 2]>,
-    /// Whether the presence check took a region out of the mask this frame.
-    taken: bool,
     /// Time between frames, s ([`Pipeline::with_frame_period`]).
     frame_period: f64,
     /// The robot's turn for this frame, 1/m: c_robot, the yaw rate over the forward speed
@@ -107,7 +105,6 @@ impl Pipeline {
             trace_floor: Vec::new(),
             previous: previous::PreviousLine::with_depth(cfg.track_frames),
             expected: Vec::new(),
-            taken: false,
             frame_period: 0.1,
             turning: 0.0,
         }
@@ -174,18 +171,7 @@ impl Pipeline {
         self.turning = w / v.abs().max(self.cfg.min_speed_for_curvature);
         self.binarize_frame(frame);
         self.trace_image();
-        self.taken = false;
         let presence = self.check_presence();
-        if self.taken {
-            // What the presence check took out of the mask is floor for the top view too.
-            if let Some(t) = self.mask.threshold {
-                for (g, &m) in self.grey.iter_mut().zip(&self.mask.data) {
-                    if m == 0 && *g < t {
-                        *g = 255;
-                    }
-                }
-            }
-        }
         if self.cfg.track_weight > 0.0 {
             let calib = self.calib;
             let floor = |u, v| calib.unproject(u, v);
@@ -254,9 +240,13 @@ impl Pipeline {
                         | presence::Rejection::NotClearly
                 )
             );
-            self.taken = true;
-            if !(splittable && !split && presence::split_dark(&g, &mut self.mask, &self.trace)) {
-                presence::erase(&mut self.mask, &self.trace);
+            // What is taken out of the mask is floor for the top view too.
+            let floor = &mut self.grey;
+            if !(splittable
+                && !split
+                && presence::split_dark(&g, &mut self.mask, &self.trace, floor))
+            {
+                presence::erase(&mut self.mask, &self.trace, floor);
             }
             split |= splittable;
             self.trace.clear();

@@ -238,12 +238,14 @@ fn run_through(mask: &Mask, s: &Span) -> Option<Span> {
 }
 
 /// Take the region of `trace` out of `mask`: the mask's run through every traced span (a
-/// region judged not to be tape, so that growing again finds something else).
-pub fn erase(mask: &mut Mask, trace: &Trace) {
+/// region judged not to be tape, so that growing again finds something else). Those pixels
+/// become floor (255) in `floor`, the grey frame the top view is warped from.
+pub fn erase(mask: &mut Mask, trace: &Trace, floor: &mut [u8]) {
     for s in &trace.spans {
         if let Some(r) = run_through(mask, s) {
-            let row = r.row * mask.width;
-            mask.data[row + r.left as usize..=row + r.right as usize].fill(0);
+            let px = r.row * mask.width + r.left as usize..=r.row * mask.width + r.right as usize;
+            mask.data[px.clone()].fill(0);
+            floor[px].fill(255);
         }
     }
 }
@@ -257,8 +259,9 @@ const SPLIT_DARK_RATIO: f64 = 0.6;
 /// its pixels): where they form a clearly darker class ([`SPLIT_DARK_RATIO`]), only that
 /// class stays in the mask. A shadow over the floor binarises with the tape as one dark
 /// region, wider than tape and of low contrast; erased whole, it took the tape with it.
-/// Returns false (the mask untouched) where the region does not split.
-pub fn split_dark(g: &Grey, mask: &mut Mask, trace: &Trace) -> bool {
+/// The lighter class becomes floor (255) in `floor`, as in [`erase`]. Returns false (the
+/// mask untouched) where the region does not split.
+pub fn split_dark(g: &Grey, mask: &mut Mask, trace: &Trace, floor: &mut [u8]) -> bool {
     let runs: Vec<Span> = trace
         .spans
         .iter()
@@ -280,7 +283,11 @@ pub fn split_dark(g: &Grey, mask: &mut Mask, trace: &Trace) -> bool {
     for r in &runs {
         let row = r.row * mask.width;
         for x in r.left as usize..=r.right as usize {
-            mask.data[row + x] = (g.data[row + x] < t) as u8;
+            let dark = g.data[row + x] < t;
+            mask.data[row + x] = dark as u8;
+            if !dark {
+                floor[row + x] = 255;
+            }
         }
     }
     true

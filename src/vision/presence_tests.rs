@@ -161,18 +161,26 @@ fn tape_inside_a_shadow_is_split_out_of_it_and_a_bare_shadow_is_not() {
     let shadow = spans(20..72, |_| (0.0, 63.0));
     let v = verdict(&data, 150, &shadow);
     assert!(!v.is_tape(), "{v:?}");
-    assert!(split_dark(&g, &mut mask, &shadow));
+    let mut floor = data.clone();
+    assert!(split_dark(&g, &mut mask, &shadow, &mut floor));
     for y in 20..72 {
         let row = &mask.data[y * 128..(y + 1) * 128];
         let kept: Vec<usize> = (0..64).filter(|&x| row[x] == 1).collect();
         assert_eq!(kept, vec![30, 31, 32, 33], "row {y}");
+        // What left the mask is floor in the grey the top view is warped from.
+        let grey = &floor[y * 128..(y + 1) * 128];
+        assert!(
+            (0..64).all(|x| (grey[x] == 255) == (row[x] == 0)),
+            "row {y}"
+        );
     }
     // A shadow with no tape in it does not split (its grey levels are one class).
     let bare = image(|x, _| if x < 64 { 90 + (x % 3) as u8 } else { 200 });
     let (mut mask, g) = mask_and_grey(&bare, 150);
     let before = mask.data.clone();
-    assert!(!split_dark(&g, &mut mask, &shadow));
-    assert_eq!(mask.data, before);
+    let mut floor = bare.clone();
+    assert!(!split_dark(&g, &mut mask, &shadow, &mut floor));
+    assert_eq!((mask.data, floor), (before, bare.clone()));
 }
 
 #[test]
