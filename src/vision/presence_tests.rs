@@ -180,7 +180,8 @@ fn tape_inside_a_shadow_is_split_out_of_it_and_a_bare_shadow_is_not() {
     let before = mask.data.clone();
     let mut floor = bare.clone();
     assert!(!split_dark(&g, &mut mask, &shadow, &mut floor));
-    assert_eq!((mask.data, floor), (before, bare.clone()));
+    assert_eq!(mask.data, before);
+    assert_eq!(floor, bare);
 }
 
 #[test]

@@ -36,6 +36,11 @@ impl Span {
     pub fn width(&self) -> f64 {
         self.right - self.left + 1.0
     }
+    /// Whether it reaches both sides of the camera's image `content` (first and last
+    /// column): a crossbar, a shadow across the view, never the line's own width.
+    pub fn spans_view(&self, content: (usize, usize)) -> bool {
+        self.left <= content.0 as f64 && self.right >= content.1 as f64
+    }
 }
 
 /// The grown line: spans from the bottom row upwards (one per row, contiguous rows).

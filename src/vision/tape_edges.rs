@@ -70,10 +70,7 @@ pub(super) fn steep_edges(runs: &[&Span], i: usize) -> [bool; 2] {
 /// crossbar) counts for neither side.
 pub(super) fn along_border(runs: &[&Span], content: (usize, usize)) -> bool {
     let (lo, hi) = (content.0 as f64, content.1 as f64);
-    let partial: Vec<&&Span> = runs
-        .iter()
-        .filter(|s| s.left > lo || s.right < hi)
-        .collect();
+    let partial: Vec<&&Span> = runs.iter().filter(|s| !s.spans_view(content)).collect();
     let at_border = partial
         .iter()
         .filter(|s| s.left <= lo || s.right >= hi)

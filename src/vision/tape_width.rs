@@ -35,18 +35,18 @@ pub(super) fn floor_width(
     calib: &Calibration,
     content: (usize, usize),
 ) -> FloorWidth {
-    let whole_view = |s: &Span| s.left <= content.0 as f64 && s.right >= content.1 as f64;
     let step = spans.len().div_ceil(16).max(1);
-    let pts: Vec<([f64; 2], bool, [f64; 2], [f64; 2])> = spans
+    // (left edge, right edge, centre) on the floor, and whether the span crosses the view.
+    let pts: Vec<([f64; 2], [f64; 2], [f64; 2], bool)> = spans
         .iter()
         .step_by(step)
         .filter_map(|s| {
             let v = s.row as f64 + 0.5;
             Some((
                 calib.unproject(s.left, v)?,
-                whole_view(s),
                 calib.unproject(s.right + 1.0, v)?,
                 calib.unproject(s.centre() + 0.5, v)?,
+                s.spans_view(content),
             ))
         })
         .collect();
@@ -59,13 +59,13 @@ pub(super) fn floor_width(
         };
     }
     // The line's heading on the floor: a straight fit of the centres (lateral against ahead).
-    let pts_xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.3[0], p.3[1])).collect();
+    let pts_xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.2[0], p.2[1])).collect();
     let slope = line_at(&pts_xy, 0.0).0;
     let cos = 1.0 / (1.0 + slope * slope).sqrt();
     let mut w: Vec<f64> = pts
         .iter()
-        .map(|&(a, whole, b, _)| {
-            if whole {
+        .map(|&(a, b, _, across)| {
+            if across {
                 f64::INFINITY
             } else {
                 (a[0] - b[0]).hypot(a[1] - b[1]) * cos
