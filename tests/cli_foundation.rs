@@ -241,11 +241,11 @@ fn vision_eval_realism_meets_the_presence_bounds_and_saves_what_it_got_wrong() {
         let n = |key: &str| r[key].as_u64().unwrap() as usize;
         let name = r["condition"].as_str().unwrap();
         // The bounds (99 % found, < 0.5 % false lines) with room for 200 samples;
-        // three to five conditions at once are looser, and on a dark, noisy, blotchy floor
-        // half the tape is as faint as the noise (what is found must be in place).
+        // three to five conditions at once are looser, and a dark, noisy, blotchy floor,
+        // smoothed against its noise (`vision.denoise`), still loses a little faint tape.
         let (recall, false_rate, p95) = match name {
-            "mixed" => (0.85, 0.04, 0.12),
-            "dark_textured_floor" => (0.4, 0.025, 0.15),
+            "mixed" => (0.88, 0.04, 0.12),
+            "dark_textured_floor" => (0.93, 0.01, 0.1),
             _ => (0.97, 0.01, 0.08),
         };
         assert!(

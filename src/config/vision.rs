@@ -79,9 +79,39 @@ pub struct VisionConfig {
     /// the straight prediction drifts outward, onto a branch leaving it outward). 0: only
     /// runs matching the prediction (the paper's bridge).
     pub bridge_window: f64,
+    /// Smoothing of a frame too noisy to binarise pixel by pixel (see `vision/noise.rs`).
+    pub denoise: DenoiseConfig,
     /// When a traced region counts as tape (see `vision/presence.rs`): a line is reported
     /// only where one does.
     pub presence: PresenceConfig,
+}
+
+/// `[vision.denoise]`: on a dim floor a camera's sensor noise can be a sixth of the floor's
+/// grey level, and the Otsu split of such a frame falls inside the noise. Such a frame is
+/// smoothed by a 3x3 box filter (the noise / 3) and binarised at the floor's median grey
+/// less `sigmas` of its spread. Not in the paper (its frames are clean); chosen on the
+/// realism generator's frames of the training paths (docs/vision.md, "Noisy frames").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DenoiseConfig {
+    /// Off: every frame is binarised as it is (the paper's pipeline).
+    pub enabled: bool,
+    /// Sensor noise (std, grey levels) over the floor's grey level (its 90th percentile)
+    /// above which the frame is smoothed, a fraction.
+    pub noise_ratio: f64,
+    /// The threshold of a smoothed frame, in standard deviations of the flattened floor's
+    /// grey below its median (the spread from the median to the lower quartile / 0.674).
+    pub sigmas: f64,
+}
+
+impl Default for DenoiseConfig {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            noise_ratio: 0.05,
+            sigmas: 2.5,
+        }
+    }
 }
 
 /// See [`VisionConfig::curvature_fit`].
@@ -115,6 +145,7 @@ impl Default for VisionConfig {
             track_weight: 0.0,
             track_frames: 5,
             bridge_window: 3.0,
+            denoise: DenoiseConfig::default(),
             presence: PresenceConfig::default(),
         }
     }
@@ -175,7 +206,9 @@ pub struct PresenceConfig {
     /// A region spanning fewer rows than this fraction of the image height is short: its
     /// contrast over the noise must reach `min_snr_short` (a few rows are little evidence,
     /// and a dark, noisy floor's blobs are a few rows tall; tape leaving the view at a
-    /// corner stands far above the noise).
+    /// corner stands far above the noise). On a frame smoothed against noise
+    /// (`vision.denoise`) the noise's blobs are a few rows tall, and a short region is
+    /// not tape at all.
     pub short_rows: f64,
     pub min_snr_short: f64,
     /// Regions judged per frame at most: each one rejected is taken out of the mask and

@@ -172,9 +172,38 @@ pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
     }
 }
 
+/// The threshold of a smoothed noisy frame: `sigmas` robust standard deviations of the grey
+/// level below its median, the spread taken from the median to the lower quartile (the
+/// tape, a few per cent of the pixels, hardly moves either). On such a frame the floor's
+/// spread is wide and Otsu splits it rather than tape from floor.
+pub fn below_the_floor(hist: &[u32; 256], sigmas: f64) -> u8 {
+    let total: u64 = hist.iter().map(|&c| c as u64).sum();
+    let quantile = |f: f64| {
+        let n = (total as f64 * f) as u64;
+        let mut seen = 0u64;
+        for (g, &c) in hist.iter().enumerate() {
+            seen += c as u64;
+            if seen > n {
+                return g as f64;
+            }
+        }
+        255.0
+    };
+    let (q1, median) = (quantile(0.25), quantile(0.5));
+    (median - sigmas * (median - q1) / 0.674).clamp(0.0, 255.0) as u8
+}
+
 /// Binarise a grey image into `mask` (reusing its buffer). With the Otsu method `grey` is
-/// flattened in place first, so callers that warp it afterwards see the flattened image.
-pub fn binarize(grey: &mut [u8], width: usize, height: usize, cfg: &VisionConfig, mask: &mut Mask) {
+/// flattened in place first, so callers that warp it afterwards see the flattened image; a
+/// frame `smoothed` against noise ([`super::noise`]) is cut at [`below_the_floor`] instead
+/// of Otsu's threshold (capped at `threshold_cap` as well).
+pub fn binarize(
+    grey: &mut [u8],
+    (width, height): (usize, usize),
+    cfg: &VisionConfig,
+    smoothed: bool,
+    mask: &mut Mask,
+) {
     if cfg.threshold_method == ThresholdMethod::Otsu {
         flatten(grey, width, height);
     }
@@ -183,6 +212,9 @@ pub fn binarize(grey: &mut [u8], width: usize, height: usize, cfg: &VisionConfig
     mask.data.clear();
     let threshold = match cfg.threshold_method {
         ThresholdMethod::Fixed => Some(cfg.threshold),
+        ThresholdMethod::Otsu if smoothed => {
+            Some(below_the_floor(&histogram(grey), cfg.denoise.sigmas).min(cfg.threshold_cap))
+        }
         ThresholdMethod::Otsu => otsu(&histogram(grey)).and_then(|(t, m0, m1)| {
             (m1 - m0 >= cfg.min_contrast).then_some(t.min(cfg.threshold_cap))
         }),
@@ -223,17 +255,29 @@ mod tests {
             })
             .collect();
         let mut m = Mask::default();
-        binarize(&mut grey, w, h, &VisionConfig::default(), &mut m);
+        binarize(&mut grey, (w, h), &VisionConfig::default(), false, &mut m);
         for (i, &v) in m.data.iter().enumerate() {
             assert_eq!(v == 1, (60..63).contains(&(i % w)), "px {}", i % w);
         }
     }
 
     #[test]
+    fn a_noisy_floor_is_cut_well_below_its_median() {
+        // A floor spread evenly over 180..220: median 200, lower quartile 190 (a robust std
+        // of 14.8), so 2.5 std below the median is 162.
+        let mut h = [0u32; 256];
+        h[180..220].fill(25);
+        assert_eq!(below_the_floor(&h, 2.5), 162);
+        // Tape of 3 % of the pixels at 60 moves neither the median nor the quartile much.
+        h[60] = 30;
+        assert!((155..=162).contains(&below_the_floor(&h, 2.5)));
+    }
+
+    #[test]
     fn flat_frame_has_no_tape() {
         let mut grey = vec![200u8; 64];
         let mut m = Mask::default();
-        binarize(&mut grey, 8, 8, &VisionConfig::default(), &mut m);
+        binarize(&mut grey, (8, 8), &VisionConfig::default(), false, &mut m);
         assert!(m.threshold.is_none());
         assert!(m.data.iter().all(|&v| v == 0));
     }
@@ -245,7 +289,7 @@ mod tests {
                 .map(|i| (if i % 8 == 3 { 25.0_f64 } else { 210.0 } * scale).min(255.0) as u8)
                 .collect();
             let mut m = Mask::default();
-            binarize(&mut grey, 8, 8, &VisionConfig::default(), &mut m);
+            binarize(&mut grey, (8, 8), &VisionConfig::default(), false, &mut m);
             for (i, &v) in m.data.iter().enumerate() {
                 assert_eq!(v == 1, i % 8 == 3, "scale {scale} px {i}");
             }

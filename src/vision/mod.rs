@@ -18,6 +18,7 @@ pub mod fork;
 #[cfg(test)]
 mod heading_tests;
 pub mod junction;
+pub mod noise;
 pub mod polyfit;
 pub mod presence;
 #[cfg(test)]
@@ -53,6 +54,10 @@ pub struct Pipeline {
     /// How much the frame was enlarged to the calibration's size (1 when not): enlarging
     /// interpolates, and neighbouring pixels then differ by less than the sensor noise.
     upscale: f64,
+    /// The frame's sensor noise and whether it was smoothed ([`noise::denoise`]).
+    noise: noise::Noise,
+    /// Scratch for the box filter.
+    sums: Vec<u16>,
     padded: Option<RgbImage>,
     mask: Mask,
     trace: Trace,
@@ -91,6 +96,11 @@ impl Pipeline {
             raw_grey: Vec::new(),
             content: (0, calib.width.max(1) as usize - 1),
             upscale: 1.0,
+            noise: noise::Noise {
+                level: 0.0,
+                smoothed: false,
+            },
+            sums: Vec::new(),
             padded: None,
             mask: Mask::default(),
             trace: Trace::default(),
@@ -210,8 +220,6 @@ impl Pipeline {
         }
         let mut verdict = None;
         let mut split = false;
-        let (wd, ht) = (self.mask.width, self.mask.height);
-        let noise = presence::noise_level(&self.raw_grey, wd, ht, self.content) * self.upscale;
         for judged in 0..cfg.max_regions.max(1) {
             if self.trace.spans.is_empty() {
                 break;
@@ -221,7 +229,8 @@ impl Pipeline {
                 width: self.mask.width,
                 height: self.mask.height,
                 content: self.content,
-                noise,
+                noise: self.noise.level,
+                smoothed: self.noise.smoothed,
             };
             let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, &cfg);
             if judged >= cfg.strict_after && v.is_tape() && !v.clears(&cfg.strict) {
@@ -287,11 +296,28 @@ impl Pipeline {
             frame.as_raw()
         };
         binarize::grey_from_rgb(rgb, &mut self.grey);
+        let (wd, ht) = (cw as usize, ch as usize);
+        let (content, upscale) = (self.content, self.upscale);
+        let denoise = &self.cfg.denoise;
+        self.noise = noise::denoise(
+            &mut self.grey,
+            (wd, ht),
+            content,
+            upscale,
+            denoise,
+            &mut self.sums,
+        );
         if self.cfg.presence.enabled {
             self.raw_grey.clone_from(&self.grey);
         }
-        let (wd, ht) = (cw as usize, ch as usize);
-        binarize::binarize(&mut self.grey, wd, ht, &self.cfg, &mut self.mask);
+        let smoothed = self.noise.smoothed;
+        binarize::binarize(
+            &mut self.grey,
+            (wd, ht),
+            &self.cfg,
+            smoothed,
+            &mut self.mask,
+        );
         // The padding is floor: flattened beside a glare spot it can binarise dark.
         let (lo, hi) = self.content;
         if (lo, hi) != (0, wd - 1) {

@@ -72,41 +72,11 @@ pub struct Grey<'a> {
     pub height: usize,
     /// First and last column of the camera's image (the rest is padding).
     pub content: (usize, usize),
-    /// The sensor noise of the frame, grey levels (std; [`noise_level`]).
+    /// The sensor noise of the frame, grey levels (std; [`super::noise::Noise::level`]).
     pub noise: f64,
-}
-
-/// The sensor noise of a grey image, grey levels (std): the median absolute difference of
-/// horizontal neighbours (every other pair of every fourth row of the camera's image
-/// `content`: about 1150 pairs at 128x72), / (0.6745 sqrt 2). Texture and edges change
-/// little from one pixel to the next; noise does.
-pub fn noise_level(data: &[u8], width: usize, height: usize, content: (usize, usize)) -> f64 {
-    let mut hist = [0u32; 256];
-    let mut n = 0u32;
-    for y in (0..height).step_by(4) {
-        let row = &data[y * width..(y + 1) * width];
-        for x in (content.0..content.1.min(width - 1)).step_by(2) {
-            hist[row[x].abs_diff(row[x + 1]) as usize] += 1;
-            n += 1;
-        }
-    }
-    // The median, interpolated within its bin (a difference d stands for d - 0.5..d + 0.5,
-    // and 0 for 0..0.5): whole grey levels would step the estimate by 1.05.
-    let (half, mut seen) = (n as f64 / 2.0, 0.0);
-    for (d, &c) in hist.iter().enumerate() {
-        let c = c as f64;
-        if c > 0.0 && seen + c >= half {
-            let (lo, width) = if d == 0 {
-                (0.0, 0.5)
-            } else {
-                (d as f64 - 0.5, 1.0)
-            };
-            let median = lo + width * (half - seen) / c;
-            return median / (0.6745 * std::f64::consts::SQRT_2);
-        }
-        seen += c;
-    }
-    0.0
+    /// The frame was smoothed against its noise: a blob of the noise's grain is then a few
+    /// rows tall, and a region of fewer than `presence.short_rows` is too short.
+    pub smoothed: bool,
 }
 
 /// The floor beside a run on one side: the brightest mean of `k` pixels starting 2 to
@@ -353,14 +323,19 @@ pub fn judge(
     v.rejected = if seen.is_empty() {
         Some(Rejection::TooShort)
     } else {
-        rejection(&v, g.height, cfg)
+        rejection(&v, g.height, g.smoothed, cfg)
     };
     v
 }
 
 /// The first threshold of `cfg` that the measures `v` of a region in an image `height` rows
-/// tall fall short of, in the order the module docs give them.
-fn rejection(v: &Verdict, height: usize, cfg: &PresenceConfig) -> Option<Rejection> {
+/// tall (`smoothed` against noise) fall short of, in the order the module docs give them.
+fn rejection(
+    v: &Verdict,
+    height: usize,
+    smoothed: bool,
+    cfg: &PresenceConfig,
+) -> Option<Rejection> {
     let (min_contrast, min_sharpness) = if v.border {
         (cfg.min_contrast_at_border, cfg.min_sharpness_at_border)
     } else {
@@ -372,7 +347,12 @@ fn rejection(v: &Verdict, height: usize, cfg: &PresenceConfig) -> Option<Rejecti
     } else {
         cfg.min_snr
     };
-    if v.rows < rows_of(cfg.min_rows).max(2) {
+    let min_rows = if smoothed {
+        cfg.min_rows.max(cfg.short_rows)
+    } else {
+        cfg.min_rows
+    };
+    if v.rows < rows_of(min_rows).max(2) {
         Some(Rejection::TooShort)
     } else if !(v.contrast >= min_contrast) || v.snr < min_snr {
         Some(Rejection::LowContrast)

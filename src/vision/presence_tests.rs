@@ -82,6 +82,7 @@ fn a_band_darker_than_the_floor_on_one_side_only_is_a_shadow_edge() {
         height: 72,
         content: (0, 127),
         noise: 0.0,
+        smoothed: false,
     };
     let calib = Calibration::from_config(&crate::config::CameraConfig::default());
     let t = spans(30..72, |_| (60.0, 65.0));
@@ -144,6 +145,7 @@ fn mask_and_grey(data: &[u8], cut: u8) -> (Mask, Grey<'_>) {
         height: 72,
         content: (0, 127),
         noise: 0.0,
+        smoothed: false,
     };
     (mask, g)
 }
@@ -230,24 +232,6 @@ fn the_strict_thresholds_ask_more_of_every_measure() {
     let data = image(|x, _| if (60..64).contains(&x) { 100 } else { 200 });
     let v = verdict(&data, 150, &spans(30..72, |_| (60.0, 63.0)));
     assert!(v.is_tape() && !v.clears(&strict), "{v:?}");
-}
-
-#[test]
-fn the_noise_level_reads_sensor_noise_and_not_texture() {
-    use rand::{Rng, SeedableRng};
-    // A flat floor with noise of std 10 (a uniform draw of +-17.3 has std 10).
-    let mut rng = rand::rngs::StdRng::seed_from_u64(1);
-    let noisy: Vec<u8> = (0..128 * 72)
-        .map(|_| (100.0 + rng.random_range(-17.3..17.3f64)) as u8)
-        .collect();
-    let n = noise_level(&noisy, 128, 72, (0, 127));
-    assert!((8.0..12.0).contains(&n), "{n}");
-    // Smooth blobs and a tape edge, no noise: next to nothing.
-    let blotchy = image(|x, y| {
-        let b = 150.0 + 40.0 * ((x as f64 / 7.0).sin() * (y as f64 / 5.0).cos());
-        if (60..64).contains(&x) { 30 } else { b as u8 }
-    });
-    assert!(noise_level(&blotchy, 128, 72, (0, 127)) < 4.0);
 }
 
 #[test]
