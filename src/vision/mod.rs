@@ -297,27 +297,20 @@ impl Pipeline {
         };
         binarize::grey_from_rgb(rgb, &mut self.grey);
         let (wd, ht) = (cw as usize, ch as usize);
+        let (grey, cfg) = (&mut self.grey, &self.cfg);
         let (content, upscale) = (self.content, self.upscale);
-        let denoise = &self.cfg.denoise;
         self.noise = noise::denoise(
-            &mut self.grey,
+            grey,
             (wd, ht),
             content,
             upscale,
-            denoise,
+            &cfg.denoise,
             &mut self.sums,
         );
-        if self.cfg.presence.enabled {
-            self.raw_grey.clone_from(&self.grey);
+        if cfg.presence.enabled {
+            self.raw_grey.clone_from(grey);
         }
-        let smoothed = self.noise.smoothed;
-        binarize::binarize(
-            &mut self.grey,
-            (wd, ht),
-            &self.cfg,
-            smoothed,
-            &mut self.mask,
-        );
+        binarize::binarize(grey, (wd, ht), cfg, self.noise.smoothed, &mut self.mask);
         // The padding is floor: flattened beside a glare spot it can binarise dark.
         let (lo, hi) = self.content;
         if (lo, hi) != (0, wd - 1) {
@@ -428,6 +421,10 @@ impl Pipeline {
     }
     pub fn trace(&self) -> &Trace {
         &self.trace
+    }
+    /// The last frame's sensor noise and whether it was smoothed.
+    pub fn noise(&self) -> noise::Noise {
+        self.noise
     }
     /// The previous frame's line (m, robot frame), the latest the last frame's junctions were
     /// judged against (`vision.track_weight` > 0; empty otherwise, or when none was remembered).

@@ -343,3 +343,57 @@ fn the_padding_beside_a_4_3_frame_is_never_traced_in_either_view() {
         assert!(row[..16].iter().chain(&row[112..]).all(|&m| m == 0));
     }
 }
+
+/// A frame of `tests/data/presence/` through the default pipeline, with smoothing against
+/// noise on or off: its state (None: line lost) and whether the frame was smoothed.
+fn through_the_pipeline(file: &str, denoise: bool) -> (Option<super::State>, bool) {
+    let path = format!("{}/tests/data/presence/{file}", env!("CARGO_MANIFEST_DIR"));
+    let frame = image::open(path).unwrap().to_rgb8();
+    let mut cfg = crate::config::VisionConfig::default();
+    cfg.denoise.enabled = denoise;
+    let mut pipe = super::Pipeline::new(calibration(), &cfg);
+    let p = pipe.process_still(&frame, 0.3, 0.0);
+    (p.state, pipe.noise().smoothed)
+}
+
+#[test]
+fn a_dark_noisy_floor_is_smoothed_its_faint_tape_found_and_its_blobs_not() {
+    // Two realism frames (dark_textured_floor, training paths): tape 0.3 left of centre whose
+    // mask broke up in the floor's noise (the line was lost), and a bare floor whose blobs
+    // were read as a line at x4 +0.03.
+    let (tape, smoothed) = through_the_pipeline("faint_tape_on_a_dark_noisy_floor.png", true);
+    assert!(smoothed);
+    let x4 = tape.expect("the tape is found").x4();
+    assert!((-0.35..-0.23).contains(&x4), "{x4}");
+    let (bare, smoothed) = through_the_pipeline("blob_on_a_dark_noisy_floor.png", true);
+    assert!(smoothed && bare.is_none(), "{bare:?}");
+    // Binarised pixel by pixel (the paper's pipeline), both were wrong.
+    assert!(
+        through_the_pipeline("faint_tape_on_a_dark_noisy_floor.png", false)
+            .0
+            .is_none()
+    );
+    assert!(
+        through_the_pipeline("blob_on_a_dark_noisy_floor.png", false)
+            .0
+            .is_some()
+    );
+}
+
+#[test]
+fn on_a_smoothed_frame_a_few_rows_are_too_short_for_tape() {
+    // Three rows at 25 sigma are tape (tape leaving the view) on a frame binarised as it
+    // is; on a smoothed frame a blob of the noise's grain is that tall.
+    let data = image(|x, _| if (60..64).contains(&x) { 100 } else { 200 });
+    let (mask, g) = mask_and_grey(&data, 150);
+    let t = spans(69..72, |_| (60.0, 63.0));
+    let cfg = PresenceConfig::default();
+    let plain = Grey { noise: 4.0, ..g };
+    assert!(judge(&plain, &mask, &t, &calibration(), &cfg).is_tape());
+    let smoothed = Grey {
+        smoothed: true,
+        ..plain
+    };
+    let v = judge(&smoothed, &mask, &t, &calibration(), &cfg);
+    assert_eq!(v.rejected, Some(Rejection::TooShort), "{v:?}");
+}
