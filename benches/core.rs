@@ -1,5 +1,6 @@
 //! Criterion benches of the per-step pipeline stages (targets in README.md):
-//! render one 128x72 frame, one sim control period, one frame through the vision pipeline.
+//! render one 128x72 frame, one sim control period, one frame through the vision pipeline
+//! (a clean one and a noisy one).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sacpid::config::Config;
@@ -59,6 +60,38 @@ fn bench_vision(c: &mut Criterion) {
     });
 }
 
+/// The same frames as a dim room's noisy, blotchy floor (`dark_textured_floor`): each is
+/// smoothed against its noise before it is binarised (`vision.denoise`), and the same frames
+/// with smoothing off.
+fn bench_vision_noisy(c: &mut Criterion) {
+    use rand::SeedableRng;
+    use sacpid::camera::realism::{Condition, apply};
+    let cfg = Config::default();
+    let track = Track::load("path4").unwrap();
+    let r = Renderer::new(&track, &cfg.camera);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+    let frames: Vec<_> = (0..64)
+        .map(|i| r.render(&track.pose_at(i as f64 * track.main.length / 64.0, 0.02, 0.03)))
+        .map(|f| apply(&f, Condition::DarkTexturedFloor, &mut rng))
+        .collect();
+    // And binarised as they are (what smoothing saves or costs).
+    for (name, denoise) in [
+        ("vision_noisy_frame_to_state", true),
+        ("vision_noisy_frame_unsmoothed", false),
+    ] {
+        let mut vision = cfg.vision.clone();
+        vision.denoise.enabled = denoise;
+        let mut pipe = Pipeline::new(r.calib, &vision);
+        let mut i = 0;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) % frames.len();
+                black_box(pipe.process(black_box(&frames[i]), 0.3, 0.1));
+            })
+        });
+    }
+}
+
 fn bench_control(c: &mut Criterion) {
     let cfg = Config::default();
     let track = Track::load("path4").unwrap();
@@ -94,6 +127,7 @@ criterion_group!(
     bench_render,
     bench_sim,
     bench_vision,
+    bench_vision_noisy,
     bench_control
 );
 criterion_main!(benches);

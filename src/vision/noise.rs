@@ -108,8 +108,9 @@ pub fn denoise(
     scratch: &mut Vec<u16>,
 ) -> Noise {
     let level = noise_level(grey, width, height, content) * upscale;
-    let floor = floor_level(grey, width, height, content);
-    if !cfg.enabled || !(level > cfg.noise_ratio * floor) {
+    // The floor is at most 255: a frame quieter than that never needs its floor measured.
+    let quiet = |floor: f64| !(level > cfg.noise_ratio * floor);
+    if !cfg.enabled || quiet(255.0) || quiet(floor_level(grey, width, height, content)) {
         return Noise {
             level,
             smoothed: false,
