@@ -8,22 +8,40 @@
 
 use crate::config::DenoiseConfig;
 
-/// The sensor noise of a grey image, grey levels (std): the median absolute difference of
-/// horizontal neighbours (every other pair of every fourth row of the camera's image
-/// `content`: about 1150 pairs at 128x72), / (0.6745 sqrt 2). Texture and edges change
-/// little from one pixel to the next; noise does.
-pub fn noise_level(data: &[u8], width: usize, height: usize, content: (usize, usize)) -> f64 {
-    let mut hist = [0u32; 256];
+/// What [`measure`] reads off a grey image.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Levels {
+    /// The sensor noise, grey levels (std): the median absolute difference of horizontal
+    /// neighbours, / (0.6745 sqrt 2). Texture and edges change little from one pixel to
+    /// the next; noise does.
+    pub noise: f64,
+    /// The floor's grey level: the 90th percentile of the sampled pixels.
+    pub floor: f64,
+}
+
+/// The noise and floor levels of a grey image, from one pass over every other pair of
+/// every fourth row of the camera's image `content` (about 1150 pairs at 128x72).
+pub fn measure(data: &[u8], width: usize, height: usize, content: (usize, usize)) -> Levels {
+    let (mut diffs, mut greys) = ([0u32; 256], [0u32; 256]);
     let mut n = 0u32;
     for y in (0..height).step_by(4) {
         let row = &data[y * width..(y + 1) * width];
         for x in (content.0..content.1.min(width - 1)).step_by(2) {
-            hist[row[x].abs_diff(row[x + 1]) as usize] += 1;
+            diffs[row[x].abs_diff(row[x + 1]) as usize] += 1;
+            greys[row[x] as usize] += 1;
             n += 1;
         }
     }
-    // The median, interpolated within its bin (a difference d stands for d - 0.5..d + 0.5,
-    // and 0 for 0..0.5): whole grey levels would step the estimate by 1.05.
+    Levels {
+        noise: median_difference(&diffs, n) / (0.6745 * std::f64::consts::SQRT_2),
+        floor: percentile(&greys, n, 0.9),
+    }
+}
+
+/// The median of a histogram of differences, interpolated within its bin (a difference d
+/// stands for d - 0.5..d + 0.5, and 0 for 0..0.5): whole grey levels would step the noise
+/// estimate by 1.05.
+fn median_difference(hist: &[u32; 256], n: u32) -> f64 {
     let (half, mut seen) = (n as f64 / 2.0, 0.0);
     for (d, &c) in hist.iter().enumerate() {
         let c = c as f64;
@@ -33,29 +51,19 @@ pub fn noise_level(data: &[u8], width: usize, height: usize, content: (usize, us
             } else {
                 (d as f64 - 0.5, 1.0)
             };
-            let median = lo + width * (half - seen) / c;
-            return median / (0.6745 * std::f64::consts::SQRT_2);
+            return lo + width * (half - seen) / c;
         }
         seen += c;
     }
     0.0
 }
 
-/// The floor's grey level: the 90th percentile of the pixels [`noise_level`] samples.
-pub fn floor_level(data: &[u8], width: usize, height: usize, content: (usize, usize)) -> f64 {
-    let mut hist = [0u32; 256];
-    let mut n = 0u32;
-    for y in (0..height).step_by(4) {
-        let row = &data[y * width..(y + 1) * width];
-        for x in (content.0..=content.1.min(width - 1)).step_by(2) {
-            hist[row[x] as usize] += 1;
-            n += 1;
-        }
-    }
-    let mut seen = 0u32;
+/// The grey level below which a fraction `f` of a histogram's `n` pixels lie.
+fn percentile(hist: &[u32; 256], n: u32, f: f64) -> f64 {
+    let (target, mut seen) = (f * n as f64, 0u32);
     for (g, &c) in hist.iter().enumerate() {
         seen += c;
-        if seen as f64 >= 0.9 * n as f64 {
+        if seen as f64 >= target {
             return g as f64;
         }
     }
@@ -107,10 +115,9 @@ pub fn denoise(
     cfg: &DenoiseConfig,
     scratch: &mut Vec<u16>,
 ) -> Noise {
-    let level = noise_level(grey, width, height, content) * upscale;
-    // The floor is at most 255: a frame quieter than that never needs its floor measured.
-    let quiet = |floor: f64| !(level > cfg.noise_ratio * floor);
-    if !cfg.enabled || quiet(255.0) || quiet(floor_level(grey, width, height, content)) {
+    let levels = measure(grey, width, height, content);
+    let level = levels.noise * upscale;
+    if !cfg.enabled || !(level > cfg.noise_ratio * levels.floor) {
         return Noise {
             level,
             smoothed: false,
@@ -138,7 +145,7 @@ mod tests {
     #[test]
     fn the_noise_level_reads_sensor_noise_and_not_texture() {
         // A flat floor with noise of std 10 (a uniform draw of +-17.3 has std 10).
-        let n = noise_level(&noisy(100.0, 17.3, 1), 128, 72, (0, 127));
+        let n = measure(&noisy(100.0, 17.3, 1), 128, 72, (0, 127)).noise;
         assert!((8.0..12.0).contains(&n), "{n}");
         // Smooth blobs and a tape edge, no noise: next to nothing.
         let blotchy: Vec<u8> = (0..128 * 72)
@@ -152,14 +159,14 @@ mod tests {
                 }
             })
             .collect();
-        assert!(noise_level(&blotchy, 128, 72, (0, 127)) < 4.0);
+        assert!(measure(&blotchy, 128, 72, (0, 127)).noise < 4.0);
     }
 
     #[test]
     fn the_box_filter_divides_noise_by_three_and_keeps_a_flat_frame() {
         let mut g = noisy(120.0, 17.3, 2);
         box3(&mut g, 128, 72, &mut Vec::new());
-        let n = noise_level(&g, 128, 72, (1, 126));
+        let n = measure(&g, 128, 72, (1, 126)).noise;
         // Neighbouring means share six of nine pixels: the estimate reads lower still.
         assert!(n < 10.0 / 3.0, "{n}");
         let mut flat = vec![77u8; 128 * 72];
