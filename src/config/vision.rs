@@ -174,7 +174,9 @@ pub struct PresenceConfig {
     pub min_sharpness: f64,
     /// `min_contrast` and `min_sharpness` for a region most of whose rows touch the frame's
     /// left or right edge (floor on one side only: where vignetting and a lens's dark rim
-    /// lie; tape there still has its full contrast and a sharp inner edge).
+    /// lie; tape there still has its full contrast and a sharp inner edge). Sharpness 0.6
+    /// at the side: a blurred band of edge darkening or vignetting measured 0.5-0.6
+    /// (docs/vision.md, "A side region needs a sharper edge").
     pub min_contrast_at_border: f64,
     pub min_sharpness_at_border: f64,
     /// Median width of the region across its floor heading, m: [min, max] (tape is 19-60 mm;
@@ -248,7 +250,7 @@ impl Default for PresenceConfig {
             min_contrast: 0.45,
             min_sharpness: 0.45,
             min_contrast_at_border: 0.65,
-            min_sharpness_at_border: 0.45,
+            min_sharpness_at_border: 0.6,
             width: [0.006, 0.2],
             max_far_width_at_border: 0.07,
             crisp_sharpness: 0.8,

@@ -200,13 +200,17 @@ fn a_soft_band_along_the_side_that_widens_on_the_floor_is_not_tape_and_cut_tape_
         })
     };
     let t = spans(0..72, |_| (0.0, rim as f64));
-    let v = verdict(&band(100), 120, &t);
+    let v = verdict(&band(80), 120, &t);
     assert!(
         v.border && v.width.far > 0.07 && v.width.far > v.width.near,
         "{v:?}"
     );
-    assert!(v.sharpness > 0.45 && v.sharpness < 0.8, "{v:?}");
+    assert!(v.sharpness > 0.6 && v.sharpness < 0.8, "{v:?}");
     assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
+    // Softer still, its edge alone is not tape's at the side.
+    let v = verdict(&band(100), 120, &t);
+    assert!(v.sharpness < 0.6, "{v:?}");
+    assert_eq!(v.rejected, Some(Rejection::SoftEdges), "{v:?}");
     // The same band with a crisp step: tape cut by the side of a close-up camera, read with
     // the default calibration, widens on the floor too, and is tape.
     let v = verdict(&band(40), 120, &t);
@@ -396,4 +400,24 @@ fn on_a_smoothed_frame_a_few_rows_are_too_short_for_tape() {
     };
     let v = judge(&smoothed, &mask, &t, &calibration(), &cfg);
     assert_eq!(v.rejected, Some(Rejection::TooShort), "{v:?}");
+}
+
+#[test]
+fn a_blurred_dark_band_along_the_side_is_not_tape() {
+    // A realism bare floor (mixed, training paths): edge darkening along the left side,
+    // blurred; its inner edge's sharpness is 0.51, and it was read as a line at x4 -0.93.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/presence/soft_band_along_a_darkened_side.png"
+    );
+    let frame = image::open(path).unwrap().to_rgb8();
+    let read = |min_sharpness_at_border: f64| {
+        let mut cfg = crate::config::VisionConfig::default();
+        cfg.presence.min_sharpness_at_border = min_sharpness_at_border;
+        let mut pipe = super::Pipeline::new(calibration(), &cfg);
+        pipe.process_still(&frame, 0.3, 0.0).state
+    };
+    assert!(read(PresenceConfig::default().min_sharpness_at_border).is_none());
+    let x4 = read(0.45).expect("at the centre's bound it passes").x4();
+    assert!(x4 < -0.9, "{x4}");
 }
