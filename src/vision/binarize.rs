@@ -177,20 +177,23 @@ pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
 /// tape, a few per cent of the pixels, hardly moves either). On such a frame the floor's
 /// spread is wide and Otsu splits it rather than tape from floor.
 pub fn below_the_floor(hist: &[u32; 256], sigmas: f64) -> u8 {
-    let total: u64 = hist.iter().map(|&c| c as u64).sum();
-    let quantile = |f: f64| {
-        let n = (total as f64 * f) as u64;
-        let mut seen = 0u64;
-        for (g, &c) in hist.iter().enumerate() {
-            seen += c as u64;
-            if seen > n {
-                return g as f64;
-            }
-        }
-        255.0
-    };
-    let (q1, median) = (quantile(0.25), quantile(0.5));
+    let (q1, median) = (quantile(hist, 0.25), quantile(hist, 0.5));
     (median - sigmas * (median - q1) / 0.674).clamp(0.0, 255.0) as u8
+}
+
+/// The grey level at a fraction `f` of a histogram's pixels: the lowest level with more than
+/// that fraction of them at or below it.
+pub fn quantile(hist: &[u32; 256], f: f64) -> f64 {
+    let total: u64 = hist.iter().map(|&c| c as u64).sum();
+    let n = (total as f64 * f) as u64;
+    let mut seen = 0u64;
+    for (g, &c) in hist.iter().enumerate() {
+        seen += c as u64;
+        if seen > n {
+            return g as f64;
+        }
+    }
+    255.0
 }
 
 /// Binarise a grey image into `mask` (reusing its buffer). With the Otsu method `grey` is

@@ -6,6 +6,7 @@
 //! a 3x3 box (the noise / 3) and binarised at the floor's median less
 //! `vision.denoise.sigmas` of its spread ([`super::binarize`]).
 
+use super::binarize::quantile;
 use crate::config::DenoiseConfig;
 
 /// What [`measure`] reads off a grey image.
@@ -34,7 +35,7 @@ pub fn measure(data: &[u8], width: usize, height: usize, content: (usize, usize)
     }
     Levels {
         noise: median_difference(&diffs, n) / (0.6745 * std::f64::consts::SQRT_2),
-        floor: percentile(&greys, n, 0.9),
+        floor: quantile(&greys, 0.9),
     }
 }
 
@@ -56,18 +57,6 @@ fn median_difference(hist: &[u32; 256], n: u32) -> f64 {
         seen += c;
     }
     0.0
-}
-
-/// The grey level below which a fraction `f` of a histogram's `n` pixels lie.
-fn percentile(hist: &[u32; 256], n: u32, f: f64) -> f64 {
-    let (target, mut seen) = (f * n as f64, 0u32);
-    for (g, &c) in hist.iter().enumerate() {
-        seen += c;
-        if seen as f64 >= target {
-            return g as f64;
-        }
-    }
-    255.0
 }
 
 /// A 3x3 box filter in place, the border replicated; `sums` is scratch. The mean of nine
