@@ -330,14 +330,8 @@ fn the_padding_beside_a_4_3_frame_is_never_traced_in_either_view() {
     // A dark 4:3 frame (mixed: dark floor, vignette, glare) with a glare spot against its
     // left side: flattened beside the glare, the floor-coloured padding binarised dark, and
     // the padding itself was read as a line at x4 -0.88.
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/presence/glare_beside_4_3_padding.png"
-    );
-    let frame = image::open(path).unwrap().to_rgb8();
     let cfg = crate::config::VisionConfig::default();
-    let mut pipe = super::Pipeline::new(calibration(), &cfg);
-    let p = pipe.process_still(&frame, 0.3, 0.0);
+    let (p, pipe) = still("glare_beside_4_3_padding.png", &cfg);
     assert!(p.state.is_none(), "{:?}", p.presence);
     // Neither the padding nor the rejected region is a line in the top view (c_l was -0.30
     // 1/m from them, and the heading rule remembers c_l).
@@ -348,15 +342,22 @@ fn the_padding_beside_a_4_3_frame_is_never_traced_in_either_view() {
     }
 }
 
-/// A frame of `tests/data/presence/` through the default pipeline, with smoothing against
-/// noise on or off: its state (None: line lost) and whether the frame was smoothed.
-fn through_the_pipeline(file: &str, denoise: bool) -> (Option<super::State>, bool) {
+/// A frame of `tests/data/presence/` through a pipeline of `cfg`, as a still frame: what
+/// it perceived, and the pipeline (for its intermediate results).
+fn still(file: &str, cfg: &crate::config::VisionConfig) -> (super::Perception, super::Pipeline) {
     let path = format!("{}/tests/data/presence/{file}", env!("CARGO_MANIFEST_DIR"));
     let frame = image::open(path).unwrap().to_rgb8();
+    let mut pipe = super::Pipeline::new(calibration(), cfg);
+    let p = pipe.process_still(&frame, 0.3, 0.0);
+    (p, pipe)
+}
+
+/// [`still`] with the default vision, smoothing against noise on or off: the state (None:
+/// line lost) and whether the frame was smoothed.
+fn through_the_pipeline(file: &str, denoise: bool) -> (Option<super::State>, bool) {
     let mut cfg = crate::config::VisionConfig::default();
     cfg.denoise.enabled = denoise;
-    let mut pipe = super::Pipeline::new(calibration(), &cfg);
-    let p = pipe.process_still(&frame, 0.3, 0.0);
+    let (p, pipe) = still(file, &cfg);
     (p.state, pipe.noise().smoothed)
 }
 
@@ -406,16 +407,10 @@ fn on_a_smoothed_frame_a_few_rows_are_too_short_for_tape() {
 fn a_blurred_dark_band_along_the_side_is_not_tape() {
     // A realism bare floor (mixed, training paths): edge darkening along the left side,
     // blurred; its inner edge's sharpness is 0.51, and it was read as a line at x4 -0.93.
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/presence/soft_band_along_a_darkened_side.png"
-    );
-    let frame = image::open(path).unwrap().to_rgb8();
     let read = |min_sharpness_at_border: f64| {
         let mut cfg = crate::config::VisionConfig::default();
         cfg.presence.min_sharpness_at_border = min_sharpness_at_border;
-        let mut pipe = super::Pipeline::new(calibration(), &cfg);
-        pipe.process_still(&frame, 0.3, 0.0).state
+        still("soft_band_along_a_darkened_side.png", &cfg).0.state
     };
     assert!(read(PresenceConfig::default().min_sharpness_at_border).is_none());
     let x4 = read(0.45).expect("at the centre's bound it passes").x4();
