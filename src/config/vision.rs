@@ -210,7 +210,8 @@ pub struct PresenceConfig {
     /// and a dark, noisy floor's blobs are a few rows tall; tape leaving the view at a
     /// corner stands far above the noise). On a frame smoothed against noise
     /// (`vision.denoise`) the noise's blobs are a few rows tall, and a short region is
-    /// not tape at all.
+    /// not tape at all. 0.1: 8 rows at 72 (docs/vision.md, "Short regions of a smoothed
+    /// frame").
     pub short_rows: f64,
     pub min_snr_short: f64,
     /// Regions judged per frame at most: each one rejected is taken out of the mask and
@@ -258,7 +259,7 @@ impl Default for PresenceConfig {
             min_smooth_edges: 0.6,
             edge_tolerance: 1.5,
             min_snr: 3.0,
-            short_rows: 0.06,
+            short_rows: 0.1,
             min_snr_short: 6.0,
             max_regions: 8,
             strict_after: 2,

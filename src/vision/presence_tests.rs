@@ -401,6 +401,18 @@ fn on_a_smoothed_frame_a_few_rows_are_too_short_for_tape() {
     };
     let v = judge(&smoothed, &mask, &t, &calibration(), &cfg);
     assert_eq!(v.rejected, Some(Rejection::TooShort), "{v:?}");
+    // Short is under 0.1 of the height: 7 of 72 rows are, 8 are not.
+    let rows = |r: std::ops::Range<usize>| {
+        judge(
+            &smoothed,
+            &mask,
+            &spans(r, |_| (60.0, 63.0)),
+            &calibration(),
+            &cfg,
+        )
+    };
+    assert_eq!(rows(65..72).rejected, Some(Rejection::TooShort));
+    assert!(rows(64..72).is_tape(), "{:?}", rows(64..72));
 }
 
 #[test]
