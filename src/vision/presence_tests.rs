@@ -256,35 +256,30 @@ fn a_dark_band_as_faint_as_the_noise_is_not_tape() {
     assert_eq!(noisy.rejected, Some(Rejection::LowContrast), "{noisy:?}");
 }
 
-#[test]
-fn a_few_rows_must_stand_further_above_the_noise_than_a_long_band() {
-    // A band 100 grey levels darker than a floor of 200: against noise of std 20 it is 5
-    // sigma.
+/// A band 100 grey levels darker than a floor of 200 at columns 60-63 over `rows`, judged on
+/// a frame of sensor noise `noise` (std), `smoothed` or not, with the default thresholds.
+fn judge_band(noise: f64, smoothed: bool, rows: std::ops::Range<usize>) -> Verdict {
     let data = image(|x, _| if (60..64).contains(&x) { 100 } else { 200 });
     let (mask, g) = mask_and_grey(&data, 150);
-    let g = Grey { noise: 20.0, ..g };
-    let judge_rows = |rows: std::ops::Range<usize>| {
-        judge(
-            &g,
-            &mask,
-            &spans(rows, |_| (60.0, 63.0)),
-            &calibration(),
-            &PresenceConfig::default(),
-        )
+    let g = Grey {
+        noise,
+        smoothed,
+        ..g
     };
-    // Over 42 rows it is tape; as three rows at the bottom (a noisy floor's blob is as tall)
-    // it is not, and the same three rows at 25 sigma are (tape leaving the view).
-    let long = judge_rows(30..72);
+    let t = spans(rows, |_| (60.0, 63.0));
+    judge(&g, &mask, &t, &calibration(), &PresenceConfig::default())
+}
+
+#[test]
+fn a_few_rows_must_stand_further_above_the_noise_than_a_long_band() {
+    // Against noise of std 20 the band is 5 sigma. Over 42 rows it is tape; as three rows
+    // at the bottom (a noisy floor's blob is as tall) it is not, and the same three rows at
+    // 25 sigma are (tape leaving the view).
+    let long = judge_band(20.0, false, 30..72);
     assert!(long.is_tape() && (4.0..6.0).contains(&long.snr), "{long:?}");
-    let short = judge_rows(69..72);
+    let short = judge_band(20.0, false, 69..72);
     assert_eq!(short.rejected, Some(Rejection::LowContrast), "{short:?}");
-    let clear = judge(
-        &Grey { noise: 4.0, ..g },
-        &mask,
-        &spans(69..72, |_| (60.0, 63.0)),
-        &calibration(),
-        &PresenceConfig::default(),
-    );
+    let clear = judge_band(4.0, false, 69..72);
     assert!(clear.is_tape(), "{clear:?}");
 }
 
@@ -389,30 +384,16 @@ fn a_dark_noisy_floor_is_smoothed_its_faint_tape_found_and_its_blobs_not() {
 fn on_a_smoothed_frame_a_few_rows_are_too_short_for_tape() {
     // Three rows at 25 sigma are tape (tape leaving the view) on a frame binarised as it
     // is; on a smoothed frame a blob of the noise's grain is that tall.
-    let data = image(|x, _| if (60..64).contains(&x) { 100 } else { 200 });
-    let (mask, g) = mask_and_grey(&data, 150);
-    let t = spans(69..72, |_| (60.0, 63.0));
-    let cfg = PresenceConfig::default();
-    let plain = Grey { noise: 4.0, ..g };
-    assert!(judge(&plain, &mask, &t, &calibration(), &cfg).is_tape());
-    let smoothed = Grey {
-        smoothed: true,
-        ..plain
-    };
-    let v = judge(&smoothed, &mask, &t, &calibration(), &cfg);
+    assert!(judge_band(4.0, false, 69..72).is_tape());
+    let v = judge_band(4.0, true, 69..72);
     assert_eq!(v.rejected, Some(Rejection::TooShort), "{v:?}");
     // Short is under 0.1 of the height: 7 of 72 rows are, 8 are not.
-    let rows = |r: std::ops::Range<usize>| {
-        judge(
-            &smoothed,
-            &mask,
-            &spans(r, |_| (60.0, 63.0)),
-            &calibration(),
-            &cfg,
-        )
-    };
-    assert_eq!(rows(65..72).rejected, Some(Rejection::TooShort));
-    assert!(rows(64..72).is_tape(), "{:?}", rows(64..72));
+    assert_eq!(
+        judge_band(4.0, true, 65..72).rejected,
+        Some(Rejection::TooShort)
+    );
+    let v = judge_band(4.0, true, 64..72);
+    assert!(v.is_tape(), "{v:?}");
 }
 
 #[test]
