@@ -96,10 +96,7 @@ impl Pipeline {
             raw_grey: Vec::new(),
             content: (0, calib.width.max(1) as usize - 1),
             upscale: 1.0,
-            noise: noise::Noise {
-                level: 0.0,
-                smoothed: false,
-            },
+            noise: noise::Noise::default(),
             sums: Vec::new(),
             padded: None,
             mask: Mask::default(),
@@ -229,8 +226,7 @@ impl Pipeline {
                 width: self.mask.width,
                 height: self.mask.height,
                 content: self.content,
-                noise: self.noise.level,
-                smoothed: self.noise.smoothed,
+                noise: self.noise,
             };
             let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, &cfg);
             if judged >= cfg.strict_after && v.is_tape() && !v.clears(&cfg.strict) {

@@ -83,8 +83,8 @@ pub fn box3(grey: &mut [u8], width: usize, height: usize, sums: &mut Vec<u16>) {
     }
 }
 
-/// The frame's noise, measured before smoothing.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A frame's sensor noise as the pipeline binarises it, and whether it was smoothed.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Noise {
     /// Sensor noise of the grey frame as the pipeline binarises it, grey levels (std): after
     /// [`box3`] a third of the frame's own.

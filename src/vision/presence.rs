@@ -8,6 +8,7 @@
 //! Measured on the lighting-flattened grey image (floor about 230) the mask was cut from.
 
 use super::binarize::Mask;
+use super::noise::Noise;
 use super::span::{Span, Trace};
 use super::tape_edges::{along_border, continuity, smoothness, steep_edges};
 pub use super::tape_width::FloorWidth;
@@ -72,11 +73,10 @@ pub struct Grey<'a> {
     pub height: usize,
     /// First and last column of the camera's image (the rest is padding).
     pub content: (usize, usize),
-    /// The sensor noise of the frame, grey levels (std; [`super::noise::Noise::level`]).
-    pub noise: f64,
-    /// The frame was smoothed against its noise: a blob of the noise's grain is then a few
-    /// rows tall, and a region of fewer than `presence.short_rows` is too short.
-    pub smoothed: bool,
+    /// The frame's sensor noise, and whether it was smoothed: a blob of the noise's grain
+    /// is then a few rows tall, and a region of fewer than `presence.short_rows` is too
+    /// short.
+    pub noise: Noise,
 }
 
 /// The floor beside a run on one side: the brightest mean of `k` pixels starting 2 to
@@ -302,7 +302,7 @@ pub fn judge(
     let snr = if depths.is_empty() {
         0.0
     } else {
-        median(&mut depths) / g.noise.max(1.0)
+        median(&mut depths) / g.noise.level.max(1.0)
     };
     // Width and edges of the traced spans themselves (seen, not bridged): the mask's runs
     // widen where a branch or a crossbar joins.
@@ -323,7 +323,7 @@ pub fn judge(
     v.rejected = if seen.is_empty() {
         Some(Rejection::TooShort)
     } else {
-        rejection(&v, g.height, g.smoothed, cfg)
+        rejection(&v, g.height, g.noise.smoothed, cfg)
     };
     v
 }

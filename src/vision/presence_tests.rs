@@ -3,6 +3,7 @@
 //! a half-frame dark region, a one-row stub, tape inside a shadow, a band along a side,
 //! noise, a few faint rows, a region across the whole view, a 4:3 frame's padding.
 use super::binarize::Mask;
+use super::noise::Noise;
 use super::presence::*;
 use super::span::{Span, Trace};
 use crate::camera::Calibration;
@@ -81,8 +82,7 @@ fn a_band_darker_than_the_floor_on_one_side_only_is_a_shadow_edge() {
         width: 128,
         height: 72,
         content: (0, 127),
-        noise: 0.0,
-        smoothed: false,
+        noise: Noise::default(),
     };
     let calib = Calibration::from_config(&crate::config::CameraConfig::default());
     let t = spans(30..72, |_| (60.0, 65.0));
@@ -144,8 +144,7 @@ fn mask_and_grey(data: &[u8], cut: u8) -> (Mask, Grey<'_>) {
         width: 128,
         height: 72,
         content: (0, 127),
-        noise: 0.0,
-        smoothed: false,
+        noise: Noise::default(),
     };
     (mask, g)
 }
@@ -249,7 +248,13 @@ fn a_dark_band_as_faint_as_the_noise_is_not_tape() {
         min_contrast: 0.2,
         ..PresenceConfig::default()
     };
-    let judge_at = |noise: f64| judge(&Grey { noise, ..g }, &mask, &t, &calibration(), &cfg);
+    let judge_at = |level: f64| {
+        let noise = Noise {
+            level,
+            smoothed: false,
+        };
+        judge(&Grey { noise, ..g }, &mask, &t, &calibration(), &cfg)
+    };
     let quiet = judge_at(1.0);
     assert!(quiet.is_tape() && quiet.snr > 10.0, "{quiet:?}");
     let noisy = judge_at(8.0);
@@ -257,15 +262,12 @@ fn a_dark_band_as_faint_as_the_noise_is_not_tape() {
 }
 
 /// A band 100 grey levels darker than a floor of 200 at columns 60-63 over `rows`, judged on
-/// a frame of sensor noise `noise` (std), `smoothed` or not, with the default thresholds.
-fn judge_band(noise: f64, smoothed: bool, rows: std::ops::Range<usize>) -> Verdict {
+/// a frame of sensor noise `level` (std), `smoothed` or not, with the default thresholds.
+fn judge_band(level: f64, smoothed: bool, rows: std::ops::Range<usize>) -> Verdict {
     let data = image(|x, _| if (60..64).contains(&x) { 100 } else { 200 });
     let (mask, g) = mask_and_grey(&data, 150);
-    let g = Grey {
-        noise,
-        smoothed,
-        ..g
-    };
+    let noise = Noise { level, smoothed };
+    let g = Grey { noise, ..g };
     let t = spans(rows, |_| (60.0, 63.0));
     judge(&g, &mask, &t, &calibration(), &PresenceConfig::default())
 }
