@@ -345,11 +345,25 @@ fn vision_eval_on_a_folder_of_frames_scores_labels_and_writes_a_contact_sheet() 
         }
     }
     wide.save(frames.join("tall.png")).unwrap();
+    // A wide diagonal tape close up (320x240) that leaves the frame's right side at 0.45 of
+    // the height: its centre at 3/4 of the height is at +0.66. The state's x4 lies 3/4 of the
+    // way down the line's own rows, lower in the frame and so further left; the label is
+    // judged at its own row.
+    let diagonal = image::RgbImage::from_fn(320, 240, |x, y| {
+        let centre = 200.0 + (240.0 - y as f64) * 120.0 / 110.0;
+        if (x as f64 + 0.5 - centre).abs() <= 50.0 {
+            image::Rgb([25, 25, 28])
+        } else {
+            image::Rgb([205, 200, 195])
+        }
+    });
+    diagonal.save(frames.join("diagonal.png")).unwrap();
     std::fs::write(
         frames.join("labels.json"),
         r#"{"frames": {"straight.png": {"line": true, "x4": [0.1, 0.2]},
                        "line_lost.png": {"line": false, "x4": null},
-                       "tall.png": {"line": true, "x4": [0.40, 0.45]}}}"#,
+                       "tall.png": {"line": true, "x4": [0.40, 0.45]},
+                       "diagonal.png": {"line": true, "x4": [0.62, 0.70]}}}"#,
     )
     .unwrap();
     let o = sacpid(
@@ -358,8 +372,23 @@ fn vision_eval_on_a_folder_of_frames_scores_labels_and_writes_a_contact_sheet() 
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["labelled"], 3);
-    assert_eq!(v["right"], 3, "{v}");
+    assert_eq!(v["labelled"], 4);
+    assert_eq!(v["right"], 4, "{v}");
+    let diag = v["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["file"] == "diagonal.png")
+        .unwrap();
+    let (x4, at_row) = (
+        diag["x4"].as_f64().unwrap(),
+        diag["x_label_row"].as_f64().unwrap(),
+    );
+    assert!((at_row - 0.66).abs() < 0.04, "{diag}");
+    assert!(
+        x4 < at_row - 0.08,
+        "the state's x4 lies lower on the line: {diag}"
+    );
     assert_eq!(v["frames_with_state_outside_unit_range"], 0);
     assert!(d.join("vi/contact_sheet.png").is_file());
     assert!(v["parts"].is_null());
@@ -378,7 +407,7 @@ fn vision_eval_on_a_folder_of_frames_scores_labels_and_writes_a_contact_sheet() 
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["parts"]["check"]["labelled"], 1, "{v}");
-    assert_eq!(v["parts"]["development"]["labelled"], 2, "{v}");
+    assert_eq!(v["parts"]["development"]["labelled"], 3, "{v}");
     assert_eq!(v["parts"]["check"]["right"], 1, "{v}");
     std::fs::write(d.join("split.toml"), "check = [\"gone.png\"]\n").unwrap();
     let o = sacpid(d, &args);

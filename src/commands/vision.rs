@@ -69,6 +69,11 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
     let calib = Calibration::from_config(&cfg.camera);
     let mut pipe = Pipeline::new(calib, &cfg.vision);
     let p = pipe.process_still(&frame, args.v, args.w);
+    // Where labels.json measures x4: the centre at 3/4 of the frame's height, in its width.
+    let x_label_row = p.state.and_then(|_| {
+        super::vision_images::at_label_row(pipe.trace(), pipe.calibration(), &frame, shown.height())
+    });
+    let x_label_row = x_label_row.map(|x| x * k);
     if let Some(out) = &args.output {
         let dbg = crate::report::vision_debug::compose(&shown, &pipe, &p);
         crate::atomic::write_png(out, &dbg)?;
@@ -84,6 +89,7 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             "x4": p.state.map(|s| s.x4()),
             "x4_frame": p.state.map(|s| s.x4() * k),
             "pad_factor": k,
+            "x_label_row_frame": x_label_row,
             "e_c": p.state.map(|s| s.ec()),
             "rows": p.rows,
             "c_line": p.c_line,
@@ -113,6 +119,15 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             Some(s) => {
                 for (n, v) in names.iter().zip(s.0.iter()) {
                     println!("{n:>4} = {v:+.4}");
+                }
+                if let Some(x) = x_label_row.filter(|_| k != 1.0) {
+                    println!(
+                        "in the frame's own width: x4 = {:+.4}, the line's centre at 3/4 of the \
+                         height = {x:+.4}",
+                        s.x4() * k
+                    );
+                } else if let Some(x) = x_label_row {
+                    println!("the line's centre at 3/4 of the height = {x:+.4}");
                 }
             }
         }

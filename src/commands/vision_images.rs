@@ -35,13 +35,20 @@ pub struct FrameRow {
     pub file: String,
     pub width: u32,
     pub height: u32,
-    /// x4 in the original frame's normalisation (None: line lost).
+    /// The state's x4 (the paper's: 3/4 of the way down the line's own rows) in the original
+    /// frame's normalisation (None: line lost).
     pub x4: Option<f64>,
+    /// The traced line's centre at the labels' row (3/4 of the frame's height from its top, or
+    /// the line's lowest row where it does not reach that row), in the original frame's
+    /// normalisation: what a label's interval gives, and what `right` is judged by (None: lost).
+    pub x_label_row: Option<f64>,
     pub label_line: Option<bool>,
     pub label_x4: Option<[f64; 2]>,
-    /// Right within 0.05 of the labelled interval (or lost where there is no line); None
-    /// without a label.
+    /// `x_label_row` within 0.05 of the labelled interval (or lost where there is no line);
+    /// None without a label.
     pub right: Option<bool>,
+    /// The same judged by the state's x4 instead.
+    pub right_by_state_x4: Option<bool>,
     /// State entries x1..y5 outside [-1, 1].
     pub out_of_range: usize,
     /// The presence check's measures of the traced region (None: nothing traced).
@@ -116,6 +123,13 @@ fn score(rows: &[FrameRow], part: Option<&str>) -> (usize, usize) {
     (labelled, right)
 }
 
+/// Frames right when judged by the state's x4 instead of the labels' row.
+fn right_by_state_x4(rows: &[FrameRow]) -> usize {
+    rows.iter()
+        .filter(|r| r.right_by_state_x4 == Some(true))
+        .count()
+}
+
 /// The PNG and JPEG files of `dir`, in name order.
 fn frame_files(dir: &Path) -> Result<Vec<PathBuf>> {
     let files = crate::deploy::source::image_files(dir)
@@ -154,19 +168,27 @@ fn score_frame(
         let a = l["x4"].as_array()?;
         Some([a.first()?.as_f64()?, a.get(1)?.as_f64()?])
     });
-    let right = label_line.map(|line| match (line, x4, label_x4) {
-        (false, None, _) => true,
-        (true, Some(x), Some([lo, hi])) => x >= lo - 0.05 && x <= hi + 0.05,
-        _ => false,
-    });
+    let x_label_row = p
+        .state
+        .and_then(|_| at_label_row(pipe.trace(), pipe.calibration(), &img, padded.height()))
+        .map(|x| x * k);
+    let judge = |x: Option<f64>| {
+        label_line.map(|line| match (line, x, label_x4) {
+            (false, None, _) => true,
+            (true, Some(x), Some([lo, hi])) => x >= lo - 0.05 && x <= hi + 0.05,
+            _ => false,
+        })
+    };
     let row = FrameRow {
         file: name,
         width: img.width(),
         height: img.height(),
         x4,
+        x_label_row,
         label_line,
         label_x4,
-        right,
+        right: judge(x_label_row),
+        right_by_state_x4: judge(x4),
         out_of_range,
         presence: p.presence.map(|v| PresenceRow {
             rows: v.rows,
@@ -180,6 +202,24 @@ fn score_frame(
         part: None,
     };
     Ok((row, padded, p))
+}
+
+/// The traced line's centre at the labels' row, normalised to the padded frame's width: 3/4
+/// of the original frame `img`'s height from its top, where `pad_to_aspect` put it in the
+/// pipeline's frame; the line's lowest row where it does not reach that row (labels.json).
+/// `padded_height`: the padded frame's height, px.
+pub fn at_label_row(
+    trace: &crate::vision::span::Trace,
+    calib: &crate::camera::Calibration,
+    img: &RgbImage,
+    padded_height: u32,
+) -> Option<f64> {
+    let (h, ph) = (img.height() as f64, padded_height as f64);
+    let (w, rows) = (calib.width as f64, calib.height as f64);
+    let row_padded = (ph - h) + 0.75 * h;
+    let row = ((row_padded * rows / ph).floor() as usize).min(calib.height as usize - 1);
+    let centre = trace.centre_at_row(row)?;
+    Some(((centre + 0.5 - w / 2.0) / (w / 2.0)).clamp(-1.0, 1.0))
 }
 
 pub fn run(cfg: &Config, args: &ImagesArgs) -> Result<()> {
@@ -239,6 +279,7 @@ fn report(dir: &Path, rows: &[FrameRow], split: bool, json_out: bool) -> Result<
         "frames": rows,
         "labelled": labelled,
         "right": right,
+        "right_by_state_x4": right_by_state_x4(rows),
         "parts": parts_json,
         "frames_with_state_outside_unit_range": oor,
         "run_dir": dir,
@@ -252,7 +293,8 @@ fn report(dir: &Path, rows: &[FrameRow], split: bool, json_out: bool) -> Result<
     } else {
         print_table(rows);
         println!(
-            "right: {right} of {labelled} labelled frames (x4 within 0.05 of the interval, lost where there is no line); frames with a state entry outside [-1, 1]: {oor}"
+            "right: {right} of {labelled} labelled frames (the line's centre at 3/4 of the height, x_3/4, within 0.05 of the interval, lost where there is no line); by the state's x4: {}; frames with a state entry outside [-1, 1]: {oor}",
+            right_by_state_x4(rows)
         );
         if let Some(((dl, dr), (cl, cr))) = parts {
             println!("development part: {dr} of {dl}; check part: {cr} of {cl}");
@@ -267,8 +309,8 @@ fn report(dir: &Path, rows: &[FrameRow], split: bool, json_out: bool) -> Result<
 
 fn print_table(rows: &[FrameRow]) {
     println!(
-        "{:<22} {:>9} {:>8} {:>16} {:>6} {:>12}  presence",
-        "frame", "size", "x4", "label", "right", "outside_1"
+        "{:<22} {:>9} {:>8} {:>8} {:>16} {:>6} {:>12}  presence",
+        "frame", "size", "x4", "x_3/4", "label", "right", "outside_1"
     );
     for r in rows {
         let label = match (r.label_line, r.label_x4) {
@@ -291,13 +333,14 @@ fn print_table(rows: &[FrameRow]) {
             )
         });
         println!(
-            "{:<22} {:>9} {:>8} {:>16} {:>6} {:>12}  {presence}",
+            "{:<22} {:>9} {:>8} {:>8} {:>16} {:>6} {:>12}  {presence}",
             match r.part {
                 Some("check") => format!("{} (check)", r.file),
                 _ => r.file.clone(),
             },
             format!("{}x{}", r.width, r.height),
             r.x4.map_or("lost".into(), |x| format!("{x:+.3}")),
+            r.x_label_row.map_or("lost".into(), |x| format!("{x:+.3}")),
             label,
             r.right.map_or("-", |b| if b { "yes" } else { "NO" }),
             r.out_of_range

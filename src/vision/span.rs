@@ -53,6 +53,17 @@ pub struct Trace {
 }
 
 impl Trace {
+    /// The line's centre column (px) in image row `row`, or in its lowest row where the line
+    /// does not reach `row` (None: nothing traced).
+    pub fn centre_at_row(&self, row: usize) -> Option<f64> {
+        let bottom = self.spans.first()?.row;
+        let span = match bottom.checked_sub(row) {
+            Some(i) if i < self.spans.len() => &self.spans[i],
+            _ => &self.spans[0],
+        };
+        Some(span.centre())
+    }
+
     /// Forget everything (a new pass).
     pub fn clear(&mut self) {
         self.spans.clear();
