@@ -58,14 +58,14 @@ fn the_start_is_the_run_that_heads_along_the_expected_line_not_the_nearest_one()
     let floor = |u: f64, v: f64| Some((0.3 + (40.0 - v) * 0.01, (32.0 - u) * 0.01));
     let cfg = VisionConfig::default();
     let mut t = Trace::default();
-    grow(&mask, &cfg, &mut t, &mut Vec::new(), None);
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), None, None);
     assert_eq!(
         t.spans[0].centre(),
         27.5,
         "the paper's rule: nearest the centre"
     );
     let j = rule(&floor, 0.0);
-    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j), None);
     assert_eq!(
         t.spans[0].centre(),
         41.5,
@@ -77,7 +77,7 @@ fn the_start_is_the_run_that_heads_along_the_expected_line_not_the_nearest_one()
         curvature: 1.0 / 0.45,
         ..j
     };
-    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&bend));
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&bend), None);
     assert_eq!(t.spans[0].centre(), 27.5);
 }
 
@@ -98,7 +98,7 @@ fn the_previous_frames_line_decides_the_start_over_the_expected_bend() {
         sides: None,
     };
     let mut t = Trace::default();
-    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j), None);
     assert_eq!(t.spans[0].centre(), 27.5);
     // ... unless the previous frame's line ran straight along the other tape (its centre,
     // column 42, lies 0.1 m to the right).
@@ -107,11 +107,11 @@ fn the_previous_frames_line_decides_the_start_over_the_expected_bend() {
     previous.remember(&line);
     let track = |p: (f64, f64)| previous.nearest(p);
     j.previous = Some(&track);
-    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j), None);
     assert_eq!(t.spans[0].centre(), 41.5);
     // With the memory off (track_weight 0) the expected bend decides again.
     j.track_weight = 0.0;
-    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j));
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), Some(&j), None);
     assert_eq!(t.spans[0].centre(), 27.5);
 }
 
@@ -238,7 +238,7 @@ fn with_the_heading_rule_a_tape_broken_in_the_bottom_row_starts_whole() {
     let floor = |u: f64, v: f64| Some((0.3 + (30.0 - v) * 0.01, (20.0 - u) * 0.01));
     let cfg = VisionConfig::default();
     let mut t = Trace::default();
-    grow(&mask, &cfg, &mut t, &mut Vec::new(), None);
+    grow(&mask, &cfg, &mut t, &mut Vec::new(), None, None);
     let start = |t: &Trace| (t.spans[0].left, t.spans[0].right);
     assert_eq!(start(&t), (20.0, 26.0), "the paper's rule");
     grow(
@@ -247,6 +247,7 @@ fn with_the_heading_rule_a_tape_broken_in_the_bottom_row_starts_whole() {
         &mut t,
         &mut Vec::new(),
         Some(&rule(&floor, 0.0)),
+        None,
     );
     assert_eq!(start(&t), (20.0, 29.0));
     assert_eq!(t.spans.len(), 30);

@@ -355,6 +355,7 @@ impl Pipeline {
             &mut self.trace,
             &mut self.runs,
             j.as_ref(),
+            Some(self.content),
         );
         self.trace_floor.clear();
         if j.is_some() {
@@ -394,6 +395,7 @@ impl Pipeline {
             &mut self.top_trace,
             &mut self.runs,
             j.as_ref(),
+            None,
         );
     }
 

@@ -401,13 +401,23 @@ fn on_a_smoothed_frame_a_few_rows_are_too_short_for_tape() {
 #[test]
 fn a_blurred_dark_band_along_the_side_is_not_tape() {
     // A realism bare floor (mixed, training paths): edge darkening along the left side,
-    // blurred; its inner edge's sharpness is 0.51, and it was read as a line at x4 -0.93.
+    // blurred, its inner edge's sharpness 0.51-0.57. It was read as a line at x4 -0.93 when
+    // its widening was bridged as a junction (25 of 36 rows fitted, 15 mm wide) and the side
+    // bound was 0.45. Grown whole, as a band cut by the side, it is 0.17 m wide and widens
+    // on the floor: rejected for its width whatever the side's sharpness bound.
     let read = |min_sharpness_at_border: f64| {
         let mut cfg = crate::config::VisionConfig::default();
         cfg.presence.min_sharpness_at_border = min_sharpness_at_border;
-        still("soft_band_along_a_darkened_side.png", &cfg).0.state
+        still("soft_band_along_a_darkened_side.png", &cfg).0
     };
-    assert!(read(PresenceConfig::default().min_sharpness_at_border).is_none());
-    let x4 = read(0.45).expect("at the centre's bound it passes").x4();
-    assert!(x4 < -0.9, "{x4}");
+    assert!(
+        read(PresenceConfig::default().min_sharpness_at_border)
+            .state
+            .is_none()
+    );
+    let p = read(0.45);
+    assert!(p.state.is_none(), "{:?}", p.state);
+    let v = p.presence.expect("a region was judged");
+    assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
+    assert!(v.rows > 60 && v.width.median > 0.1, "{v:?}");
 }

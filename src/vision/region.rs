@@ -60,13 +60,16 @@ enum Step {
 
 /// Grow the tape region of `mask` into `trace`; `scratch` is a reusable run buffer. With
 /// `junctions`, the heading rule of [`super::junction`] picks the line where several runs
-/// could be it; without, the paper's rule (nearest the centre, narrowest).
+/// could be it; without, the paper's rule (nearest the centre, narrowest). `sides`: the
+/// first and last column of the camera's image where the mask is a camera image (a frame
+/// padded at the sides has its own), None for the top view.
 pub fn grow(
     mask: &Mask,
     cfg: &VisionConfig,
     trace: &mut Trace,
     scratch: &mut Vec<(usize, usize)>,
     junctions: Option<&Junctions>,
+    sides: Option<(usize, usize)>,
 ) {
     let mut suppressed: Vec<usize> = Vec::new();
     for _ in 0..4 {
@@ -75,6 +78,7 @@ pub fn grow(
             cfg,
             suppressed: &suppressed,
             junctions,
+            sides,
         };
         match pass.grow_once(trace, scratch) {
             None => return,
@@ -89,6 +93,7 @@ struct Pass<'a, 'j> {
     cfg: &'a VisionConfig,
     suppressed: &'a [usize],
     junctions: Option<&'a Junctions<'j>>,
+    sides: Option<(usize, usize)>,
 }
 
 impl Pass<'_, '_> {
@@ -235,7 +240,9 @@ impl Pass<'_, '_> {
             .take(5)
             .map(|s| s.width())
             .fold(f64::MAX, f64::min);
-        let jump = width > 1.3 * recent + 1.5;
+        // A tape cut by the image's side widens upwards as the side uncovers it: not a jump
+        // while it stays on that side (a branch merging still shows as fork pixels).
+        let jump = width > 1.3 * recent + 1.5 && !self.cut_by_side((l, r), trace);
         let tracked = trace.spans.iter().rev().take_while(|s| !s.fitted).count();
         if !(left_fork || right_fork || jump || split)
             || tracked < 1
@@ -278,6 +285,22 @@ impl Pass<'_, '_> {
             right: rp,
             floor_rows: 0,
         })
+    }
+
+    /// Whether the run `(l, r)` and the last few spans below it all touch the same side of
+    /// the camera's image (within a pixel: resizing blurs the side's column).
+    fn cut_by_side(&self, (l, r): (usize, usize), trace: &Trace) -> bool {
+        let Some((lo, hi)) = self.sides else {
+            return false;
+        };
+        let below = trace.spans.iter().rev().take(3);
+        if l <= lo + 1 {
+            below.clone().all(|s| s.left <= (lo + 1) as f64)
+        } else if r + 1 >= hi {
+            below.clone().all(|s| s.right + 1.0 >= hi as f64)
+        } else {
+            false
+        }
     }
 
     /// Bridging, one row: a run matching the prediction with normal boundaries ends the
@@ -395,7 +418,14 @@ mod tests {
     fn straight_tape_is_traced_to_the_top() {
         let m = mask_from(40, 30, |x, _| (18..=21).contains(&x));
         let mut t = Trace::default();
-        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new(), None);
+        grow(
+            &m,
+            &VisionConfig::default(),
+            &mut t,
+            &mut Vec::new(),
+            None,
+            None,
+        );
         assert_eq!(t.spans.len(), 30);
         assert!(
             t.spans
@@ -412,7 +442,14 @@ mod tests {
             (18..=21).contains(&x) || (10..=12).contains(&y)
         });
         let mut t = Trace::default();
-        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new(), None);
+        grow(
+            &m,
+            &VisionConfig::default(),
+            &mut t,
+            &mut Vec::new(),
+            None,
+            None,
+        );
         assert_eq!(t.spans.len(), 30, "{:?}", t.spans);
         assert!(!t.forks.is_empty() && !t.restarts.is_empty());
         for s in &t.spans {
@@ -421,10 +458,36 @@ mod tests {
     }
 
     #[test]
+    fn tape_uncovered_by_the_side_of_the_image_is_grown_not_bridged() {
+        // Tape entering at the bottom-left corner: cut by the image's left side, its run
+        // widens upwards by a pixel a row until it is 8 px wide and leaves the side.
+        let right = |y: usize| ((29 - y) as f64 * 0.9) as usize;
+        let m = mask_from(40, 30, |x, y| x <= right(y) && x + 8 >= right(y));
+        let mut t = Trace::default();
+        let cfg = VisionConfig::default();
+        grow(&m, &cfg, &mut t, &mut Vec::new(), None, Some((0, 39)));
+        assert_eq!(t.spans.len(), 30, "{:?}", t.spans);
+        assert!(t.spans.iter().all(|s| !s.fitted), "{:?}", t.spans);
+        let top = t.spans.last().unwrap();
+        assert_eq!(top.right as usize, right(0));
+        // Without the image's sides (the top view) the widening is a junction's: bridged
+        // by the rows below, along the side.
+        grow(&m, &cfg, &mut t, &mut Vec::new(), None, None);
+        assert!(t.spans.iter().any(|s| s.fitted), "{:?}", t.spans);
+    }
+
+    #[test]
     fn no_tape_gives_an_empty_trace() {
         let m = mask_from(40, 30, |_, _| false);
         let mut t = Trace::default();
-        grow(&m, &VisionConfig::default(), &mut t, &mut Vec::new(), None);
+        grow(
+            &m,
+            &VisionConfig::default(),
+            &mut t,
+            &mut Vec::new(),
+            None,
+            None,
+        );
         assert!(t.spans.is_empty());
     }
 }
