@@ -27,6 +27,11 @@ fn boundary_normal(mask: &Mask, x: isize, y: usize, cfg: &VisionConfig) -> bool 
 /// tape splits: the continuation that runs most nearly along the view is the narrowest.
 const WIDTH_WEIGHT: f64 = 2.0;
 
+/// The most (px) the inner edge of a tape cut by the image's side moves from one row to the
+/// next as the side uncovers it (a tape at 27 degrees to the image rows; steeper tape moves
+/// it less).
+const UNCOVER_STEP: f64 = 2.0;
+
 /// The least half-width (px) of `vision.bridge_window`'s window.
 const WIDE_BRIDGE_MIN: f64 = 10.0;
 
@@ -288,16 +293,20 @@ impl Pass<'_, '_> {
     }
 
     /// Whether the run `(l, r)` and the last few spans below it all touch the same side of
-    /// the camera's image (within a pixel: resizing blurs the side's column).
+    /// the camera's image (within a pixel: resizing blurs the side's column), its other edge
+    /// moving on by at most [`UNCOVER_STEP`] from the row below: a straight tape uncovered
+    /// by the side, not a crossing or branch merging at once.
     fn cut_by_side(&self, (l, r): (usize, usize), trace: &Trace) -> bool {
-        let Some((lo, hi)) = self.sides else {
+        let (Some((lo, hi)), Some(prev)) = (self.sides, trace.spans.last()) else {
             return false;
         };
         let below = trace.spans.iter().rev().take(3);
         if l <= lo + 1 {
-            below.clone().all(|s| s.left <= (lo + 1) as f64)
+            r as f64 - prev.right <= UNCOVER_STEP
+                && below.clone().all(|s| s.left <= (lo + 1) as f64)
         } else if r + 1 >= hi {
-            below.clone().all(|s| s.right + 1.0 >= hi as f64)
+            prev.left - l as f64 <= UNCOVER_STEP
+                && below.clone().all(|s| s.right + 1.0 >= hi as f64)
         } else {
             false
         }
