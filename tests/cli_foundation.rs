@@ -271,6 +271,34 @@ fn vision_eval_realism_meets_the_presence_bounds_and_saves_what_it_got_wrong() {
 }
 
 #[test]
+fn vision_eval_realism_through_cameras_nobody_calibrated_finds_the_tape() {
+    // Every frame from its own camera (8-40 cm high, pitch 20-60, field of view 50-100
+    // degrees), read with the default calibration: 60 mm tape close up reads 0.2-0.3 m wide.
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "vision-eval",
+        "--realism",
+        "--other-cameras",
+        "--samples",
+        "300",
+        "--seed",
+        "1",
+        "--condition",
+        "clean,low_res_80x48,jpeg",
+        "--json",
+    ];
+    let o = sacpid(dir.path(), &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for r in v["conditions"].as_array().unwrap() {
+        let f = |key: &str| r[key].as_f64().unwrap();
+        // With the band's 0.2 m for every region: 97.3 % on clean and on 80x48.
+        assert!(f("recall") >= 0.975 && f("false_line_rate") == 0.0, "{r}");
+        assert!(f("x4_err_p95") <= 0.08, "{r}");
+    }
+}
+
+#[test]
 fn wide_tape_at_the_side_of_a_close_up_camera_is_found_on_its_side_with_the_default_calibration() {
     // A 4:3 camera 8 cm above the floor, 50 mm tape to its left touching the frame's side,
     // read with the default calibration (30 cm up): on the floor the tape seems 0.1-0.18 m

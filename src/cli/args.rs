@@ -162,6 +162,11 @@ pub(super) struct VisionEvalCli {
     /// under this folder (`sacpid vision --image F` shows why each went wrong).
     #[arg(long, requires = "realism")]
     pub(super) failures: Option<PathBuf>,
+    /// With --realism: every frame from a camera of its own (mount height 0.08-0.4 m, pitch
+    /// 20-60 degrees, field of view 50-100 degrees), read with the config's calibration, as
+    /// on a robot whose camera nobody calibrated.
+    #[arg(long, requires = "realism")]
+    pub(super) other_cameras: bool,
     /// Instead: score the pipeline on the PNG/JPEG frames of this folder (e.g. a real
     /// robot's), padded to the pipeline's aspect, with a contact sheet of debug views.
     #[arg(long, conflicts_with_all = ["path", "all", "randomize"])]

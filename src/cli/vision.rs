@@ -106,6 +106,7 @@ pub(super) fn vision_eval(
         realism,
         condition,
         failures,
+        other_cameras,
         images,
         labels,
         split,
@@ -125,6 +126,7 @@ pub(super) fn vision_eval(
                 seed: seed.unwrap_or(config.seed),
                 json,
                 failures,
+                other_cameras,
             },
             config,
         });

@@ -87,6 +87,9 @@ pub struct RealismArgs {
     /// Save the first frames each condition got wrong here, as `<condition>/miss_<i>.png`
     /// and `<condition>/false_<i>.png` (`sacpid vision --image` shows why).
     pub failures: Option<std::path::PathBuf>,
+    /// Every frame from a camera of its own, read with the config's calibration
+    /// ([`crate::evaluate::realism::OTHER_MOUNT_HEIGHT`] and the rest).
+    pub other_cameras: bool,
 }
 
 /// Frames of each kind `--failures` saves per condition.
@@ -110,6 +113,7 @@ pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
         } else {
             0
         },
+        args.other_cameras,
         |r| {
             bar.set_message(format!("{}: recall {:.1}%", r.condition, 100.0 * r.recall));
             bar.item_done(None);

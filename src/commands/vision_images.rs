@@ -38,8 +38,9 @@ pub struct FrameRow {
     /// The state's x4 (the paper's: 3/4 of the way down the line's own rows) in the original
     /// frame's normalisation (None: line lost).
     pub x4: Option<f64>,
-    /// The traced line's centre at the labels' row (3/4 of the frame's height from its top, or
-    /// the line's lowest row where it does not reach that row), in the original frame's
+    /// The traced line's centre at the labels' row (3/4 of the frame's height from its top;
+    /// the line's lowest row where it does not reach that row; the stem below a junction
+    /// between that row and the bottom), in the original frame's
     /// normalisation: what a label's interval gives, and what `right` is judged by (None: lost).
     pub x_label_row: Option<f64>,
     pub label_line: Option<bool>,
@@ -206,7 +207,8 @@ fn score_frame(
 
 /// The traced line's centre at the labels' row, normalised to the padded frame's width: 3/4
 /// of the original frame `img`'s height from its top, where `pad_to_aspect` put it in the
-/// pipeline's frame; the line's lowest row where it does not reach that row (labels.json).
+/// pipeline's frame; the line's lowest row where it does not reach that row, and the row
+/// below a junction that lies between that row and the bottom (labels.json).
 /// `padded_height`: the padded frame's height, px.
 pub fn at_label_row(
     trace: &crate::vision::span::Trace,
@@ -218,7 +220,10 @@ pub fn at_label_row(
     let (w, rows) = (calib.width as f64, calib.height as f64);
     let row_padded = (ph - h) + 0.75 * h;
     let row = ((row_padded * rows / ph).floor() as usize).min(calib.height as usize - 1);
-    let centre = trace.centre_at_row(row)?;
+    // A junction between that row and the bottom (a T's crossbar over the row): the line
+    // is the stem coming up to it, judged in the row below the lowest fork.
+    let junction = trace.forks.iter().map(|f| f.1).filter(|&y| y >= row).max();
+    let centre = trace.centre_at_row(junction.map_or(row, |y| y + 1))?;
     Some(((centre + 0.5 - w / 2.0) / (w / 2.0)).clamp(-1.0, 1.0))
 }
 

@@ -183,6 +183,11 @@ pub struct PresenceConfig {
     /// the band allows for blur, binarisation and a roughly calibrated camera). Along a
     /// frame side, which cuts tape, only the upper bound.
     pub width: [f64; 2],
+    /// The most a region away from the frame's sides that clears the strict thresholds
+    /// (`[vision.presence.strict]`) may measure across, m: a camera nobody calibrated, closer to the floor than the
+    /// default calibration's, sees 60 mm tape 0.2-0.3 m wide (`vision-eval --realism
+    /// --other-cameras`, docs/vision.md); a shadow's or a dark band's edge is softer.
+    pub max_width_clear: f64,
     /// Along a frame side: the most the farthest third of a soft-edged region may measure
     /// across on the floor where it is wider than the nearest third, m (a vignette's band
     /// keeps its width in pixels and so widens on the floor; tape cut by the side does not).
@@ -253,6 +258,7 @@ impl Default for PresenceConfig {
             min_contrast_at_border: 0.65,
             min_sharpness_at_border: 0.6,
             width: [0.006, 0.2],
+            max_width_clear: 0.3,
             max_far_width_at_border: 0.07,
             crisp_sharpness: 0.8,
             max_across_view: 0.25,

@@ -5,6 +5,7 @@
 //! bare floors, precision over both; and the x4 error where the line was found.
 
 use super::vision::{median, p95};
+use crate::camera::Calibration;
 use crate::camera::realism::{Condition, apply};
 use crate::config::Config;
 use crate::sim::{Renderer, truth};
@@ -16,6 +17,29 @@ use serde::Serialize;
 
 /// Tape widths drawn for tape frames, m (19 mm electrical tape to 60 mm floor tape).
 pub const TAPE_WIDTHS: [f64; 5] = [0.019, 0.025, 0.035, 0.048, 0.060];
+
+/// Cameras the pipeline is not calibrated for (`vision-eval --realism --other-cameras`):
+/// each sample's frame comes from a camera drawn from these ranges, and the pipeline reads
+/// it with the config's calibration, as on a robot whose camera nobody calibrated.
+/// Mount height, m: a small robot's 8 cm to 0.4 m; downward pitch and horizontal field of
+/// view, degrees.
+pub const OTHER_MOUNT_HEIGHT: (f64, f64) = (0.08, 0.4);
+pub const OTHER_PITCH_DEG: (f64, f64) = (20.0, 60.0);
+pub const OTHER_HFOV_DEG: (f64, f64) = (50.0, 100.0);
+
+/// A camera drawn from the `OTHER_*` ranges, otherwise `nominal`.
+fn other_camera(
+    nominal: &crate::config::CameraConfig,
+    rng: &mut StdRng,
+) -> crate::config::CameraConfig {
+    let mut cam = nominal.clone();
+    cam.randomize.enabled = false;
+    cam.intrinsics = None;
+    cam.mount_height = rng.random_range(OTHER_MOUNT_HEIGHT.0..OTHER_MOUNT_HEIGHT.1);
+    cam.pitch_deg = rng.random_range(OTHER_PITCH_DEG.0..OTHER_PITCH_DEG.1);
+    cam.hfov_deg = rng.random_range(OTHER_HFOV_DEG.0..OTHER_HFOV_DEG.1);
+    cam
+}
 
 /// One condition's row.
 #[derive(Debug, Clone, Serialize)]
@@ -99,9 +123,8 @@ fn scenes(cfg: &Config, tracks: &[Track]) -> Vec<Scene> {
 
 /// A tape frame: a pose whose line crosses the bottom third of the view; (renderer index,
 /// arc length, pose).
-fn tape_pose(scene: &Scene, rng: &mut StdRng) -> (usize, f64, Pose) {
+fn tape_pose(scene: &Scene, calib: &Calibration, rng: &mut StdRng) -> (usize, f64, Pose) {
     let t = &scene.track;
-    let calib = &scene.renderers[0].calib;
     let h = calib.height as usize;
     let junctions = t.junctions();
     loop {
@@ -142,6 +165,7 @@ fn eval_condition(
     samples: usize,
     seed: u64,
     keep: usize,
+    other_cameras: bool,
 ) -> RealismRow {
     let calib = scenes[0].renderers[0].calib;
     let mut pipe = Pipeline::new(calib, &cfg.vision);
@@ -167,13 +191,19 @@ fn eval_condition(
     };
     for i in 0..samples {
         let scene = &scenes[i % scenes.len()];
-        let (k, s, pose) = tape_pose(scene, &mut rng);
-        let frame = apply(&scene.renderers[k].render(&pose), cond, &mut rng);
+        let cam = other_cameras.then(|| other_camera(&cfg.camera, &mut rng));
+        let seen_by = cam.as_ref().map_or(calib, Calibration::from_config);
+        let (k, s, pose) = tape_pose(scene, &seen_by, &mut rng);
+        let renderer = |k: usize| match &cam {
+            Some(c) => std::borrow::Cow::Owned(scene.renderers[k].with_camera(c)),
+            None => std::borrow::Cow::Borrowed(&scene.renderers[k]),
+        };
+        let frame = apply(&renderer(k).render(&pose), cond, &mut rng);
         let p = pipe.process_still(&frame, 0.3, 0.0);
         count_rejection(&p, &mut tape_rejected);
         if let Some(st) = p.state {
             found += 1;
-            let err = truth::x_at_row(&scene.track, &pose, s, &calib, p.rows[3])
+            let err = truth::x_at_row(&scene.track, &pose, s, &seen_by, p.rows[3])
                 .map(|x| (st.x4() - x).abs());
             if let Some(e) = err {
                 errs.push(e);
@@ -185,7 +215,7 @@ fn eval_condition(
         } else {
             keep_failure("miss", i, &frame);
         }
-        let bare = scenes[i % scenes.len()].renderers[0].render(&bare_pose(&mut rng));
+        let bare = renderer(0).render(&bare_pose(&mut rng));
         let frame = apply(&bare, cond, &mut rng);
         let p = pipe.process_still(&frame, 0.3, 0.0);
         count_rejection(&p, &mut bare_rejected);
@@ -215,7 +245,9 @@ fn eval_condition(
 
 /// Every condition of `conds` on the paths `tracks`, `samples` frames of each kind; the
 /// seed of condition k is `seed + k`. Each row keeps its first `keep` failures of each kind.
-/// `done` is called after each condition.
+/// With `other_cameras`, every frame comes from a camera of its own ([`OTHER_MOUNT_HEIGHT`]
+/// and the rest), read with `cfg`'s calibration. `done` is called after each condition.
+#[allow(clippy::too_many_arguments)]
 pub fn eval_realism(
     cfg: &Config,
     tracks: &[Track],
@@ -223,6 +255,7 @@ pub fn eval_realism(
     samples: usize,
     seed: u64,
     keep: usize,
+    other_cameras: bool,
     mut done: impl FnMut(&RealismRow),
 ) -> Vec<RealismRow> {
     let scenes = scenes(cfg, tracks);
@@ -230,7 +263,8 @@ pub fn eval_realism(
         .iter()
         .enumerate()
         .map(|(k, &c)| {
-            let row = eval_condition(cfg, &scenes, c, samples, seed.wrapping_add(k as u64), keep);
+            let seed = seed.wrapping_add(k as u64);
+            let row = eval_condition(cfg, &scenes, c, samples, seed, keep, other_cameras);
             done(&row);
             row
         })

@@ -186,7 +186,8 @@ struct RowRay {
 #[derive(Debug, Clone)]
 pub struct Renderer {
     pub calib: Calibration,
-    floor: FloorMap,
+    /// Shared by the renderers of one track seen through other cameras ([`Self::with_camera`]).
+    floor: std::sync::Arc<FloorMap>,
     ss: usize,
     rows: Vec<RowRay>,
     floor_rgb: [f32; 3],
@@ -198,6 +199,15 @@ pub struct Renderer {
 
 impl Renderer {
     pub fn new(track: &Track, cam: &CameraConfig) -> Self {
+        Self::on_floor(std::sync::Arc::new(FloorMap::new(track)), cam)
+    }
+
+    /// The same track seen through another camera (the floor's tape map is shared).
+    pub fn with_camera(&self, cam: &CameraConfig) -> Self {
+        Self::on_floor(self.floor.clone(), cam)
+    }
+
+    fn on_floor(floor: std::sync::Arc<FloorMap>, cam: &CameraConfig) -> Self {
         let calib = Calibration::from_config(cam);
         let ss = cam.supersample as usize;
         let (w, h) = (calib.width as usize, calib.height as usize);
@@ -234,7 +244,7 @@ impl Renderer {
         Self {
             lut,
             calib,
-            floor: FloorMap::new(track),
+            floor,
             ss,
             rows,
             floor_rgb,

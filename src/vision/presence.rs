@@ -358,7 +358,7 @@ fn rejection(
         Some(Rejection::LowContrast)
     } else if v.sharpness < min_sharpness {
         Some(Rejection::SoftEdges)
-    } else if !width_plausible(&v.width, v.border, v.sharpness, cfg) {
+    } else if !width_plausible(&v.width, v.border, v.sharpness, v.clears(&cfg.strict), cfg) {
         Some(Rejection::Width)
     } else if v.smooth < cfg.min_smooth_edges {
         Some(Rejection::RaggedEdges)

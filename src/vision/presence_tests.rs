@@ -421,3 +421,25 @@ fn a_blurred_dark_band_along_the_side_is_not_tape() {
     assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
     assert!(v.rows > 60 && v.width.median > 0.1, "{v:?}");
 }
+
+#[test]
+fn a_wide_band_away_from_the_sides_is_tape_only_where_it_is_clearly_tape() {
+    // 60 mm tape under a camera closer to the floor than the default calibration's reads
+    // 0.2-0.3 m wide (`vision-eval --realism --other-cameras`): a crisp, dark band with floor
+    // on both sides may be that wide; a soft-edged one (a shadow, a dark band) may not.
+    let crisp = image(|x, _| if (34..84).contains(&x) { 40 } else { 200 });
+    let t = spans(30..72, |_| (34.0, 83.0));
+    let v = verdict(&crisp, 120, &t);
+    let w = v.width.median;
+    let cfg = PresenceConfig::default();
+    assert!(w > cfg.width[1] && w < cfg.max_width_clear, "{v:?}");
+    assert!(v.is_tape(), "{v:?}");
+    // The same band with 7-px ramps for edges: sharpness under the strict 0.7.
+    let soft = image(|x, _| {
+        let d = (34i32 - x as i32).max(x as i32 - 83).max(-7);
+        (40 + (d + 7).clamp(0, 7) * 22) as u8
+    });
+    let v = verdict(&soft, 120, &t);
+    assert!(v.sharpness < cfg.strict.min_sharpness, "{v:?}");
+    assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
+}

@@ -292,21 +292,27 @@ impl Pass<'_, '_> {
         })
     }
 
-    /// Whether the run `(l, r)` and the last few spans below it all touch the same side of
-    /// the camera's image (within a pixel: resizing blurs the side's column), its other edge
-    /// moving on by at most [`UNCOVER_STEP`] from the row below: a straight tape uncovered
-    /// by the side, not a crossing or branch merging at once.
+    /// Whether the run `(l, r)` and the five spans below it (the rows a widening is measured
+    /// against) all touch the same side of the camera's image, and only that side (within a
+    /// pixel: resizing blurs the side's column), their other edge moving on by at most
+    /// [`UNCOVER_STEP`] a row: a straight tape uncovered by the side, not a crossing or a
+    /// branch merging at once.
     fn cut_by_side(&self, (l, r): (usize, usize), trace: &Trace) -> bool {
-        let (Some((lo, hi)), Some(prev)) = (self.sides, trace.spans.last()) else {
+        let Some((lo, hi)) = self.sides else {
             return false;
         };
-        let below = trace.spans.iter().rev().take(3);
-        if l <= lo + 1 {
-            r as f64 - prev.right <= UNCOVER_STEP
-                && below.clone().all(|s| s.left <= (lo + 1) as f64)
-        } else if r + 1 >= hi {
-            prev.left - l as f64 <= UNCOVER_STEP
-                && below.clone().all(|s| s.right + 1.0 >= hi as f64)
+        let (lo, hi) = ((lo + 1) as f64, hi as f64 - 1.0);
+        let (l, r) = (l as f64, r as f64);
+        let below = trace.spans.iter().rev().take(3).map(|s| (s.left, s.right));
+        let rows: Vec<(f64, f64)> = std::iter::once((l, r)).chain(below).collect();
+        let steady = |inner: &dyn Fn(&(f64, f64)) -> f64| {
+            rows.windows(2)
+                .all(|w| (inner(&w[0]) - inner(&w[1])).abs() <= UNCOVER_STEP)
+        };
+        if rows.iter().all(|&(l, r)| l <= lo && r < hi) {
+            steady(&|s| s.1)
+        } else if rows.iter().all(|&(l, r)| r >= hi && l > lo) {
+            steady(&|s| s.0)
         } else {
             false
         }
@@ -483,6 +489,35 @@ mod tests {
         // by the rows below, along the side.
         grow(&m, &cfg, &mut t, &mut Vec::new(), None, None);
         assert!(t.spans.iter().any(|s| s.fitted), "{:?}", t.spans);
+    }
+
+    #[test]
+    fn only_a_run_on_one_side_widening_steadily_is_uncovered_by_it() {
+        let (m, cfg) = (mask_from(40, 30, |_, _| false), VisionConfig::default());
+        let pass = Pass {
+            mask: &m,
+            cfg: &cfg,
+            suppressed: &[],
+            junctions: None,
+            sides: Some((0, 39)),
+        };
+        let below = |runs: &[(usize, usize)]| Trace {
+            spans: runs
+                .iter()
+                .enumerate()
+                .map(|(i, &r)| Span::seen(29 - i, r))
+                .collect(),
+            ..Default::default()
+        };
+        let side = below(&[(0, 3), (0, 4), (0, 5), (0, 6)]);
+        assert!(pass.cut_by_side((0, 8), &side));
+        assert!(!pass.cut_by_side((0, 12), &side), "a branch merging at once");
+        let right = below(&[(36, 39), (35, 39), (34, 39)]);
+        assert!(pass.cut_by_side((32, 39), &right));
+        // A crossbar across the whole view (r2d2_014's T, entered from its left end) touches
+        // both sides: a junction, not tape uncovered by one.
+        let across = below(&[(0, 39), (0, 39), (0, 39)]);
+        assert!(!pass.cut_by_side((0, 39), &across));
     }
 
     #[test]
