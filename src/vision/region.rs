@@ -511,7 +511,10 @@ mod tests {
         };
         let side = below(&[(0, 3), (0, 4), (0, 5), (0, 6)]);
         assert!(pass.cut_by_side((0, 8), &side));
-        assert!(!pass.cut_by_side((0, 12), &side), "a branch merging at once");
+        assert!(
+            !pass.cut_by_side((0, 12), &side),
+            "a branch merging at once"
+        );
         let right = below(&[(36, 39), (35, 39), (34, 39)]);
         assert!(pass.cut_by_side((32, 39), &right));
         // A crossbar across the whole view (r2d2_014's T, entered from its left end) touches
