@@ -184,9 +184,10 @@ pub struct PresenceConfig {
     /// frame side, which cuts tape, only the upper bound.
     pub width: [f64; 2],
     /// The most a region away from the frame's sides that clears the strict thresholds
-    /// (`[vision.presence.strict]`) may measure across, m: a camera nobody calibrated, closer to the floor than the
-    /// default calibration's, sees 60 mm tape 0.2-0.3 m wide (`vision-eval --realism
-    /// --other-cameras`, docs/vision.md); a shadow's or a dark band's edge is softer.
+    /// (`[vision.presence.strict]`) may measure across, m: a camera nobody calibrated,
+    /// closer to the floor than the default calibration's, sees 60 mm tape 0.2-0.3 m wide
+    /// (`vision-eval --realism --other-cameras`, docs/vision.md); a shadow's or a dark
+    /// band's edge is softer.
     pub max_width_clear: f64,
     /// Along a frame side: the most the farthest third of a soft-edged region may measure
     /// across on the floor where it is wider than the nearest third, m (a vignette's band

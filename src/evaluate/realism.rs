@@ -157,6 +157,24 @@ fn bare_pose(rng: &mut StdRng) -> Pose {
     }
 }
 
+/// Keep `frame` as a failure of `kind` unless `keep` of that kind are kept already.
+fn keep_first(
+    failures: &mut Vec<Failure>,
+    keep: usize,
+    kind: &'static str,
+    sample: usize,
+    frame: &image::RgbImage,
+) {
+    if failures.iter().filter(|f| f.kind == kind).count() < keep {
+        let frame = frame.clone();
+        failures.push(Failure {
+            kind,
+            sample,
+            frame,
+        });
+    }
+}
+
 /// Evaluate one condition on `samples` tape frames and `samples` bare floors.
 fn eval_condition(
     cfg: &Config,
@@ -175,19 +193,7 @@ fn eval_condition(
     let (mut tape_rejected, mut bare_rejected) = ([0; 6], [0; 6]);
     let mut failures = Vec::new();
     let mut keep_failure = |kind: &'static str, sample: usize, frame: &image::RgbImage| {
-        if failures
-            .iter()
-            .filter(|f: &&Failure| f.kind == kind)
-            .count()
-            < keep
-        {
-            let frame = frame.clone();
-            failures.push(Failure {
-                kind,
-                sample,
-                frame,
-            });
-        }
+        keep_first(&mut failures, keep, kind, sample, frame)
     };
     for i in 0..samples {
         let scene = &scenes[i % scenes.len()];
