@@ -183,8 +183,8 @@ pub struct PresenceConfig {
     /// the band allows for blur, binarisation and a roughly calibrated camera). Along a
     /// frame side, which cuts tape, only the upper bound.
     pub width: [f64; 2],
-    /// The most a region away from the frame's sides that clears the strict thresholds
-    /// (`[vision.presence.strict]`) may measure across, m: a camera nobody calibrated,
+    /// The most a region away from the frame's sides whose edges clear the strict
+    /// thresholds (`[vision.presence.strict]`: sharpness, smooth edges) may measure across, m: a camera nobody calibrated,
     /// closer to the floor than the default calibration's, sees 60 mm tape 0.2-0.3 m wide
     /// (`vision-eval --realism --other-cameras`, docs/vision.md); a shadow's or a dark
     /// band's edge is softer.

@@ -58,6 +58,12 @@ impl Verdict {
         self.rejected.is_none()
     }
 
+    /// Whether its edges clear the stricter thresholds `t` (sharpness and smooth edges; its
+    /// contrast need only clear the plain one: tape on a dark floor is 0.5-0.8 of it).
+    pub fn crisp(&self, t: &StrictPresence) -> bool {
+        self.sharpness >= t.min_sharpness && self.smooth >= t.min_smooth_edges
+    }
+
     /// Whether its measures clear the stricter thresholds `t`.
     pub fn clears(&self, t: &StrictPresence) -> bool {
         self.contrast >= t.min_contrast
@@ -358,7 +364,7 @@ fn rejection(
         Some(Rejection::LowContrast)
     } else if v.sharpness < min_sharpness {
         Some(Rejection::SoftEdges)
-    } else if !width_plausible(&v.width, v.border, v.sharpness, v.clears(&cfg.strict), cfg) {
+    } else if !width_plausible(&v.width, v.border, v.sharpness, v.crisp(&cfg.strict), cfg) {
         Some(Rejection::Width)
     } else if v.smooth < cfg.min_smooth_edges {
         Some(Rejection::RaggedEdges)

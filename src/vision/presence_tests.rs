@@ -434,6 +434,11 @@ fn a_wide_band_away_from_the_sides_is_tape_only_where_it_is_clearly_tape() {
     let cfg = PresenceConfig::default();
     assert!(w > cfg.width[1] && w < cfg.max_width_clear, "{v:?}");
     assert!(v.is_tape(), "{v:?}");
+    // Tape on a dark floor (0.6 of it) with the same crisp edges: its contrast is under the
+    // strict thresholds', its edges are not.
+    let dim = image(|x, _| if (34..84).contains(&x) { 80 } else { 200 });
+    let v = verdict(&dim, 140, &t);
+    assert!(v.contrast < cfg.strict.min_contrast && v.is_tape(), "{v:?}");
     // The same band with 7-px ramps for edges: sharpness under the strict 0.7.
     let soft = image(|x, _| {
         let d = (34i32 - x as i32).max(x as i32 - 83).max(-7);

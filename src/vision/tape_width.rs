@@ -110,7 +110,7 @@ pub(super) fn line_at(pts: &[(f64, f64)], r: f64) -> (f64, f64) {
 /// in pixels and so widens on the floor, while tape cut by the side does not. A crisp edge
 /// is exempt: the floor widths hold only for a calibrated camera, and tape cut by the side
 /// of a close-up camera read with the default calibration widens too.
-/// Away from the sides, a region that is `clear` (it clears the strict thresholds) may
+/// Away from the sides, a region that is `clear` (its edges clear the strict thresholds) may
 /// measure up to `cfg.max_width_clear`; along a side, where half a frame's dark corner or a
 /// sharp shadow's edge lies, the band's upper bound holds.
 pub(super) fn width_plausible(
