@@ -292,30 +292,26 @@ impl Pass<'_, '_> {
         })
     }
 
-    /// Whether the run `(l, r)` and the five spans below it (the rows a widening is measured
-    /// against) all touch the same side of the camera's image, and only that side (within a
-    /// pixel: resizing blurs the side's column), their other edge moving on by at most
-    /// [`UNCOVER_STEP`] a row: a straight tape uncovered by the side, not a crossing or a
-    /// branch merging at once.
+    /// Whether the run `(l, r)` and the three spans below it all touch the same side of the
+    /// camera's image, and only that side (within a pixel: resizing blurs the side's column),
+    /// their other edge moving on by at most [`UNCOVER_STEP`] a row: a straight tape
+    /// uncovered by the side, not a crossing or a branch merging at once.
     fn cut_by_side(&self, (l, r): (usize, usize), trace: &Trace) -> bool {
         let Some((lo, hi)) = self.sides else {
             return false;
         };
         let (lo, hi) = ((lo + 1) as f64, hi as f64 - 1.0);
-        let (l, r) = (l as f64, r as f64);
         let below = trace.spans.iter().rev().take(3).map(|s| (s.left, s.right));
-        let rows: Vec<(f64, f64)> = std::iter::once((l, r)).chain(below).collect();
-        let steady = |inner: &dyn Fn(&(f64, f64)) -> f64| {
-            rows.windows(2)
-                .all(|w| (inner(&w[0]) - inner(&w[1])).abs() <= UNCOVER_STEP)
-        };
-        if rows.iter().all(|&(l, r)| l <= lo && r < hi) {
-            steady(&|s| s.1)
-        } else if rows.iter().all(|&(l, r)| r >= hi && l > lo) {
-            steady(&|s| s.0)
-        } else {
-            false
+        let rows = std::iter::once((l as f64, r as f64)).chain(below);
+        let on_left = rows.clone().all(|(l, r)| l <= lo && r < hi);
+        if !on_left && !rows.clone().all(|(l, r)| r >= hi && l > lo) {
+            return false;
         }
+        let inner = |(l, r): (f64, f64)| if on_left { r } else { l };
+        let next = rows.clone().skip(1).map(inner);
+        rows.map(inner)
+            .zip(next)
+            .all(|(a, b)| (a - b).abs() <= UNCOVER_STEP)
     }
 
     /// Bridging, one row: a run matching the prediction with normal boundaries ends the

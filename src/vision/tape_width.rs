@@ -110,14 +110,14 @@ pub(super) fn line_at(pts: &[(f64, f64)], r: f64) -> (f64, f64) {
 /// in pixels and so widens on the floor, while tape cut by the side does not. A crisp edge
 /// is exempt: the floor widths hold only for a calibrated camera, and tape cut by the side
 /// of a close-up camera read with the default calibration widens too.
-/// Away from the sides, a region that is `clear` (its edges clear the strict thresholds) may
-/// measure up to `cfg.max_width_clear`; along a side, where half a frame's dark corner or a
+/// Away from the sides, a region with `crisp_edges` (they clear the strict thresholds,
+/// [`super::presence::Verdict::crisp`]) may measure up to `cfg.max_width_clear`; along a side, where half a frame's dark corner or a
 /// sharp shadow's edge lies, the band's upper bound holds.
 pub(super) fn width_plausible(
     fw: &FloorWidth,
     border: bool,
     sharpness: f64,
-    clear: bool,
+    crisp_edges: bool,
     cfg: &PresenceConfig,
 ) -> bool {
     if fw.across_view > cfg.max_across_view {
@@ -127,7 +127,7 @@ pub(super) fn width_plausible(
         return true;
     }
     if !border {
-        let max = if clear {
+        let max = if crisp_edges {
             cfg.width[1].max(cfg.max_width_clear)
         } else {
             cfg.width[1]
