@@ -267,6 +267,46 @@ fn vision_eval_realism_meets_the_presence_bounds_and_saves_what_it_got_wrong() {
         let misses = n("tape_frames") - n("found") + n("wrong_place");
         assert_eq!(saved("miss_"), misses.min(40), "{r}");
         assert_eq!(saved("false_"), n("false_lines").min(40), "{r}");
+        // index.csv names what each saved frame was given: three to five conditions for
+        // mixed, one for a single condition.
+        let index =
+            std::fs::read_to_string(dir.path().join("fails").join(name).join("index.csv")).unwrap();
+        let drawn: Vec<usize> = index
+            .lines()
+            .skip(1)
+            .map(|l| l.split_once(',').unwrap().1.split('+').count())
+            .collect();
+        assert_eq!(drawn.len(), saved("miss_") + saved("false_"), "{index}");
+        let (lo, hi) = match name {
+            "mixed" => (3, 5),
+            "dark_textured_floor" => (3, 3),
+            _ => (1, 1),
+        };
+        assert!(drawn.iter().all(|&k| (lo..=hi).contains(&k)), "{index}");
+        // A combination's frames by what was drawn into them: each frame counts under every
+        // condition it had, and the rows add up to what the frames found.
+        let parts = r["components"].as_array().map_or(&[][..], |a| a.as_slice());
+        if lo == 1 {
+            assert!(parts.is_empty(), "{r}");
+            continue;
+        }
+        let sum = |key: &str| {
+            parts
+                .iter()
+                .map(|c| c[key].as_u64().unwrap() as usize)
+                .sum()
+        };
+        let (tape, found): (usize, usize) = (sum("tape_frames"), sum("found"));
+        assert!(
+            (lo * n("tape_frames")..=hi * n("tape_frames")).contains(&tape),
+            "{r}"
+        );
+        assert!((lo * n("found")..=hi * n("found")).contains(&found), "{r}");
+        let falses: usize = sum("false_lines");
+        assert!(
+            (lo * n("false_lines")..=hi * n("false_lines")).contains(&falses),
+            "{r}"
+        );
     }
 }
 

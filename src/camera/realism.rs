@@ -118,10 +118,30 @@ impl Condition {
 
 /// `frame` as the camera of `cond` would deliver it (a new frame; its size can differ).
 pub fn apply<R: Rng>(frame: &RgbImage, cond: Condition, rng: &mut R) -> RgbImage {
+    apply_traced(frame, cond, rng).0
+}
+
+/// [`apply`], with the single conditions it applied, in imaging order (the draws of a
+/// combination such as `mixed`; `[cond]` for a single one). The same draws as `apply`.
+pub fn apply_traced<R: Rng>(
+    frame: &RgbImage,
+    cond: Condition,
+    rng: &mut R,
+) -> (RgbImage, Vec<Condition>) {
+    let picked = match cond {
+        Condition::Mixed => mixed_picks(rng),
+        Condition::DarkTexturedFloor => DARK_TEXTURED.to_vec(),
+        single => return (apply_single(frame, single, rng), vec![single]),
+    };
+    let img = all_of(frame.clone(), &picked, rng);
+    (img, picked)
+}
+
+/// One single condition (a combination is drawn by [`apply_traced`]).
+fn apply_single<R: Rng>(frame: &RgbImage, cond: Condition, rng: &mut R) -> RgbImage {
     let mut img = frame.clone();
     match cond {
-        Condition::Mixed => mixed(&img, rng),
-        Condition::DarkTexturedFloor => all_of(img, &DARK_TEXTURED, rng),
+        Condition::Mixed | Condition::DarkTexturedFloor => apply(&img, cond, rng),
         Condition::Clean => img,
         Condition::Vignette => {
             let (k, p) = (rng.random_range(0.3..0.7), rng.random_range(2.0..4.0));
@@ -203,11 +223,11 @@ const DARK_TEXTURED: [Condition; 3] = [
 
 /// `conds` applied one after another.
 fn all_of<R: Rng>(img: RgbImage, conds: &[Condition], rng: &mut R) -> RgbImage {
-    conds.iter().fold(img, |img, &c| apply(&img, c, rng))
+    conds.iter().fold(img, |img, &c| apply_single(&img, c, rng))
 }
 
 /// Three to five distinct conditions (one resolution change at most), in imaging order.
-fn mixed<R: Rng>(frame: &RgbImage, rng: &mut R) -> RgbImage {
+fn mixed_picks<R: Rng>(rng: &mut R) -> Vec<Condition> {
     let pool = &Condition::ALL[Condition::SINGLE];
     let n = rng.random_range(3..=5);
     let mut picked: Vec<Condition> = Vec::new();
@@ -219,7 +239,7 @@ fn mixed<R: Rng>(frame: &RgbImage, rng: &mut R) -> RgbImage {
         }
     }
     picked.sort_by_key(|c| c.stage());
-    all_of(frame.clone(), &picked, rng)
+    picked
 }
 
 /// Multiply every pixel by `f(x + 0.5, y + 0.5)`.
@@ -407,6 +427,48 @@ mod tests {
             let (t, f) = (tape.0 / tape.1 as f64, floor.0 / floor.1 as f64);
             assert!(t < 0.8 * f, "{}: tape {t:.0} floor {f:.0}", c.name());
         }
+    }
+
+    #[test]
+    fn a_combination_says_what_it_drew_and_draws_as_apply_does() {
+        for seed in 0..40 {
+            let (img, drawn) = apply_traced(
+                &tape_frame(),
+                Condition::Mixed,
+                &mut StdRng::seed_from_u64(seed),
+            );
+            let plain = apply(
+                &tape_frame(),
+                Condition::Mixed,
+                &mut StdRng::seed_from_u64(seed),
+            );
+            assert_eq!(img, plain, "seed {seed}");
+            assert!((3..=5).contains(&drawn.len()), "{drawn:?}");
+            let singles = &Condition::ALL[Condition::SINGLE];
+            assert!(drawn.iter().all(|c| singles.contains(c)), "{drawn:?}");
+            let distinct: std::collections::HashSet<_> = drawn.iter().collect();
+            assert_eq!(distinct.len(), drawn.len(), "{drawn:?}");
+            assert!(
+                drawn.windows(2).all(|w| w[0].stage() <= w[1].stage()),
+                "{drawn:?}"
+            );
+            assert!(
+                drawn.iter().filter(|c| c.stage() == 5).count() <= 1,
+                "{drawn:?}"
+            );
+        }
+        let (_, drawn) = apply_traced(
+            &tape_frame(),
+            Condition::DarkTexturedFloor,
+            &mut StdRng::seed_from_u64(1),
+        );
+        assert_eq!(drawn, DARK_TEXTURED);
+        let (_, drawn) = apply_traced(
+            &tape_frame(),
+            Condition::Glare,
+            &mut StdRng::seed_from_u64(1),
+        );
+        assert_eq!(drawn, [Condition::Glare]);
     }
 
     #[test]

@@ -166,7 +166,34 @@ pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
             rej(&r.bare_rejected)
         );
     }
+    for r in rows.iter().filter(|r| !r.components.is_empty()) {
+        print_components(r);
+    }
     Ok(())
+}
+
+/// A combination's frames by the single conditions drawn into them.
+fn print_components(r: &crate::evaluate::realism::RealismRow) {
+    println!(
+        "\n{}, by the single conditions drawn into its frames:",
+        r.condition
+    );
+    println!(
+        "  {:<16} {:>6} {:>8} {:>6} {:>6} {:>8}",
+        "with", "tape", "recall", "bare", "false", "false_%"
+    );
+    let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
+    for c in &r.components {
+        println!(
+            "  {:<16} {:>6} {:>7.1}% {:>6} {:>6} {:>7.2}%",
+            c.condition,
+            c.tape_frames,
+            pct(c.found, c.tape_frames),
+            c.bare_frames,
+            c.false_lines,
+            pct(c.false_lines, c.bare_frames)
+        );
+    }
 }
 
 fn save_failures(
@@ -177,10 +204,13 @@ fn save_failures(
     for r in rows {
         let sub = dir.join(&r.condition);
         std::fs::create_dir_all(&sub).with_context(|| format!("creating {}", sub.display()))?;
+        let mut index = String::from("file,applied\n");
         for f in &r.failures {
             let name = format!("{}_{:04}.png", f.kind, f.sample);
-            crate::atomic::write_png(&sub.join(name), &f.frame)?;
+            crate::atomic::write_png(&sub.join(&name), &f.frame)?;
+            index.push_str(&format!("{name},{}\n", f.applied.join("+")));
         }
+        crate::atomic::write(&sub.join("index.csv"), index.as_bytes())?;
     }
     eprintln!("failures saved under {}", dir.display());
     Ok(())

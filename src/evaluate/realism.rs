@@ -6,7 +6,7 @@
 
 use super::vision::{median, p95};
 use crate::camera::Calibration;
-use crate::camera::realism::{Condition, apply};
+use crate::camera::realism::{Condition, apply_traced};
 use crate::config::Config;
 use crate::sim::{Renderer, truth};
 use crate::track::{Pose, Track};
@@ -66,9 +66,58 @@ pub struct RealismRow {
     /// the strict thresholds); on tape frames and on bare floors.
     pub tape_rejected: [usize; 6],
     pub bare_rejected: [usize; 6],
+    /// For a combination (`mixed`, `dark_textured_floor`): one row per single condition
+    /// drawn into it, over the frames that had it; which parts of a combination cost.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub components: Vec<ComponentRow>,
     /// The first frames the pipeline got wrong (at most `keep` of each kind), to look at.
     #[serde(skip)]
     pub failures: Vec<Failure>,
+}
+
+/// The frames of a combination that had one single condition among their draws.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct ComponentRow {
+    pub condition: String,
+    pub tape_frames: usize,
+    /// Of those, where a line was reported.
+    pub found: usize,
+    pub bare_frames: usize,
+    /// Bare floors with this condition read as a line.
+    pub false_lines: usize,
+}
+
+/// Per-component counts of a combination, in [`Condition::ALL`] order.
+#[derive(Default)]
+struct Components(std::collections::BTreeMap<usize, ComponentRow>);
+
+impl Components {
+    /// Count one frame that had `applied`; `tape` frames count `hit` as found, bare floors
+    /// as a false line.
+    fn count(&mut self, applied: &[Condition], tape: bool, hit: bool) {
+        for &c in applied {
+            let k = Condition::ALL.iter().position(|&a| a == c).unwrap_or(0);
+            let row = self.0.entry(k).or_insert_with(|| ComponentRow {
+                condition: c.name().to_string(),
+                ..Default::default()
+            });
+            if tape {
+                row.tape_frames += 1;
+                row.found += hit as usize;
+            } else {
+                row.bare_frames += 1;
+                row.false_lines += hit as usize;
+            }
+        }
+    }
+
+    /// The rows, or none for a single condition (its one row is the condition's own).
+    fn rows(self) -> Vec<ComponentRow> {
+        if self.0.len() <= 1 {
+            return Vec::new();
+        }
+        self.0.into_values().collect()
+    }
 }
 
 /// A frame the pipeline got wrong.
@@ -79,6 +128,8 @@ pub struct Failure {
     pub kind: &'static str,
     /// The sample's index within its condition (0..samples).
     pub sample: usize,
+    /// The single conditions the frame was given (several for a combination).
+    pub applied: Vec<&'static str>,
     pub frame: image::RgbImage,
 }
 
@@ -163,14 +214,14 @@ fn keep_first(
     keep: usize,
     kind: &'static str,
     sample: usize,
-    frame: &image::RgbImage,
+    (frame, applied): &(image::RgbImage, Vec<Condition>),
 ) {
     if failures.iter().filter(|f| f.kind == kind).count() < keep {
-        let frame = frame.clone();
         failures.push(Failure {
             kind,
             sample,
-            frame,
+            applied: applied.iter().map(|c| c.name()).collect(),
+            frame: frame.clone(),
         });
     }
 }
@@ -192,8 +243,9 @@ fn eval_condition(
     let mut errs = Vec::new();
     let (mut tape_rejected, mut bare_rejected) = ([0; 6], [0; 6]);
     let mut failures = Vec::new();
-    let mut keep_failure = |kind: &'static str, sample: usize, frame: &image::RgbImage| {
-        keep_first(&mut failures, keep, kind, sample, frame)
+    let mut components = Components::default();
+    let mut keep_failure = |kind: &'static str, sample: usize, drawn: &_| {
+        keep_first(&mut failures, keep, kind, sample, drawn)
     };
     for i in 0..samples {
         let scene = &scenes[i % scenes.len()];
@@ -204,9 +256,10 @@ fn eval_condition(
             Some(c) => std::borrow::Cow::Owned(scene.renderers[k].with_camera(c)),
             None => std::borrow::Cow::Borrowed(&scene.renderers[k]),
         };
-        let frame = apply(&renderer(k).render(&pose), cond, &mut rng);
-        let p = pipe.process_still(&frame, 0.3, 0.0);
+        let drawn = apply_traced(&renderer(k).render(&pose), cond, &mut rng);
+        let p = pipe.process_still(&drawn.0, 0.3, 0.0);
         count_rejection(&p, &mut tape_rejected);
+        components.count(&drawn.1, true, p.state.is_some());
         if let Some(st) = p.state {
             found += 1;
             let err = truth::x_at_row(&scene.track, &pose, s, &seen_by, p.rows[3])
@@ -216,18 +269,19 @@ fn eval_condition(
             }
             if err.is_none_or(|e| e > 0.2) {
                 wrong += 1;
-                keep_failure("miss", i, &frame);
+                keep_failure("miss", i, &drawn);
             }
         } else {
-            keep_failure("miss", i, &frame);
+            keep_failure("miss", i, &drawn);
         }
         let bare = renderer(0).render(&bare_pose(&mut rng));
-        let frame = apply(&bare, cond, &mut rng);
-        let p = pipe.process_still(&frame, 0.3, 0.0);
+        let drawn = apply_traced(&bare, cond, &mut rng);
+        let p = pipe.process_still(&drawn.0, 0.3, 0.0);
         count_rejection(&p, &mut bare_rejected);
+        components.count(&drawn.1, false, p.state.is_some());
         if p.state.is_some() {
             false_lines += 1;
-            keep_failure("false", i, &frame);
+            keep_failure("false", i, &drawn);
         }
     }
     let ratio = |a: usize, b: usize| if b == 0 { 1.0 } else { a as f64 / b as f64 };
@@ -245,6 +299,7 @@ fn eval_condition(
         wrong_place: wrong,
         tape_rejected,
         bare_rejected,
+        components: components.rows(),
         failures,
     }
 }
