@@ -224,7 +224,11 @@ pub struct PresenceConfig {
     /// the line grown again from what is left; after the last, the line is lost.
     pub max_regions: usize,
     /// From this many regions rejected on, a region must also clear `strict`: every
-    /// further region judged is one more chance for a bare floor's blob to pass.
+    /// further region judged is one more chance for a bare floor's blob to pass. On a frame
+    /// smoothed against its noise (`vision.denoise`), a region rejected as too short (a
+    /// speck of the noise's grain) is no such chance and is not counted: three specks nearer
+    /// the centre held the tape beside them to the strict thresholds (docs/vision.md,
+    /// "Specks before the tape").
     pub strict_after: usize,
     pub strict: StrictPresence,
 }

@@ -204,7 +204,8 @@ impl Pipeline {
     /// of the mask and the line grown again from what is left (a vignette's corner, a
     /// crossing band nearer the centre than the line, a texture blob beside it), up to
     /// `presence.max_regions` regions; after that the line is lost. From the
-    /// `presence.strict_after`-th region on, a region must clear the stricter thresholds
+    /// `presence.strict_after`-th region on (not counting a smoothed frame's specks, too
+    /// short to be tape), a region must clear the stricter thresholds
     /// ([`presence::Verdict::clears`]): each further region judged is one more chance for
     /// a bare floor's blob to pass. The first region rejected as too wide, too faint or
     /// soft-edged is split by its own grey levels instead, where they split clearly
@@ -217,6 +218,10 @@ impl Pipeline {
         }
         let mut verdict = None;
         let mut split = false;
+        // Regions judged so far, less those of a frame smoothed against its noise rejected
+        // as too short: the noise's grain, a few rows tall, is no chance for a bare floor's
+        // blob to pass.
+        let mut candidates = 0;
         for judged in 0..cfg.max_regions.max(1) {
             if self.trace.spans.is_empty() {
                 break;
@@ -229,9 +234,11 @@ impl Pipeline {
                 noise: self.noise,
             };
             let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, &cfg);
-            if judged >= cfg.strict_after && v.is_tape() && !v.clears(&cfg.strict) {
+            if candidates >= cfg.strict_after && v.is_tape() && !v.clears(&cfg.strict) {
                 v.rejected = Some(presence::Rejection::NotClearly);
             }
+            let speck = self.noise.smoothed && v.rejected == Some(presence::Rejection::TooShort);
+            candidates += (!speck) as usize;
             verdict = Some(v);
             if v.is_tape() {
                 return verdict;

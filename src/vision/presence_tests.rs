@@ -448,3 +448,21 @@ fn a_wide_band_away_from_the_sides_is_tape_only_where_it_is_clearly_tape() {
     assert!(v.sharpness < cfg.strict.min_sharpness, "{v:?}");
     assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
 }
+
+#[test]
+fn specks_of_a_row_or_two_do_not_make_the_tape_beside_them_clear_stricter_thresholds() {
+    // A realism frame (dark_textured_floor, training paths): three specks of the floor's
+    // noise, nearer the image centre, were judged before the tape (contrast 0.55, short of
+    // the strict 0.7), and made it the fourth region judged: it was held to the strict
+    // thresholds and the line was lost.
+    let file = "tape_beside_specks_on_a_dark_noisy_floor.png";
+    let (tape, smoothed) = through_the_pipeline(file, true);
+    assert!(smoothed);
+    let x4 = tape.expect("the tape is found").x4();
+    assert!((-0.42..-0.28).contains(&x4), "{x4}");
+    // Counted as chances for a bare floor, the specks lose it.
+    let mut cfg = crate::config::VisionConfig::default();
+    cfg.presence.strict_after = 0;
+    let (p, _) = still(file, &cfg);
+    assert!(p.state.is_none(), "{:?}", p.presence);
+}
