@@ -159,7 +159,8 @@ pub(super) struct VisionEvalCli {
     #[arg(long, requires = "realism", value_delimiter = ',')]
     pub(super) condition: Vec<String>,
     /// With --realism: save the first 40 misses and false lines of each condition as PNGs
-    /// under this folder (`sacpid vision --image F` shows why each went wrong).
+    /// under this folder, with an index.csv of the single conditions each frame was given
+    /// (`sacpid vision --image F` shows why each went wrong).
     #[arg(long, requires = "realism")]
     pub(super) failures: Option<PathBuf>,
     /// With --realism: every frame from a camera of its own (mount height 0.08-0.4 m, pitch
