@@ -39,6 +39,12 @@ use span::Trace;
 pub use state::{Perception, STATE_DIM, State};
 use topview::TopView;
 
+/// On a frame smoothed against its noise, specks too short to be tape use up no region of
+/// `presence.max_regions`; at most this many times as many regions are judged in all (a
+/// bound on a frame's time). 2: six of the 40 missed dark_textured_floor frames through
+/// other cameras had been eight specks (docs/vision.md, "Specks before the tape").
+const JUDGED_PER_REGION: usize = 2;
+
 /// The vision pipeline with its reusable buffers.
 #[derive(Debug, Clone)]
 pub struct Pipeline {
@@ -205,7 +211,8 @@ impl Pipeline {
     /// crossing band nearer the centre than the line, a texture blob beside it), up to
     /// `presence.max_regions` regions; after that the line is lost. From the
     /// `presence.strict_after`-th region on (not counting a smoothed frame's specks, too
-    /// short to be tape), a region must clear the stricter thresholds
+    /// short to be tape, which use up no region either: [`JUDGED_PER_REGION`]), a region
+    /// must clear the stricter thresholds
     /// ([`presence::Verdict::clears`]): each further region judged is one more chance for
     /// a bare floor's blob to pass. The first region rejected as too wide, too faint or
     /// soft-edged is split by its own grey levels instead, where they split clearly
@@ -220,9 +227,10 @@ impl Pipeline {
         let mut split = false;
         // Regions judged so far, less those of a frame smoothed against its noise rejected
         // as too short: the noise's grain, a few rows tall, is no chance for a bare floor's
-        // blob to pass.
+        // blob to pass, and uses up neither `strict_after` nor `max_regions`.
         let mut candidates = 0;
-        for judged in 0..cfg.max_regions.max(1) {
+        let most = cfg.max_regions.max(1);
+        for judged in 0..most * JUDGED_PER_REGION {
             if self.trace.spans.is_empty() {
                 break;
             }
@@ -263,9 +271,10 @@ impl Pipeline {
             split |= splittable;
             self.trace.clear();
             self.trace_floor.clear();
-            if judged + 1 < cfg.max_regions {
-                self.trace_image();
+            if candidates >= most || judged + 1 >= most * JUDGED_PER_REGION {
+                break;
             }
+            self.trace_image();
         }
         self.trace.clear();
         self.trace_floor.clear();

@@ -466,3 +466,20 @@ fn specks_of_a_row_or_two_do_not_make_the_tape_beside_them_clear_stricter_thresh
     let (p, _) = still(file, &cfg);
     assert!(p.state.is_none(), "{:?}", p.presence);
 }
+
+#[test]
+fn specks_do_not_use_up_the_regions_a_frame_may_judge() {
+    // A realism frame (dark_textured_floor, training paths): eight specks of 1-3 rows, all
+    // nearer where the line is looked for first, were the eight regions `max_regions`
+    // allowed, and the tape beside them was never judged.
+    let file = "tape_behind_eight_specks_on_a_dark_noisy_floor.png";
+    let (tape, smoothed) = through_the_pipeline(file, true);
+    assert!(smoothed);
+    let x4 = tape.expect("the tape is found").x4();
+    assert!((-0.32..-0.16).contains(&x4), "{x4}");
+    // Still bounded: with room for only a few specks in all, it is lost again.
+    let mut cfg = crate::config::VisionConfig::default();
+    cfg.presence.max_regions = 3;
+    let (p, _) = still(file, &cfg);
+    assert!(p.state.is_none(), "{:?}", p.presence);
+}
