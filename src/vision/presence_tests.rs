@@ -449,37 +449,45 @@ fn a_wide_band_away_from_the_sides_is_tape_only_where_it_is_clearly_tape() {
     assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
 }
 
+/// The frame `file` of `tests/data/presence/` is smoothed and its tape found at x4 within
+/// `x4`; with the default vision changed by `without`, the line is lost.
+fn specks_frame(
+    file: &str,
+    x4: std::ops::Range<f64>,
+    without: impl Fn(&mut crate::config::PresenceConfig),
+) {
+    let (tape, smoothed) = through_the_pipeline(file, true);
+    assert!(smoothed);
+    let found = tape.expect("the tape is found").x4();
+    assert!(x4.contains(&found), "{found}");
+    let mut cfg = crate::config::VisionConfig::default();
+    without(&mut cfg.presence);
+    let (p, _) = still(file, &cfg);
+    assert!(p.state.is_none(), "{:?}", p.presence);
+}
+
 #[test]
 fn specks_of_a_row_or_two_do_not_make_the_tape_beside_them_clear_stricter_thresholds() {
     // A realism frame (dark_textured_floor, training paths): three specks of the floor's
     // noise, nearer the image centre, were judged before the tape (contrast 0.55, short of
     // the strict 0.7), and made it the fourth region judged: it was held to the strict
-    // thresholds and the line was lost.
-    let file = "tape_beside_specks_on_a_dark_noisy_floor.png";
-    let (tape, smoothed) = through_the_pipeline(file, true);
-    assert!(smoothed);
-    let x4 = tape.expect("the tape is found").x4();
-    assert!((-0.42..-0.28).contains(&x4), "{x4}");
-    // Counted as chances for a bare floor, the specks lose it.
-    let mut cfg = crate::config::VisionConfig::default();
-    cfg.presence.strict_after = 0;
-    let (p, _) = still(file, &cfg);
-    assert!(p.state.is_none(), "{:?}", p.presence);
+    // thresholds and the line was lost. Held to them from the first region, it is lost.
+    specks_frame(
+        "tape_beside_specks_on_a_dark_noisy_floor.png",
+        -0.42..-0.28,
+        |p| p.strict_after = 0,
+    );
 }
 
 #[test]
 fn specks_do_not_use_up_the_regions_a_frame_may_judge() {
     // A realism frame (dark_textured_floor, training paths): eight specks of 1-3 rows, all
     // nearer where the line is looked for first, were the eight regions `max_regions`
-    // allowed, and the tape beside them was never judged.
-    let file = "tape_behind_eight_specks_on_a_dark_noisy_floor.png";
-    let (tape, smoothed) = through_the_pipeline(file, true);
-    assert!(smoothed);
-    let x4 = tape.expect("the tape is found").x4();
-    assert!((-0.32..-0.16).contains(&x4), "{x4}");
-    // Still bounded: with room for only a few specks in all, it is lost again.
-    let mut cfg = crate::config::VisionConfig::default();
-    cfg.presence.max_regions = 3;
-    let (p, _) = still(file, &cfg);
-    assert!(p.state.is_none(), "{:?}", p.presence);
+    // allowed, and the tape beside them was never judged. Still bounded: with room for only
+    // a few specks in all, it is lost again.
+    specks_frame(
+        "tape_behind_eight_specks_on_a_dark_noisy_floor.png",
+        -0.32..-0.16,
+        |p| p.max_regions = 3,
+    );
 }
