@@ -217,7 +217,7 @@ fn vision_eval_json_meets_the_accuracy_bounds_on_every_path() {
 fn vision_eval_realism_meets_the_presence_bounds_and_saves_what_it_got_wrong() {
     let dir = tempfile::tempdir().unwrap();
     let conditions =
-        "clean,vignette,edge_darkening,textured_floor,shadow,mixed,dark_textured_floor";
+        "clean,vignette,edge_darkening,textured_floor,shadow,aspect_4_3,mixed,dark_textured_floor";
     let args = [
         "vision-eval",
         "--realism",
@@ -235,7 +235,7 @@ fn vision_eval_realism_meets_the_presence_bounds_and_saves_what_it_got_wrong() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let rows = v["conditions"].as_array().unwrap();
-    assert_eq!(rows.len(), 7);
+    assert_eq!(rows.len(), 8);
     for r in rows {
         let f = |key: &str| r[key].as_f64().unwrap();
         let n = |key: &str| r[key].as_u64().unwrap() as usize;

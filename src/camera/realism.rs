@@ -116,6 +116,20 @@ impl Condition {
     }
 }
 
+/// The fraction of a `width` x `height` frame's width (centred) that the conditions
+/// `applied` keep: a 4:3 or 5:3 camera sees the centre of the render only (1: all of it).
+pub fn kept_width(applied: &[Condition], width: u32, height: u32) -> f64 {
+    let kept = |aw: u32, ah: u32| (height * aw / ah).min(width) as f64 / width.max(1) as f64;
+    applied
+        .iter()
+        .map(|c| match c {
+            Condition::LowRes80x48 => kept(5, 3),
+            Condition::LowRes160x120 | Condition::Aspect4x3 => kept(4, 3),
+            _ => 1.0,
+        })
+        .fold(1.0, f64::min)
+}
+
 /// `frame` as the camera of `cond` would deliver it (a new frame; its size can differ).
 pub fn apply<R: Rng>(frame: &RgbImage, cond: Condition, rng: &mut R) -> RgbImage {
     apply_traced(frame, cond, rng).0

@@ -119,3 +119,21 @@ fn a_dark_floor_is_dark_and_the_tape_still_darker() {
     assert!(floor < 80, "{floor}");
     assert!(tape < floor, "{tape} {floor}");
 }
+
+#[test]
+fn a_4_3_or_5_3_camera_keeps_the_centre_of_the_render() {
+    use Condition::*;
+    assert_eq!(kept_width(&[Aspect4x3], 128, 72), 0.75);
+    assert_eq!(kept_width(&[Noise, LowRes160x120], 128, 72), 0.75);
+    assert_eq!(kept_width(&[LowRes80x48, Jpeg], 128, 72), 120.0 / 128.0);
+    assert_eq!(kept_width(&[Glare, Vignette], 128, 72), 1.0);
+    assert_eq!(kept_width(&[], 128, 72), 1.0);
+    // What apply delivers is that part, scaled.
+    let f = tape_frame();
+    let mut rng = StdRng::seed_from_u64(1);
+    let crop = apply(&f, Aspect4x3, &mut rng);
+    assert_eq!(
+        crop.width() as f64,
+        kept_width(&[Aspect4x3], 128, 72) * 128.0
+    );
+}

@@ -6,7 +6,7 @@
 
 use super::vision::{median, p95};
 use crate::camera::Calibration;
-use crate::camera::realism::{Condition, apply_traced};
+use crate::camera::realism::{Condition, apply_traced, kept_width};
 use crate::config::Config;
 use crate::sim::{Renderer, truth};
 use crate::track::{Pose, Track};
@@ -172,6 +172,19 @@ fn scenes(cfg: &Config, tracks: &[Track]) -> Vec<Scene> {
         .collect()
 }
 
+/// The rows a tape frame's line must cross: the bottom row, a sixth and a third of the way up.
+fn tape_rows(h: usize) -> [usize; 3] {
+    [h - 1, h - 1 - h / 6, h - h / 3]
+}
+
+/// Whether the line of a tape frame crosses its [`tape_rows`] within the centre `kept` of the
+/// view's width (a 4:3 or 5:3 camera's part of the render, [`kept_width`]).
+fn in_kept_view(scene: &Scene, pose: &Pose, s: f64, calib: &Calibration, kept: f64) -> bool {
+    tape_rows(calib.height as usize)
+        .iter()
+        .all(|&r| truth::x_at_row(&scene.track, pose, s, calib, r).is_some_and(|x| x.abs() < kept))
+}
+
 /// A tape frame: a pose whose line crosses the bottom third of the view; (renderer index,
 /// arc length, pose).
 fn tape_pose(scene: &Scene, calib: &Calibration, rng: &mut StdRng) -> (usize, f64, Pose) {
@@ -190,7 +203,7 @@ fn tape_pose(scene: &Scene, calib: &Calibration, rng: &mut StdRng) -> (usize, f6
             rng.random_range(-0.05..0.05),
             rng.random_range(-8.0f64..8.0).to_radians(),
         );
-        let visible = [h - 1, h - 1 - h / 6, h - h / 3]
+        let visible = tape_rows(h)
             .iter()
             .all(|&r| truth::x_at_row(t, &pose, s, calib, r).is_some());
         if visible {
@@ -251,12 +264,20 @@ fn eval_condition(
         let scene = &scenes[i % scenes.len()];
         let cam = other_cameras.then(|| other_camera(&cfg.camera, &mut rng));
         let seen_by = cam.as_ref().map_or(calib, Calibration::from_config);
-        let (k, s, pose) = tape_pose(scene, &seen_by, &mut rng);
         let renderer = |k: usize| match &cam {
             Some(c) => std::borrow::Cow::Owned(scene.renderers[k].with_camera(c)),
             None => std::borrow::Cow::Borrowed(&scene.renderers[k]),
         };
-        let drawn = apply_traced(&renderer(k).render(&pose), cond, &mut rng);
+        // Drawn again where the condition's camera keeps only the centre of the render and
+        // the line lies outside it: that frame shows no tape.
+        let (s, pose, drawn) = loop {
+            let (k, s, pose) = tape_pose(scene, &seen_by, &mut rng);
+            let drawn = apply_traced(&renderer(k).render(&pose), cond, &mut rng);
+            let kept = kept_width(&drawn.1, seen_by.width, seen_by.height);
+            if kept >= 1.0 || in_kept_view(scene, &pose, s, &seen_by, kept) {
+                break (s, pose, drawn);
+            }
+        };
         let p = pipe.process_still(&drawn.0, 0.3, 0.0);
         count_rejection(&p, &mut tape_rejected);
         components.count(&drawn.1, true, p.state.is_some());
