@@ -227,7 +227,7 @@ fn keep_first(
     keep: usize,
     kind: &'static str,
     sample: usize,
-    (frame, applied): &(image::RgbImage, Vec<Condition>),
+    (frame, applied): &Drawn,
 ) {
     if failures.iter().filter(|f| f.kind == kind).count() < keep {
         failures.push(Failure {
@@ -236,6 +236,30 @@ fn keep_first(
             applied: applied.iter().map(|c| c.name()).collect(),
             frame: frame.clone(),
         });
+    }
+}
+
+/// A frame drawn by `cond` and the conditions in it.
+type Drawn = (image::RgbImage, Vec<Condition>);
+
+/// A tape frame of `scene` through `cond`, rendered by `renderer(k)` (the k-th tape width)
+/// and seen by `seen_by`: (arc length, pose, frame). Drawn again where the condition's camera
+/// keeps only the centre of the render and the line lies outside it: that frame shows no
+/// tape.
+fn tape_frame<'a>(
+    scene: &Scene,
+    renderer: &impl Fn(usize) -> std::borrow::Cow<'a, Renderer>,
+    seen_by: &Calibration,
+    cond: Condition,
+    rng: &mut StdRng,
+) -> (f64, Pose, Drawn) {
+    loop {
+        let (k, s, pose) = tape_pose(scene, seen_by, rng);
+        let drawn = apply_traced(&renderer(k).render(&pose), cond, rng);
+        let kept = kept_width(&drawn.1, seen_by.width, seen_by.height);
+        if kept >= 1.0 || in_kept_view(scene, &pose, s, seen_by, kept) {
+            return (s, pose, drawn);
+        }
     }
 }
 
@@ -268,16 +292,7 @@ fn eval_condition(
             Some(c) => std::borrow::Cow::Owned(scene.renderers[k].with_camera(c)),
             None => std::borrow::Cow::Borrowed(&scene.renderers[k]),
         };
-        // Drawn again where the condition's camera keeps only the centre of the render and
-        // the line lies outside it: that frame shows no tape.
-        let (s, pose, drawn) = loop {
-            let (k, s, pose) = tape_pose(scene, &seen_by, &mut rng);
-            let drawn = apply_traced(&renderer(k).render(&pose), cond, &mut rng);
-            let kept = kept_width(&drawn.1, seen_by.width, seen_by.height);
-            if kept >= 1.0 || in_kept_view(scene, &pose, s, &seen_by, kept) {
-                break (s, pose, drawn);
-            }
-        };
+        let (s, pose, drawn) = tape_frame(scene, &renderer, &seen_by, cond, &mut rng);
         let p = pipe.process_still(&drawn.0, 0.3, 0.0);
         count_rejection(&p, &mut tape_rejected);
         components.count(&drawn.1, true, p.state.is_some());
