@@ -655,3 +655,62 @@ fn selection_on_randomized_robots_repeats_with_its_seed_and_differs_from_the_nom
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("train.eval_robot"), "{}", stderr(&o));
 }
+
+#[test]
+fn selection_on_rungs_ranks_by_the_weakest_rung_and_a_nominal_rung_measures_the_nominal_robot() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let selected = |rungs: Option<&str>, out: &str| -> serde_json::Value {
+        let models = format!("m-{out}");
+        let set = rungs.map(|r| format!("train.eval_rungs={r}"));
+        let mut args = vec![
+            "--set",
+            "train.keep_best=true",
+            "--set",
+            "train.eval_episodes=2",
+        ];
+        if let Some(s) = &set {
+            args.extend(["--set", s.as_str()]);
+        }
+        args.extend(["--out", out, "--models-dir", &models]);
+        let o = train_tiny(d, &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(d.join(&models).join("model-path1/summary.json"));
+        let s: serde_json::Value = serde_json::from_str(&text.unwrap()).unwrap();
+        s["selected"].clone()
+    };
+    let nominal = selected(None, "n");
+    assert!(nominal["eval_worst_rung"].is_null(), "{nominal}");
+    // Two nominal rungs drive the nominal evaluation's episodes twice: the same figures.
+    let twice = selected(Some("[{}, {}]"), "t");
+    for k in ["episode", "eval_success", "eval_x4_abs_mean"] {
+        assert_eq!(twice[k], nominal[k], "{k}: {twice} vs {nominal}");
+    }
+    assert_eq!(twice["eval_worst_rung"], nominal["eval_success"]);
+    // A rung at 0.3 s delay measures another robot; the weakest rung bounds the total.
+    let lag = selected(Some("[{}, { command_delay = 3, b_x = 0.6 }]"), "l");
+    let (worst, all) = (
+        lag["eval_worst_rung"].as_f64().unwrap(),
+        lag["eval_success"].as_f64().unwrap(),
+    );
+    assert!(worst <= all, "{lag}");
+    assert_ne!(
+        lag["eval_x4_abs_mean"], nominal["eval_x4_abs_mean"],
+        "{lag}"
+    );
+    // Rungs change the configured robot: with randomised evaluation robots they are refused.
+    let bad = [
+        "--set",
+        "train.eval_rungs=[{ b_x = 0.5 }]",
+        "--set",
+        "train.randomize.enabled=true",
+        "--set",
+        "train.eval_robot=randomized",
+        "--out",
+        "bad",
+    ];
+    let o = train_tiny(d, &bad);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("train.eval_rungs"), "{}", stderr(&o));
+    assert!(!d.join("bad").exists(), "a refused run left a folder");
+}

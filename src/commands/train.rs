@@ -7,7 +7,7 @@ use crate::config::Config;
 use crate::error::InputError;
 use crate::report::Progress;
 use crate::report::training::{METRICS_HEADER, plots};
-use crate::sac::training::checkpoint;
+use crate::sac::training::checkpoint::{self, BestEval};
 use crate::track::{Track, load_many};
 use crate::train::{EpisodeStats, RunEnd, Trainer};
 use anyhow::{Context, Result};
@@ -199,7 +199,7 @@ fn train_with_progress(
             if recent.len() > 20 {
                 recent.pop_front();
             }
-            rows.push(metrics_row(t, e, eval));
+            rows.push(metrics_row(t, e, eval.map(|b| b.success)));
             write_metrics(dir, rows)?;
             bar.set_message(format!(
                 "last 20: {:.0}% | {} | return {:.1} | {:.0} env steps/s | {:.0} updates/s{}",
@@ -208,7 +208,7 @@ fn train_with_progress(
                 e.ret,
                 e.env_steps as f64 / dt,
                 e.updates as f64 / dt,
-                eval.map_or(String::new(), |e| format!(" | eval {:.0}%", 100.0 * e))
+                eval.map_or(String::new(), eval_message)
             ));
             bar.item_done_with_line(Some(e.success));
             Ok(())
@@ -219,6 +219,15 @@ fn train_with_progress(
         RunEnd::Done => bar.finish(),
     }
     Ok(end)
+}
+
+/// The progress line's periodic evaluation: success, and the weakest rung's with
+/// `train.eval_rungs`.
+fn eval_message(e: BestEval) -> String {
+    let worst = e.worst_rung.map_or(String::new(), |w| {
+        format!(", weakest rung {:.1}%", 100.0 * w)
+    });
+    format!(" | eval {:.1}%{worst}", 100.0 * e.success)
 }
 
 /// The finished run: evaluate the shipped policy, write summary.json, save the model.
@@ -250,6 +259,7 @@ fn ship(
             "episode": b.episode,
             "eval_success": b.success,
             "eval_x4_abs_mean": b.x4_abs_mean,
+            "eval_worst_rung": b.worst_rung,
         })),
         "algo": cfg.sac.algo,
         "device": device,

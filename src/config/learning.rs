@@ -226,6 +226,23 @@ pub struct TrainConfig {
     /// speed from `train.randomize`, the same draws at every evaluation): a model meant for
     /// robots that differ from the simulator is then chosen on those robots, not on one.
     pub eval_robot: EvalRobot,
+    /// Model selection on a ladder of robots (empty: `eval_robot` alone). Each evaluation
+    /// drives `eval_episodes` jittered episodes per training path on every rung, a rung being
+    /// the configured robot with its command delay or cruise speed changed, and ranks a
+    /// policy by its weakest rung's success, then by the success over all rungs, then by
+    /// mean |x4|: a model for robots with more lag or speed than the simulator's is chosen
+    /// where it is weakest. Needs `eval_robot = "nominal"`.
+    pub eval_rungs: Vec<EvalRung>,
+}
+
+/// One rung of [`TrainConfig::eval_rungs`]: the configured robot with what is set changed.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvalRung {
+    /// Command delay, control periods of `sim.control_period` (unset: `robot.command_delay`).
+    pub command_delay: Option<u32>,
+    /// Cruise speed b_x, m/s (paper eq. for v_x; unset: `control.b_x`).
+    pub b_x: Option<f64>,
 }
 
 /// See [`TrainConfig::eval_robot`].
@@ -314,6 +331,7 @@ impl Default for TrainConfig {
             keep_best: false,
             path_sampling: PathSampling::Uniform,
             eval_robot: EvalRobot::Nominal,
+            eval_rungs: Vec::new(),
         }
     }
 }

@@ -140,6 +140,16 @@ impl Config {
                     .to_string(),
             );
         }
+        if !self.train.eval_rungs.is_empty() && self.train.eval_robot != EvalRobot::Nominal {
+            errs.push(
+                "train.eval_rungs are changes to the configured robot: they need train.eval_robot = \"nominal\"".to_string(),
+            );
+        }
+        for (i, r) in self.train.eval_rungs.iter().enumerate() {
+            if r.b_x.is_some_and(|b| !(b > 0.0 && b.is_finite())) {
+                errs.push(format!("train.eval_rungs[{i}].b_x must be a speed > 0 m/s"));
+            }
+        }
         if self.sim.substeps == 0 {
             errs.push("sim.substeps must be >= 1".into());
         }
@@ -381,5 +391,25 @@ mod tests {
         let cfg = Config::default();
         let back = Config::from_toml_str(&cfg.to_toml(), "roundtrip").unwrap();
         assert_eq!(cfg, back);
+    }
+
+    #[test]
+    fn eval_rungs_need_the_nominal_robot_and_positive_speeds() {
+        let text = "[train]\neval_rungs = [{}, { command_delay = 3 }, { b_x = 0.65 }]\n";
+        let cfg = Config::from_toml_str(text, "r.toml").unwrap();
+        assert_eq!(cfg.train.eval_rungs.len(), 3);
+        assert_eq!(cfg.train.eval_rungs[1].command_delay, Some(3));
+        let bad = "[train]\neval_rungs = [{ b_x = -0.2 }]\n";
+        let err = format!("{:#}", Config::from_toml_str(bad, "r.toml").unwrap_err());
+        assert!(
+            err.contains("eval_rungs[0].b_x") && err.contains("r.toml"),
+            "{err}"
+        );
+        let typo = "[train]\neval_rungs = [{ delay = 3 }]\n";
+        let err = format!("{:#}", Config::from_toml_str(typo, "r.toml").unwrap_err());
+        assert!(err.contains("delay") && err.contains("r.toml"), "{err}");
+        let both = "[train]\neval_robot = \"randomized\"\neval_rungs = [{}]\n\n[train.randomize]\nenabled = true\n";
+        let err = format!("{:#}", Config::from_toml_str(both, "r.toml").unwrap_err());
+        assert!(err.contains("train.eval_rungs"), "{err}");
     }
 }

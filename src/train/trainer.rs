@@ -14,13 +14,14 @@
 //! buffer and the counters roll back to the episode's start (a cheap clone and an undo log),
 //! and the checkpoint holds that state, so `--resume` replays the dropped episode exactly.
 
+mod evaluation;
+
 use super::sampling::{failure_weights, pick_weighted};
 pub use super::stats::EpisodeStats;
 use super::stats::{EpisodeAcc, Exploring};
-use crate::config::{Config, EvalRobot, Exploration, PathSampling};
+use crate::config::{Config, Exploration, PathSampling};
 use crate::control::Controller;
 use crate::env::{Env, Step};
-use crate::episode;
 use crate::sac::nets::Mlp;
 use crate::sac::policy::{policy_out, squash};
 use crate::sac::training::agent::{Agent, Losses};
@@ -29,7 +30,7 @@ use crate::sac::training::replay::{Batch, Replay};
 use crate::sac::{ACT, Decision, SacPid};
 use crate::seed::rng_for;
 use crate::sim::Status;
-use crate::sim::dynamics::{compared_robot, draw_robot};
+use crate::sim::dynamics::draw_robot;
 use crate::track::Track;
 use anyhow::{Result, bail};
 use rand::Rng;
@@ -335,74 +336,6 @@ impl Trainer {
         }
     }
 
-    /// Deterministic evaluation of `policy`: `episodes` jittered episodes from the start of
-    /// every training path, forward (no learning): success rate and mean |x4|. The robot is
-    /// the configured one, or with `train.eval_robot = "randomized"` one drawn from
-    /// `train.randomize` per episode, the same draws at every evaluation (stream 7, counted
-    /// over paths and episodes), so that evaluations compare like with like.
-    pub fn evaluate_policy(&self, policy: &Mlp, episodes: usize, seed: u64) -> Result<BestEval> {
-        let mut cfg = self.cfg.clone();
-        cfg.sim.start_jitter.enabled = true;
-        let mut ctrl = SacPid::new("eval".into(), policy, &cfg.sac, &cfg.control);
-        let mut rec = match (cfg.train.record_eval, self.ckpt_dir.parent()) {
-            (true, Some(run)) => {
-                let path = run
-                    .join("recordings")
-                    .join(format!("eval_{:06}.mcap", self.st.episode));
-                let mut meta = crate::record::metadata(&cfg, "sac-pid", None);
-                meta.insert("checkpoint_episode".into(), self.st.episode.to_string());
-                Some(crate::record::EpisodeRecorder::create(
-                    &path, meta, "sac-pid",
-                )?)
-            }
-            _ => None,
-        };
-        let (mut ok, mut x4_sum, mut steps) = (0usize, 0.0, 0usize);
-        let randomized = cfg.train.eval_robot == EvalRobot::Randomized;
-        for (ti, t) in self.tracks.iter().enumerate() {
-            let mut env = Env::new(&cfg, t.clone());
-            for i in 0..episodes {
-                if randomized {
-                    let n = (ti * episodes + i) as u64;
-                    let (robot, b_x) =
-                        compared_robot(&cfg.train.randomize, &cfg.robot, cfg.seed, n);
-                    env.set_robot(&robot);
-                    ctrl.set_cruise_speed(b_x.unwrap_or(cfg.control.b_x));
-                }
-                let m = episode::run(
-                    &mut env,
-                    &mut ctrl,
-                    seed.wrapping_add(1_000_003 * (i as u64 + 1)),
-                    None,
-                    rec.as_mut().map(|r| r as &mut dyn episode::Observer),
-                );
-                ok += m.success as usize;
-                x4_sum += m.x4_abs_mean * m.steps as f64;
-                steps += m.steps;
-            }
-        }
-        if let Some(r) = rec {
-            r.finish()?;
-        }
-        Ok(BestEval {
-            episode: self.st.episode,
-            success: ok as f64 / (episodes * self.tracks.len()).max(1) as f64,
-            x4_abs_mean: x4_sum / steps.max(1) as f64,
-        })
-    }
-
-    /// `train.keep_best`: evaluate the current policy and keep it if it beats the best so far.
-    /// Returns the evaluation's success rate.
-    fn evaluate_and_select(&mut self) -> Result<f64> {
-        let seed = self.cfg.seed ^ self.st.episode;
-        let e = self.evaluate_policy(&self.agent.policy, self.cfg.train.eval_episodes, seed)?;
-        if self.cfg.train.keep_best && self.st.best.is_none_or(|b| e.beats(&b)) {
-            self.st.best = Some(e);
-            self.best_policy = Some(self.agent.policy.inference_copy());
-        }
-        Ok(e.success)
-    }
-
     /// The policy to ship: the selected one with `train.keep_best` (the only case with a
     /// best policy), else the current one.
     pub fn shipped_policy(&self) -> &Mlp {
@@ -428,7 +361,7 @@ impl Trainer {
         &mut self,
         total: u64,
         stop: &AtomicBool,
-        mut report: impl FnMut(&Trainer, &EpisodeStats, Option<f64>) -> Result<()>,
+        mut report: impl FnMut(&Trainer, &EpisodeStats, Option<BestEval>) -> Result<()>,
     ) -> Result<RunEnd> {
         if self.cfg.train.keep_best && self.st.best.is_none() {
             // The untrained policy is a candidate (before episode 1; a resumed run has it).

@@ -46,13 +46,18 @@ pub struct BestEval {
     pub success: f64,
     /// Mean |x4| over the evaluation episodes.
     pub x4_abs_mean: f64,
+    /// With `train.eval_rungs`: the lowest success rate of a rung, 0..1 (unset otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub worst_rung: Option<f64>,
 }
 
 impl BestEval {
-    /// Higher success wins; at equal success the lower mean |x4|.
+    /// The weakest rung's success wins first (with `train.eval_rungs`), then the success
+    /// over all episodes, then the lower mean |x4|.
     pub fn beats(&self, other: &BestEval) -> bool {
-        self.success > other.success
-            || (self.success == other.success && self.x4_abs_mean < other.x4_abs_mean)
+        let key = |e: &BestEval| (e.worst_rung.unwrap_or(e.success), e.success);
+        let (a, b) = (key(self), key(other));
+        a > b || (a == b && self.x4_abs_mean < other.x4_abs_mean)
     }
 }
 
