@@ -694,6 +694,15 @@ fn selection_on_rungs_ranks_by_the_weakest_rung_and_a_nominal_rung_measures_the_
         lag["eval_success"].as_f64().unwrap(),
     );
     assert!(worst <= all, "{lag}");
+    let rungs: Vec<f64> = lag["eval_rungs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_f64().unwrap())
+        .collect();
+    assert_eq!(rungs.len(), 2, "{lag}");
+    assert_eq!(worst, rungs[0].min(rungs[1]), "{lag}");
+    assert!((all - (rungs[0] + rungs[1]) / 2.0).abs() < 1e-12, "{lag}");
     assert_ne!(
         lag["eval_x4_abs_mean"], nominal["eval_x4_abs_mean"],
         "{lag}"

@@ -199,7 +199,7 @@ fn train_with_progress(
             if recent.len() > 20 {
                 recent.pop_front();
             }
-            rows.push(metrics_row(t, e, eval.map(|b| b.success)));
+            rows.push(metrics_row(t, e, eval.as_ref().map(|b| b.success)));
             write_metrics(dir, rows)?;
             bar.set_message(format!(
                 "last 20: {:.0}% | {} | return {:.1} | {:.0} env steps/s | {:.0} updates/s{}",
@@ -208,7 +208,7 @@ fn train_with_progress(
                 e.ret,
                 e.env_steps as f64 / dt,
                 e.updates as f64 / dt,
-                eval.map_or(String::new(), eval_message)
+                eval.as_ref().map_or(String::new(), eval_message)
             ));
             bar.item_done_with_line(Some(e.success));
             Ok(())
@@ -223,9 +223,18 @@ fn train_with_progress(
 
 /// The progress line's periodic evaluation: success, and the weakest rung's with
 /// `train.eval_rungs`.
-fn eval_message(e: BestEval) -> String {
+fn eval_message(e: &BestEval) -> String {
+    let rungs: Vec<String> = e
+        .rungs
+        .iter()
+        .map(|r| format!("{:.1}", 100.0 * r))
+        .collect();
     let worst = e.worst_rung.map_or(String::new(), |w| {
-        format!(", weakest rung {:.1}%", 100.0 * w)
+        format!(
+            ", weakest rung {:.1}% (rungs {} %)",
+            100.0 * w,
+            rungs.join(" / ")
+        )
     });
     format!(" | eval {:.1}%{worst}", 100.0 * e.success)
 }
@@ -245,7 +254,7 @@ fn ship(
         .evaluate_policy(&shipped, cfg.train.eval_episodes.max(5), cfg.seed ^ 0xE7A1)?
         .success;
     let st = &trainer.st;
-    let selected = st.best; // set only with train.keep_best
+    let selected = st.best.clone(); // set only with train.keep_best
     let summary = serde_json::json!({
         "name": name,
         "path": args.path,
@@ -255,11 +264,12 @@ fn ship(
         "updates": st.updates,
         "wall_s": st.wall_s,
         "final_eval_success": final_eval,
-        "selected": selected.map(|b| serde_json::json!({
+        "selected": selected.as_ref().map(|b| serde_json::json!({
             "episode": b.episode,
             "eval_success": b.success,
             "eval_x4_abs_mean": b.x4_abs_mean,
             "eval_worst_rung": b.worst_rung,
+            "eval_rungs": b.rungs,
         })),
         "algo": cfg.sac.algo,
         "device": device,

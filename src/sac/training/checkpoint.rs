@@ -38,7 +38,7 @@ pub struct TrainState {
 }
 
 /// A periodic evaluation that `train.keep_best` may ship.
-#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize, PartialEq)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize, PartialEq)]
 pub struct BestEval {
     /// Episodes trained when it was evaluated (0 = the untrained policy).
     pub episode: u64,
@@ -49,6 +49,9 @@ pub struct BestEval {
     /// With `train.eval_rungs`: the lowest success rate of a rung, 0..1 (unset otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub worst_rung: Option<f64>,
+    /// With `train.eval_rungs`: each rung's success rate, 0..1, in their order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rungs: Vec<f64>,
 }
 
 impl BestEval {

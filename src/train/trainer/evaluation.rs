@@ -30,7 +30,7 @@ impl Trainer {
         } else {
             cfg.train.eval_rungs.iter().map(Some).collect()
         };
-        let (mut total, mut worst) = (Tally::default(), f64::INFINITY);
+        let (mut total, mut per_rung) = (Tally::default(), Vec::new());
         for rung in rungs {
             let mut tally = Tally::default();
             for (ti, t) in self.tracks.iter().enumerate() {
@@ -50,7 +50,7 @@ impl Trainer {
                     tally.add(m.success, m.x4_abs_mean, m.steps);
                 }
             }
-            worst = worst.min(tally.success());
+            per_rung.push(tally.success());
             total.merge(&tally);
         }
         if let Some(r) = rec {
@@ -60,7 +60,13 @@ impl Trainer {
             episode: self.st.episode,
             success: total.success(),
             x4_abs_mean: total.x4_sum / total.steps.max(1) as f64,
-            worst_rung: (!cfg.train.eval_rungs.is_empty()).then_some(worst),
+            worst_rung: (!cfg.train.eval_rungs.is_empty())
+                .then(|| per_rung.iter().copied().fold(f64::INFINITY, f64::min)),
+            rungs: if cfg.train.eval_rungs.is_empty() {
+                Vec::new()
+            } else {
+                per_rung
+            },
         })
     }
 
@@ -84,8 +90,8 @@ impl Trainer {
     pub(super) fn evaluate_and_select(&mut self) -> Result<BestEval> {
         let seed = self.cfg.seed ^ self.st.episode;
         let e = self.evaluate_policy(&self.agent.policy, self.cfg.train.eval_episodes, seed)?;
-        if self.cfg.train.keep_best && self.st.best.is_none_or(|b| e.beats(&b)) {
-            self.st.best = Some(e);
+        if self.cfg.train.keep_best && self.st.best.as_ref().is_none_or(|b| e.beats(b)) {
+            self.st.best = Some(e.clone());
             self.best_policy = Some(self.agent.policy.inference_copy());
         }
         Ok(e)
@@ -147,6 +153,7 @@ mod tests {
             success,
             x4_abs_mean,
             worst_rung,
+            rungs: Vec::new(),
         }
     }
 
