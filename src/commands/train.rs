@@ -229,7 +229,7 @@ fn eval_message(e: &BestEval) -> String {
         .iter()
         .map(|r| format!("{:.1}", 100.0 * r))
         .collect();
-    let worst = e.worst_rung.map_or(String::new(), |w| {
+    let worst = e.worst_rung().map_or(String::new(), |w| {
         format!(
             ", weakest rung {:.1}% (rungs {} %)",
             100.0 * w,
@@ -268,7 +268,7 @@ fn ship(
             "episode": b.episode,
             "eval_success": b.success,
             "eval_x4_abs_mean": b.x4_abs_mean,
-            "eval_worst_rung": b.worst_rung,
+            "eval_worst_rung": b.worst_rung(),
             "eval_rungs": b.rungs,
         })),
         "algo": cfg.sac.algo,

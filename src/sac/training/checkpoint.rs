@@ -46,19 +46,22 @@ pub struct BestEval {
     pub success: f64,
     /// Mean |x4| over the evaluation episodes.
     pub x4_abs_mean: f64,
-    /// With `train.eval_rungs`: the lowest success rate of a rung, 0..1 (unset otherwise).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub worst_rung: Option<f64>,
-    /// With `train.eval_rungs`: each rung's success rate, 0..1, in their order.
+    /// With `train.eval_rungs`: each rung's success rate, 0..1, in their order (empty
+    /// otherwise).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub rungs: Vec<f64>,
 }
 
 impl BestEval {
+    /// With `train.eval_rungs`: the lowest success rate of a rung, 0..1.
+    pub fn worst_rung(&self) -> Option<f64> {
+        self.rungs.iter().copied().reduce(f64::min)
+    }
+
     /// The weakest rung's success wins first (with `train.eval_rungs`), then the success
     /// over all episodes, then the lower mean |x4|.
     pub fn beats(&self, other: &BestEval) -> bool {
-        let key = |e: &BestEval| (e.worst_rung.unwrap_or(e.success), e.success);
+        let key = |e: &BestEval| (e.worst_rung().unwrap_or(e.success), e.success);
         let (a, b) = (key(self), key(other));
         a > b || (a == b && self.x4_abs_mean < other.x4_abs_mean)
     }

@@ -18,8 +18,8 @@ impl Trainer {
     /// the configured one, or with `train.eval_robot = "randomized"` one drawn from
     /// `train.randomize` per episode, the same draws at every evaluation (stream 7, counted
     /// over paths and episodes), so that evaluations compare like with like. With
-    /// `train.eval_rungs` every rung drives the same episodes, and the weakest rung's success
-    /// is kept beside the total.
+    /// `train.eval_rungs` every rung drives the same episodes, and each rung's success is
+    /// kept beside the total.
     pub fn evaluate_policy(&self, policy: &Mlp, episodes: usize, seed: u64) -> Result<BestEval> {
         let mut cfg = self.cfg.clone();
         cfg.sim.start_jitter.enabled = true;
@@ -60,8 +60,6 @@ impl Trainer {
             episode: self.st.episode,
             success: total.success(),
             x4_abs_mean: total.x4_sum / total.steps.max(1) as f64,
-            worst_rung: (!cfg.train.eval_rungs.is_empty())
-                .then(|| per_rung.iter().copied().fold(f64::INFINITY, f64::min)),
             rungs: if cfg.train.eval_rungs.is_empty() {
                 Vec::new()
             } else {
@@ -147,13 +145,13 @@ impl Tally {
 mod tests {
     use super::*;
 
+    /// An evaluation whose rungs are the weakest and `success` (or none).
     fn eval(success: f64, worst_rung: Option<f64>, x4_abs_mean: f64) -> BestEval {
         BestEval {
             episode: 0,
             success,
             x4_abs_mean,
-            worst_rung,
-            rungs: Vec::new(),
+            rungs: worst_rung.map_or(Vec::new(), |w| vec![success, w]),
         }
     }
 
