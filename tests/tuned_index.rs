@@ -66,7 +66,8 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
             Some("configs/tuned/suite-train-v6-memory.toml")
         );
     }
-    // The fourteen paths models/robot was trained on (before wide_tape_shallow_forks joined).
+    // The fourteen paths the earlier models/robot was trained on (before
+    // wide_tape_shallow_forks joined).
     let suite = without(&all, &["wide_tape_shallow_forks"]);
     for vision in [&general, &default, &robot] {
         assert_eq!(
@@ -77,11 +78,21 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
     // The twelve paths the earlier models/robot runs were trained on (before the crossing
     // and tight-bend paths joined) have two tunes: with general's vision (the fallback for
     // any) and with the line memory on.
+    // Those runs' vision is the line memory with the presence values of the time (the
+    // current models/robot records today's, so it falls back to the first).
     let twelve = without(&suite, &["eight_crossings", "fork_tight_bends"]);
+    let memory_then = Config::from_toml_str(
+        include_str!("../configs/tuned/suite-train-v4-memory.toml"),
+        "configs/tuned/suite-train-v4-memory.toml",
+    )
+    .unwrap()
+    .vision;
+    assert!(memory_then.track_weight > 0.0);
     for (vision, tune) in [
         (&general, "suite-train-v4.toml"),
         (&default, "suite-train-v4.toml"),
-        (&robot, "suite-train-v4-memory.toml"),
+        (&robot, "suite-train-v4.toml"),
+        (&memory_then, "suite-train-v4-memory.toml"),
     ] {
         assert_eq!(file(&twelve, vision), Some(format!("configs/tuned/{tune}")));
     }
