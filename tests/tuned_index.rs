@@ -10,6 +10,11 @@ fn owned(names: &[&str]) -> Vec<String> {
     names.iter().map(|s| s.to_string()).collect()
 }
 
+/// The vision settings of a shipped config's text.
+fn vision_of(text: &str, file: &str) -> VisionConfig {
+    Config::from_toml_str(text, file).unwrap().vision
+}
+
 /// `paths` without the names in `drop` (an earlier edition of the suite).
 fn without(paths: &[String], drop: &[&str]) -> Vec<String> {
     paths
@@ -49,12 +54,10 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
         ..VisionConfig::default()
     };
     let file = |paths: &[String], v: &VisionConfig| for_paths(paths, v).map(|f| f.0);
-    let robot = Config::from_toml_str(
+    let robot = vision_of(
         include_str!("../models/robot/config.toml"),
         "models/robot/config.toml",
-    )
-    .unwrap()
-    .vision;
+    );
     assert!(robot.track_weight > 0.0);
     // Today's suite/train: fifteen paths, one tune on all of them (with the line memory),
     // the baseline for any vision on them, robot's included.
@@ -81,12 +84,10 @@ fn the_baseline_is_the_one_tuned_on_the_same_paths_with_the_same_vision() {
     // Those runs' vision is the line memory with the presence values of the time (the
     // current models/robot records today's, so it falls back to the first).
     let twelve = without(&suite, &["eight_crossings", "fork_tight_bends"]);
-    let memory_then = Config::from_toml_str(
+    let memory_then = vision_of(
         include_str!("../configs/tuned/suite-train-v4-memory.toml"),
         "configs/tuned/suite-train-v4-memory.toml",
-    )
-    .unwrap()
-    .vision;
+    );
     assert!(memory_then.track_weight > 0.0);
     for (vision, tune) in [
         (&general, "suite-train-v4.toml"),
