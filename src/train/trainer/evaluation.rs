@@ -35,8 +35,15 @@ impl Trainer {
             let mut tally = Tally::default();
             for (ti, t) in self.tracks.iter().enumerate() {
                 let mut env = Env::new(&cfg, t.clone());
+                if let Some(r) = rung {
+                    // A rung's robot is the same in every episode: set once per path.
+                    let (robot, b_x) = rung_robot(&cfg, r);
+                    env.set_robot(&robot);
+                    ctrl.set_cruise_speed(b_x);
+                }
                 for i in 0..episodes {
-                    if let Some((robot, b_x)) = eval_robot(&cfg, rung, (ti * episodes + i) as u64) {
+                    if let Some((robot, b_x)) = drawn_robot(&cfg, rung, (ti * episodes + i) as u64)
+                    {
                         env.set_robot(&robot);
                         ctrl.set_cruise_speed(b_x);
                     }
@@ -96,20 +103,21 @@ impl Trainer {
     }
 }
 
-/// The robot and cruise speed (m/s) of evaluation episode `n`: a rung's changes to the
-/// configured robot, a draw from `train.randomize` (`train.eval_robot = "randomized"`), or
-/// None for the configured robot.
-fn eval_robot(cfg: &Config, rung: Option<&EvalRung>, n: u64) -> Option<(RobotConfig, f64)> {
-    if let Some(r) = rung {
-        let mut robot = cfg.robot.clone();
-        robot.command_delay = r.command_delay.unwrap_or(robot.command_delay);
-        return Some((robot, r.b_x.unwrap_or(cfg.control.b_x)));
-    }
-    if cfg.train.eval_robot == EvalRobot::Randomized {
+/// A rung's robot and cruise speed (m/s): its changes to the configured robot.
+fn rung_robot(cfg: &Config, r: &EvalRung) -> (RobotConfig, f64) {
+    let mut robot = cfg.robot.clone();
+    robot.command_delay = r.command_delay.unwrap_or(robot.command_delay);
+    (robot, r.b_x.unwrap_or(cfg.control.b_x))
+}
+
+/// With `train.eval_robot = "randomized"` and no rung: evaluation episode `n`'s robot and
+/// cruise speed (m/s), drawn from `train.randomize`; None otherwise (the configured robot, or
+/// the rung's, set once per path).
+fn drawn_robot(cfg: &Config, rung: Option<&EvalRung>, n: u64) -> Option<(RobotConfig, f64)> {
+    (rung.is_none() && cfg.train.eval_robot == EvalRobot::Randomized).then(|| {
         let (robot, b_x) = compared_robot(&cfg.train.randomize, &cfg.robot, cfg.seed, n);
-        return Some((robot, b_x.unwrap_or(cfg.control.b_x)));
-    }
-    None
+        (robot, b_x.unwrap_or(cfg.control.b_x))
+    })
 }
 
 /// Successes and |x4| of a set of evaluation episodes.
@@ -174,14 +182,18 @@ mod tests {
         cfg.robot.command_delay = 1;
         cfg.control.b_x = 0.35;
         assert!(
-            eval_robot(&cfg, None, 0).is_none(),
+            drawn_robot(&cfg, None, 0).is_none(),
             "nominal: the robot as configured"
         );
         let delay = EvalRung {
             command_delay: Some(3),
             b_x: None,
         };
-        let (r, b) = eval_robot(&cfg, Some(&delay), 0).unwrap();
+        assert!(
+            drawn_robot(&cfg, Some(&delay), 0).is_none(),
+            "a rung draws nothing"
+        );
+        let (r, b) = rung_robot(&cfg, &delay);
         assert_eq!((r.command_delay, b), (3, 0.35));
         assert_eq!(
             RobotConfig {
@@ -194,7 +206,7 @@ mod tests {
             command_delay: None,
             b_x: Some(0.65),
         };
-        let (r, b) = eval_robot(&cfg, Some(&fast), 5).unwrap();
+        let (r, b) = rung_robot(&cfg, &fast);
         assert_eq!((r, b), (cfg.robot.clone(), 0.65));
     }
 }
