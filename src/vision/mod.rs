@@ -45,6 +45,12 @@ use topview::TopView;
 /// other cameras had been eight specks (docs/vision.md, "Specks before the tape").
 const JUDGED_PER_REGION: usize = 2;
 
+/// Columns at each side of a padded frame's camera image that the resize to the
+/// calibration's size blends with the padding, px: left out of the image's `content`. A
+/// shadow or a dark corner along a side then ended a column short of it and was not held to
+/// the side's stricter thresholds (docs/vision.md, "The padding's blended column").
+const PADDING_BLEND: usize = 1;
+
 /// The vision pipeline with its reusable buffers.
 #[derive(Debug, Clone)]
 pub struct Pipeline {
@@ -54,8 +60,9 @@ pub struct Pipeline {
     grey: Vec<u8>,
     /// The grey frame before the lighting is flattened (for the presence check's contrast).
     raw_grey: Vec<u8>,
-    /// Columns of the frame that hold the camera's image, first and last (a frame of
-    /// another aspect is padded at the sides: the padding is no evidence of floor).
+    /// Columns of the frame that hold only the camera's image, first and last (a frame of
+    /// another aspect is padded at the sides: the padding, and the column on each side the
+    /// resize blends with it, [`PADDING_BLEND`], are no evidence of floor).
     content: (usize, usize),
     /// How much the frame was enlarged to the calibration's size (1 when not): enlarging
     /// interpolates, and neighbouring pixels then differ by less than the sensor noise.
@@ -290,7 +297,9 @@ impl Pipeline {
             // Padded, never stretched (crate::camera::frame); 4:3 at the sides.
             let (padded, k) = crate::camera::frame::pad_to_aspect(frame, aspect);
             if k > 1.0 {
-                let lo = ((1.0 - 1.0 / k) / 2.0 * cw as f64).ceil() as usize;
+                // The resize blends the padding into the image's outermost column: that
+                // column, half floor-coloured, is neither image nor padding.
+                let lo = ((1.0 - 1.0 / k) / 2.0 * cw as f64).ceil() as usize + PADDING_BLEND;
                 self.content = (
                     lo.min(cw as usize / 2),
                     (cw as usize - 1 - lo).max(cw as usize / 2),

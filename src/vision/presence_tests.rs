@@ -1,7 +1,8 @@
 //! Unit tests of the line-presence check ([`super::presence`]) on generated cases: tape,
 //! tape at the frame edge, a faint region, a shadow-edge band, a vignette ramp, ragged edges,
 //! a half-frame dark region, a one-row stub, tape inside a shadow, a band along a side,
-//! noise, a few faint rows, a region across the whole view, a 4:3 frame's padding.
+//! noise, a few faint rows, a region across the whole view, a 4:3 frame's padding, a dark
+//! region along a padded frame's side.
 use super::binarize::Mask;
 use super::noise::Noise;
 use super::presence::*;
@@ -490,4 +491,24 @@ fn specks_do_not_use_up_the_regions_a_frame_may_judge() {
         -0.32..-0.16,
         |p| p.max_regions = 3,
     );
+}
+
+#[test]
+fn a_dark_region_along_a_padded_frames_side_is_held_to_the_sides_thresholds() {
+    // Two realism bare floors (mixed, training paths), 80x48 frames padded to 16:9: a shadow
+    // over the right third of a textured floor, and a dark shadowed corner. Resized to
+    // 128x72, the image's last column blends with the bright padding, so each region ended
+    // a column short of the image's side and was judged as a band with floor on both sides:
+    // read as lines at x4 +0.75 (crisp-edged, 0.23 m wide) and +0.69 (0.29 m, widening).
+    let cfg = crate::config::VisionConfig::default();
+    for file in [
+        "shadow_along_the_side_of_an_80x48_frame.png",
+        "dark_corner_along_the_side_of_an_80x48_frame.png",
+    ] {
+        let (p, pipe) = still(file, &cfg);
+        // 85 px padded from 80: 3.76 columns of padding each side, the blended one too.
+        assert_eq!(pipe.content, (5, 122), "{file}");
+        assert!(p.state.is_none(), "{file}: {:?}", p.presence);
+        assert!(p.presence.is_some_and(|v| v.rejected.is_some()));
+    }
 }
