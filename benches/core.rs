@@ -1,6 +1,6 @@
 //! Criterion benches of the per-step pipeline stages (targets in README.md):
 //! render one 128x72 frame, one sim control period, one frame through the vision pipeline
-//! (a clean one and a noisy one).
+//! (a clean one and a noisy one), and its lighting flattening alone.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sacpid::config::Config;
@@ -56,6 +56,32 @@ fn bench_vision(c: &mut Criterion) {
         b.iter(|| {
             i = (i + 1) % frames.len();
             black_box(pipe.process(black_box(&frames[i]), 0.3, 0.1));
+        })
+    });
+}
+
+/// The lighting flattening of the Otsu binarisation alone (the background estimate and its
+/// gains), on the grey of path4's frames.
+fn bench_flatten(c: &mut Criterion) {
+    let cfg = Config::default();
+    let track = Track::load("path4").unwrap();
+    let r = Renderer::new(&track, &cfg.camera);
+    let greys: Vec<Vec<u8>> = (0..64)
+        .map(|i| {
+            let img = r.render(&track.pose_at(i as f64 * track.main.length / 64.0, 0.02, 0.03));
+            let mut g = Vec::new();
+            sacpid::vision::binarize::grey_from_rgb(img.as_raw(), &mut g);
+            g
+        })
+        .collect();
+    let (w, h) = (cfg.camera.width as usize, cfg.camera.height as usize);
+    let (mut i, mut g) = (0, Vec::new());
+    c.bench_function("flatten_128x72", |b| {
+        b.iter(|| {
+            i = (i + 1) % greys.len();
+            g.clone_from(&greys[i]);
+            sacpid::vision::binarize::flatten(black_box(&mut g), w, h);
+            black_box(&g);
         })
     });
 }
@@ -127,6 +153,7 @@ criterion_group!(
     bench_render,
     bench_sim,
     bench_vision,
+    bench_flatten,
     bench_vision_noisy,
     bench_control
 );

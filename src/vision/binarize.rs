@@ -96,22 +96,43 @@ const BLOCK: (usize, usize) = (16, 12);
 
 /// Flatten the lighting of `grey` in place (see the module docs).
 pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
-    let (bw, bh) = (width.div_ceil(BLOCK.0), height.div_ceil(BLOCK.1));
+    let blocks = (width.div_ceil(BLOCK.0), height.div_ceil(BLOCK.1));
+    let mut bg = block_backgrounds(grey, width, height, blocks);
+    fill_bands(&mut bg, blocks);
+    for b in bg.iter_mut() {
+        *b = 230.0 / *b;
+    }
+    apply_interpolated_gains(grey, width, height, &bg, blocks);
+}
+
+/// The background of each `BLOCK` of `grey`: its top-10 % grey level (at least 8), row-major
+/// over the `(bw, bh)` blocks.
+fn block_backgrounds(
+    grey: &[u8],
+    width: usize,
+    height: usize,
+    (bw, bh): (usize, usize),
+) -> Vec<f32> {
     let mut bg = vec![0f32; bw * bh];
     // Four interleaved histograms: consecutive pixels of one grey level (most of a flat
     // floor) would otherwise serialise on one counter's load-increment-store.
     let mut hist = [[0u16; 256]; 4];
     for by in 0..bh {
         for bx in 0..bw {
-            hist.iter_mut().for_each(|h| h.fill(0));
             let (x0, y0) = (bx * BLOCK.0, by * BLOCK.1);
             let (x1, y1) = ((x0 + BLOCK.0).min(width), (y0 + BLOCK.1).min(height));
+            // The block's darkest and brightest levels: the walk starts at the brightest
+            // and only the levels between them are cleared for the next block.
+            let (mut darkest, mut brightest) = (255u8, 0u8);
             for y in y0..y1 {
-                count4(&grey[y * width + x0..y * width + x1], &mut hist);
+                let row = &grey[y * width + x0..y * width + x1];
+                count4(row, &mut hist);
+                darkest = row.iter().fold(darkest, |m, &g| m.min(g));
+                brightest = row.iter().fold(brightest, |m, &g| m.max(g));
             }
             let n = ((x1 - x0) * (y1 - y0)) as u32;
             let mut need = n / 10; // top 10 %
-            let mut level = 255;
+            let mut level = brightest as usize;
             while level > 0 {
                 let h = hist.iter().map(|h| h[level] as u32).sum::<u32>();
                 if h > need {
@@ -120,16 +141,23 @@ pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
                 need -= h;
                 level -= 1;
             }
+            for h in hist.iter_mut() {
+                h[darkest as usize..=brightest as usize].fill(0);
+            }
             bg[by * bw + bx] = (level as f32).max(8.0);
         }
     }
-    // A block inside a band of tape wider than the block has tape as its top-10 % level, and
-    // dividing by it would turn the inside of the band into floor. Lighting varies slowly
-    // from block to block, tape against floor by 3x or more: a block darker than
-    // `BAND_RATIO` of its brightest neighbour takes that neighbour's level. Three passes
-    // fill bands up to six blocks (96 px) across from their edges.
+    bg
+}
+
+/// A block inside a band of tape wider than the block has tape as its top-10 % level, and
+/// dividing by it would turn the inside of the band into floor. Lighting varies slowly from
+/// block to block, tape against floor by 3x or more: a block darker than `BAND_RATIO` of its
+/// brightest neighbour takes that neighbour's level. Three passes fill bands up to six
+/// blocks (96 px) across from their edges.
+fn fill_bands(bg: &mut [f32], (bw, bh): (usize, usize)) {
     for _ in 0..3 {
-        let prev = bg.clone();
+        let prev = bg.to_vec();
         for by in 0..bh {
             for bx in 0..bw {
                 let mut brightest = 0f32;
@@ -144,31 +172,72 @@ pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
             }
         }
     }
-    // Bilinear interpolation of the gain 230 / background between block centres; the column
-    // weights are shared by all rows, the row weights by all columns.
-    for b in bg.iter_mut() {
-        *b = 230.0 / *b;
-    }
-    // Integer walk: gains in 16.16 fixed point, column weights in 0..=256.
-    let cols: Vec<(usize, usize, i64)> = (0..width)
+}
+
+/// Multiply `grey` by the block gains `gain` (230 / background), bilinearly interpolated
+/// between block centres; the column weights are shared by all rows, the row weights by all
+/// columns. Integer walk: gains in 16.16 fixed point, column weights in 0..=256. The
+/// columns between two block centres (and those beyond the outer centres) share their two
+/// blocks: one run each, so the inner loops are over plain slices and vectorise.
+fn apply_interpolated_gains(
+    grey: &mut [u8],
+    width: usize,
+    height: usize,
+    gain: &[f32],
+    (bw, bh): (usize, usize),
+) {
+    let cols: Vec<(usize, usize, i32)> = (0..width)
         .map(|x| {
             let fx = ((x as f32 + 0.5) / BLOCK.0 as f32 - 0.5).clamp(0.0, (bw - 1) as f32);
             let x0 = fx as usize;
-            (x0, (x0 + 1).min(bw - 1), ((fx - x0 as f32) * 256.0) as i64)
+            (x0, (x0 + 1).min(bw - 1), ((fx - x0 as f32) * 256.0) as i32)
         })
         .collect();
-    let mut row_gain = vec![0i64; bw];
+    let weights: Vec<i32> = cols.iter().map(|c| c.2).collect();
+    // (first column, end, left block, right block) of each run of columns.
+    let mut runs: Vec<(usize, usize, usize, usize)> = Vec::with_capacity(bw + 1);
+    for (x, &(x0, x1, _)) in cols.iter().enumerate() {
+        match runs.last_mut() {
+            Some(r) if (r.2, r.3) == (x0, x1) => r.1 = x + 1,
+            _ => runs.push((x, x + 1, x0, x1)),
+        }
+    }
+    let (mut row_gain, mut gains) = (vec![0i32; bw], vec![0i32; width]);
     for y in 0..height {
         let fy = ((y as f32 + 0.5) / BLOCK.1 as f32 - 0.5).clamp(0.0, (bh - 1) as f32);
         let y0 = fy as usize;
         let (y1, ty) = ((y0 + 1).min(bh - 1), fy - y0 as f32);
         for (bx, g) in row_gain.iter_mut().enumerate() {
-            *g = ((bg[y0 * bw + bx] * (1.0 - ty) + bg[y1 * bw + bx] * ty) * 65536.0) as i64;
+            *g = ((gain[y0 * bw + bx] * (1.0 - ty) + gain[y1 * bw + bx] * ty) * 65536.0) as i32;
         }
-        for (g, &(x0, x1, tx)) in grey[y * width..(y + 1) * width].iter_mut().zip(&cols) {
-            let k = row_gain[x0] + (((row_gain[x1] - row_gain[x0]) * tx) >> 8);
-            *g = ((*g as i64 * k) >> 16).min(255) as u8;
+        for &(from, to, x0, x1) in &runs {
+            let (a, b) = (row_gain[x0], row_gain[x1]);
+            for (k, &tx) in gains[from..to].iter_mut().zip(&weights[from..to]) {
+                *k = interpolate(a, b, tx);
+            }
         }
+        apply_gains(&mut grey[y * width..(y + 1) * width], &gains);
+    }
+}
+
+/// The gain `tx` / 256 of the way from `a` to `b` (16.16 fixed point). Exact in i32: a gain
+/// is at most 230 / 8 (a block's background is at least 8), 1.9e6 in 16.16, so the product
+/// with a weight of at most 256 stays under 2^29.
+#[inline(always)]
+fn interpolate(a: i32, b: i32, tx: i32) -> i32 {
+    a + (((b - a) * tx) >> 8)
+}
+
+/// Multiply each grey level by its 16.16 gain, (g k) >> 16 saturated at 255, in 16-bit lanes:
+/// with k = 65536 hi + lo, (g k) >> 16 = g hi + (g lo) >> 16 exactly, and g hi <= 255 x 28
+/// fits 16 bits; the second term is the high half of a 16 x 16-bit product, one
+/// instruction for eight pixels even on baseline x86-64 (SSE2) and on NEON.
+#[inline(always)]
+fn apply_gains(row: &mut [u8], gains: &[i32]) {
+    for (g, &k) in row.iter_mut().zip(gains) {
+        let (hi, lo) = ((k >> 16) as u16, (k & 0xffff) as u32);
+        let v = *g as u16 * hi + ((*g as u32 * lo) >> 16) as u16;
+        *g = v.min(255) as u8;
     }
 }
 
@@ -274,6 +343,25 @@ mod tests {
         // Tape of 3 % of the pixels at 60 moves neither the median nor the quartile much.
         h[60] = 30;
         assert!((155..=162).contains(&below_the_floor(&h, 2.5)));
+    }
+
+    #[test]
+    fn the_16_bit_gain_walk_equals_64_bit_arithmetic_at_the_largest_gains() {
+        // The largest gain is 230 / 8 in 16.16; the walk must agree with 64-bit arithmetic
+        // there and between a largest and a smallest gain.
+        let (hi, lo) = ((230.0f32 / 8.0 * 65536.0) as i32, 65536);
+        for (a, b) in [(hi, hi), (hi, lo), (lo, hi)] {
+            for tx in 0..=256 {
+                let k = interpolate(a, b, tx);
+                let wide = a as i64 + (((b as i64 - a as i64) * tx as i64) >> 8);
+                assert_eq!(k as i64, wide);
+                let mut row: Vec<u8> = (0..=255).collect();
+                apply_gains(&mut row, &vec![k; 256]);
+                for (g, &v) in row.iter().enumerate() {
+                    assert_eq!(v as i64, ((g as i64 * wide) >> 16).min(255));
+                }
+            }
+        }
     }
 
     #[test]
