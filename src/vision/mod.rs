@@ -231,7 +231,7 @@ impl Pipeline {
             return None;
         }
         let mut verdict = None;
-        let mut split = false;
+        let (mut split, mut was_split) = (false, false);
         // Regions judged so far, less those of a frame smoothed against its noise rejected
         // as too short: the noise's grain, a few rows tall, is no chance for a bare floor's
         // blob to pass, and uses up neither `strict_after` nor `max_regions`.
@@ -247,6 +247,7 @@ impl Pipeline {
                 height: self.mask.height,
                 content: self.content,
                 noise: self.noise,
+                split: was_split,
             };
             let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, &cfg);
             if candidates >= cfg.strict_after && v.is_tape() && !v.clears(&cfg.strict) {
@@ -269,10 +270,10 @@ impl Pipeline {
             );
             // What is taken out of the mask is floor for the top view too.
             let floor = &mut self.grey;
-            if !(splittable
-                && !split
-                && presence::split_dark(&g, &mut self.mask, &self.trace, floor))
+            if splittable && !split && presence::split_dark(&g, &mut self.mask, &self.trace, floor)
             {
+                was_split = true;
+            } else {
                 presence::erase(&mut self.mask, &self.trace, floor);
             }
             split |= splittable;

@@ -83,6 +83,10 @@ pub struct Grey<'a> {
     /// is then a few rows tall, and a region of fewer than `presence.short_rows` is too
     /// short.
     pub noise: Noise,
+    /// A region of this frame has been split by its grey levels ([`split_dark`]): the
+    /// regions judged after it may be pieces of its darker class, and their floor is looked
+    /// for close beside them ([`SPLIT_REACH`]).
+    pub split: bool,
 }
 
 /// The floor beside a run on one side: the brightest mean of `k` pixels starting 2 to
@@ -139,7 +143,11 @@ fn span_measures(g: &Grey, s: &Span, steep: [bool; 2]) -> Option<(f64, Option<f6
     }
     let width = r - l + 1;
     let k = (width / 2).clamp(2, 3);
-    let reach = 2 * width + 6;
+    let reach = if g.split {
+        width / 2 + SPLIT_REACH
+    } else {
+        2 * width + 6
+    };
     let row = &g.data[s.row * g.width..(s.row + 1) * g.width];
     let mut px: Vec<u8> = row[l as usize..=r as usize].to_vec();
     px.sort_unstable();
@@ -225,6 +233,13 @@ pub fn erase(mask: &mut Mask, trace: &Trace, floor: &mut [u8]) {
         }
     }
 }
+
+/// How far beyond half its width the floor beside a region split out of a rejected one is
+/// looked for, px (elsewhere twice the width + 6). Such a region lies inside the dark one it
+/// came from: its floor is the lighter part of that region. Looked for further out, it was
+/// the lit floor beyond a whole shadow, and the darker part of a shadow under a vignette was
+/// read as tape of high contrast (docs/vision.md, "A region split out of a shadow").
+const SPLIT_REACH: isize = 6;
 
 /// A rejected region whose own pixels split this clearly in two (the darker class's mean at
 /// most this fraction of the lighter's) holds something darker inside it: tape inside a

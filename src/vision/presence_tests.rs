@@ -79,6 +79,7 @@ fn a_band_darker_than_the_floor_on_one_side_only_is_a_shadow_edge() {
         threshold: Some(120),
     };
     let g = Grey {
+        split: false,
         data: &data,
         width: 128,
         height: 72,
@@ -141,6 +142,7 @@ fn mask_and_grey(data: &[u8], cut: u8) -> (Mask, Grey<'_>) {
         threshold: Some(cut),
     };
     let g = Grey {
+        split: false,
         data,
         width: 128,
         height: 72,
@@ -268,7 +270,11 @@ fn judge_band(level: f64, smoothed: bool, rows: std::ops::Range<usize>) -> Verdi
     let data = image(|x, _| if (60..64).contains(&x) { 100 } else { 200 });
     let (mask, g) = mask_and_grey(&data, 150);
     let noise = Noise { level, smoothed };
-    let g = Grey { noise, ..g };
+    let g = Grey {
+        split: false,
+        noise,
+        ..g
+    };
     let t = spans(rows, |_| (60.0, 63.0));
     judge(&g, &mask, &t, &calibration(), &PresenceConfig::default())
 }
@@ -511,4 +517,18 @@ fn a_dark_region_along_a_padded_frames_side_is_held_to_the_sides_thresholds() {
         assert!(p.state.is_none(), "{file}: {:?}", p.presence);
         assert!(p.presence.is_some_and(|v| v.rejected.is_some()));
     }
+}
+
+#[test]
+fn the_darker_part_of_a_shadow_under_a_vignette_is_not_tape() {
+    // A realism bare floor (mixed: dark floor, glare, vignette, 4:3; training paths): a
+    // shadow over the dark floor, rejected for its soft edges, splits by its grey levels
+    // into its vignetted part and the rest. The vignetted part, measured against the lit
+    // floor beyond the whole shadow, was read as a line at x4 +0.33; against the shadow's
+    // lighter part beside it, its edges are soft.
+    let cfg = crate::config::VisionConfig::default();
+    let (p, _) = still("dark_part_of_a_vignetted_shadow.png", &cfg);
+    assert!(p.state.is_none(), "{:?}", p.presence);
+    let v = p.presence.expect("a region was judged");
+    assert_eq!(v.rejected, Some(Rejection::SoftEdges), "{v:?}");
 }
