@@ -22,6 +22,8 @@ pub mod noise;
 pub mod polyfit;
 pub mod presence;
 #[cfg(test)]
+mod presence_frame_tests;
+#[cfg(test)]
 mod presence_tests;
 mod previous;
 pub mod region;

@@ -1,8 +1,8 @@
 //! Unit tests of the line-presence check ([`super::presence`]) on generated cases: tape,
 //! tape at the frame edge, a faint region, a shadow-edge band, a vignette ramp, ragged edges,
 //! a half-frame dark region, a one-row stub, tape inside a shadow, a band along a side,
-//! noise, a few faint rows, a region across the whole view, a 4:3 frame's padding, a dark
-//! region along a padded frame's side.
+//! noise, a few faint rows, a region across the whole view, a wide band away from the sides
+//! (realism frames through the whole pipeline: `presence_frame_tests`).
 use super::binarize::Mask;
 use super::noise::Noise;
 use super::presence::*;
@@ -38,7 +38,7 @@ fn verdict(data: &[u8], cut: u8, t: &Trace) -> Verdict {
     judge(&g, &mask, t, &calibration(), &PresenceConfig::default())
 }
 
-fn calibration() -> Calibration {
+pub(super) fn calibration() -> Calibration {
     Calibration::from_config(&crate::config::CameraConfig::default())
 }
 
@@ -330,66 +330,6 @@ fn a_region_across_the_whole_view_is_not_tape_and_a_crossing_through_tape_is() {
 }
 
 #[test]
-fn the_padding_beside_a_4_3_frame_is_never_traced_in_either_view() {
-    // A dark 4:3 frame (mixed: dark floor, vignette, glare) with a glare spot against its
-    // left side: flattened beside the glare, the floor-coloured padding binarised dark, and
-    // the padding itself was read as a line at x4 -0.88.
-    let cfg = crate::config::VisionConfig::default();
-    let (p, pipe) = still("glare_beside_4_3_padding.png", &cfg);
-    assert!(p.state.is_none(), "{:?}", p.presence);
-    // Neither the padding nor the rejected region is a line in the top view (c_l was -0.30
-    // 1/m from them, and the heading rule remembers c_l).
-    assert!(p.c_line.is_none(), "{:?}", p.c_line);
-    // 96 of 128 columns are the camera's: 16 of padding on each side.
-    for row in pipe.mask().data.chunks(128) {
-        assert!(row[..16].iter().chain(&row[112..]).all(|&m| m == 0));
-    }
-}
-
-/// A frame of `tests/data/presence/` through a pipeline of `cfg`, as a still frame: what
-/// it perceived, and the pipeline (for its intermediate results).
-fn still(file: &str, cfg: &crate::config::VisionConfig) -> (super::Perception, super::Pipeline) {
-    let path = format!("{}/tests/data/presence/{file}", env!("CARGO_MANIFEST_DIR"));
-    let frame = image::open(path).unwrap().to_rgb8();
-    let mut pipe = super::Pipeline::new(calibration(), cfg);
-    let p = pipe.process_still(&frame, 0.3, 0.0);
-    (p, pipe)
-}
-
-/// [`still`] with the default vision, smoothing against noise on or off: the state (None:
-/// line lost) and whether the frame was smoothed.
-fn through_the_pipeline(file: &str, denoise: bool) -> (Option<super::State>, bool) {
-    let mut cfg = crate::config::VisionConfig::default();
-    cfg.denoise.enabled = denoise;
-    let (p, pipe) = still(file, &cfg);
-    (p.state, pipe.noise().smoothed)
-}
-
-#[test]
-fn a_dark_noisy_floor_is_smoothed_its_faint_tape_found_and_its_blobs_not() {
-    // Two realism frames (dark_textured_floor, training paths): tape 0.3 left of centre whose
-    // mask broke up in the floor's noise (the line was lost), and a bare floor whose blobs
-    // were read as a line at x4 +0.03.
-    let (tape, smoothed) = through_the_pipeline("faint_tape_on_a_dark_noisy_floor.png", true);
-    assert!(smoothed);
-    let x4 = tape.expect("the tape is found").x4();
-    assert!((-0.35..-0.23).contains(&x4), "{x4}");
-    let (bare, smoothed) = through_the_pipeline("blob_on_a_dark_noisy_floor.png", true);
-    assert!(smoothed && bare.is_none(), "{bare:?}");
-    // Binarised pixel by pixel (the paper's pipeline), both were wrong.
-    assert!(
-        through_the_pipeline("faint_tape_on_a_dark_noisy_floor.png", false)
-            .0
-            .is_none()
-    );
-    assert!(
-        through_the_pipeline("blob_on_a_dark_noisy_floor.png", false)
-            .0
-            .is_some()
-    );
-}
-
-#[test]
 fn on_a_smoothed_frame_a_few_rows_are_too_short_for_tape() {
     // Three rows at 25 sigma are tape (tape leaving the view) on a frame binarised as it
     // is; on a smoothed frame a blob of the noise's grain is that tall.
@@ -403,30 +343,6 @@ fn on_a_smoothed_frame_a_few_rows_are_too_short_for_tape() {
     );
     let v = judge_band(4.0, true, 64..72);
     assert!(v.is_tape(), "{v:?}");
-}
-
-#[test]
-fn a_blurred_dark_band_along_the_side_is_not_tape() {
-    // A realism bare floor (mixed, training paths): edge darkening along the left side,
-    // blurred, its inner edge's sharpness 0.51-0.57. It was read as a line at x4 -0.93 when
-    // its widening was bridged as a junction (25 of 36 rows fitted, 15 mm wide) and the side
-    // bound was 0.45. Grown whole, as a band cut by the side, it is 0.17 m wide and widens
-    // on the floor: rejected for its width whatever the side's sharpness bound.
-    let read = |min_sharpness_at_border: f64| {
-        let mut cfg = crate::config::VisionConfig::default();
-        cfg.presence.min_sharpness_at_border = min_sharpness_at_border;
-        still("soft_band_along_a_darkened_side.png", &cfg).0
-    };
-    assert!(
-        read(PresenceConfig::default().min_sharpness_at_border)
-            .state
-            .is_none()
-    );
-    let p = read(0.45);
-    assert!(p.state.is_none(), "{:?}", p.state);
-    let v = p.presence.expect("a region was judged");
-    assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
-    assert!(v.rows > 60 && v.width.median > 0.1, "{v:?}");
 }
 
 #[test]
@@ -454,81 +370,4 @@ fn a_wide_band_away_from_the_sides_is_tape_only_where_it_is_clearly_tape() {
     let v = verdict(&soft, 120, &t);
     assert!(v.sharpness < cfg.strict.min_sharpness, "{v:?}");
     assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
-}
-
-/// The frame `file` of `tests/data/presence/` is smoothed and its tape found at x4 within
-/// `x4`; with the default vision changed by `without`, the line is lost.
-fn specks_frame(
-    file: &str,
-    x4: std::ops::Range<f64>,
-    without: impl Fn(&mut crate::config::PresenceConfig),
-) {
-    let (tape, smoothed) = through_the_pipeline(file, true);
-    assert!(smoothed);
-    let found = tape.expect("the tape is found").x4();
-    assert!(x4.contains(&found), "{found}");
-    let mut cfg = crate::config::VisionConfig::default();
-    without(&mut cfg.presence);
-    let (p, _) = still(file, &cfg);
-    assert!(p.state.is_none(), "{:?}", p.presence);
-}
-
-#[test]
-fn specks_of_a_row_or_two_do_not_make_the_tape_beside_them_clear_stricter_thresholds() {
-    // A realism frame (dark_textured_floor, training paths): three specks of the floor's
-    // noise, nearer the image centre, were judged before the tape (contrast 0.55, short of
-    // the strict 0.7), and made it the fourth region judged: it was held to the strict
-    // thresholds and the line was lost. Held to them from the first region, it is lost.
-    specks_frame(
-        "tape_beside_specks_on_a_dark_noisy_floor.png",
-        -0.42..-0.28,
-        |p| p.strict_after = 0,
-    );
-}
-
-#[test]
-fn specks_do_not_use_up_the_regions_a_frame_may_judge() {
-    // A realism frame (dark_textured_floor, training paths): eight specks of 1-3 rows, all
-    // nearer where the line is looked for first, were the eight regions `max_regions`
-    // allowed, and the tape beside them was never judged. Still bounded: with room for only
-    // a few specks in all, it is lost again.
-    specks_frame(
-        "tape_behind_eight_specks_on_a_dark_noisy_floor.png",
-        -0.32..-0.16,
-        |p| p.max_regions = 3,
-    );
-}
-
-#[test]
-fn a_dark_region_along_a_padded_frames_side_is_held_to_the_sides_thresholds() {
-    // Two realism bare floors (mixed, training paths), 80x48 frames padded to 16:9: a shadow
-    // over the right third of a textured floor, and a dark shadowed corner. Resized to
-    // 128x72, the image's last column blends with the bright padding, so each region ended
-    // a column short of the image's side and was judged as a band with floor on both sides:
-    // read as lines at x4 +0.75 (crisp-edged, 0.23 m wide) and +0.69 (0.29 m, widening).
-    let cfg = crate::config::VisionConfig::default();
-    for file in [
-        "shadow_along_the_side_of_an_80x48_frame.png",
-        "dark_corner_along_the_side_of_an_80x48_frame.png",
-    ] {
-        let (p, pipe) = still(file, &cfg);
-        // 85 px padded from 80: 3.76 columns of padding each side, the blended one too.
-        assert_eq!(pipe.content, (5, 122), "{file}");
-        assert!(p.state.is_none(), "{file}: {:?}", p.presence);
-        assert!(p.presence.is_some_and(|v| v.rejected.is_some()));
-    }
-}
-
-#[test]
-fn the_darker_part_of_a_shadow_under_a_vignette_is_not_tape() {
-    // A realism bare floor (mixed: dark floor, glare, vignette, 4:3; training paths): a
-    // shadow over the dark floor, rejected for its soft edges, splits by its grey levels
-    // into its vignetted part and the rest. The vignetted part, measured against the lit
-    // floor beyond the whole shadow, was read as a line at x4 +0.33; against the shadow's
-    // lighter part beside it, its edges are soft.
-    let cfg = crate::config::VisionConfig::default();
-    let (p, _) = still("dark_part_of_a_vignetted_shadow.png", &cfg);
-    assert!(p.state.is_none(), "{:?}", p.presence);
-    let v = p.presence.expect("a region was judged");
-    assert_eq!(v.rejected, Some(Rejection::SoftEdges), "{v:?}");
 }
