@@ -225,15 +225,17 @@ impl Pipeline {
     /// ([`presence::Verdict::clears`]): each further region judged is one more chance for
     /// a bare floor's blob to pass. The first region rejected as too wide, too faint or
     /// soft-edged is split by its own grey levels instead, where they split clearly
-    /// ([`presence::split_dark`]: tape inside a shadow). Returns the verdict on the region
-    /// finally traced.
+    /// ([`presence::split_dark`]: tape inside a shadow); the regions judged after a split
+    /// look for their floor close beside them. Returns the verdict on the region finally
+    /// traced.
     fn check_presence(&mut self) -> Option<presence::Verdict> {
         let cfg = self.cfg.presence.clone();
         if !cfg.enabled || self.trace.spans.is_empty() {
             return None;
         }
         let mut verdict = None;
-        let (mut split, mut was_split) = (false, false);
+        // Whether a region was found splittable (one split a frame), and whether it split.
+        let (mut split_tried, mut split) = (false, false);
         // Regions judged so far, less those of a frame smoothed against its noise rejected
         // as too short: the noise's grain, a few rows tall, is no chance for a bare floor's
         // blob to pass, and uses up neither `strict_after` nor `max_regions`.
@@ -249,7 +251,7 @@ impl Pipeline {
                 height: self.mask.height,
                 content: self.content,
                 noise: self.noise,
-                split: was_split,
+                split,
             };
             let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, &cfg);
             if candidates >= cfg.strict_after && v.is_tape() && !v.clears(&cfg.strict) {
@@ -272,13 +274,15 @@ impl Pipeline {
             );
             // What is taken out of the mask is floor for the top view too.
             let floor = &mut self.grey;
-            if splittable && !split && presence::split_dark(&g, &mut self.mask, &self.trace, floor)
+            if splittable
+                && !split_tried
+                && presence::split_dark(&g, &mut self.mask, &self.trace, floor)
             {
-                was_split = true;
+                split = true;
             } else {
                 presence::erase(&mut self.mask, &self.trace, floor);
             }
-            split |= splittable;
+            split_tried |= splittable;
             self.trace.clear();
             self.trace_floor.clear();
             if candidates >= most || judged + 1 >= most * JUDGED_PER_REGION {
