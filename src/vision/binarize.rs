@@ -186,17 +186,13 @@ fn apply_interpolated_gains(
     gain: &[f32],
     (bw, bh): (usize, usize),
 ) {
-    let cols: Vec<(usize, usize, i32)> = (0..width)
-        .map(|x| {
-            let fx = ((x as f32 + 0.5) / BLOCK.0 as f32 - 0.5).clamp(0.0, (bw - 1) as f32);
-            let x0 = fx as usize;
-            (x0, (x0 + 1).min(bw - 1), ((fx - x0 as f32) * 256.0) as i32)
-        })
-        .collect();
-    let weights: Vec<i32> = cols.iter().map(|c| c.2).collect();
-    // (first column, end, left block, right block) of each run of columns.
+    // Each column's weight, and (first column, end, left block, right block) of each run.
+    let mut weights = Vec::with_capacity(width);
     let mut runs: Vec<(usize, usize, usize, usize)> = Vec::with_capacity(bw + 1);
-    for (x, &(x0, x1, _)) in cols.iter().enumerate() {
+    for x in 0..width {
+        let fx = ((x as f32 + 0.5) / BLOCK.0 as f32 - 0.5).clamp(0.0, (bw - 1) as f32);
+        let (x0, x1) = (fx as usize, (fx as usize + 1).min(bw - 1));
+        weights.push(((fx - x0 as f32) * 256.0) as i32);
         match runs.last_mut() {
             Some(r) if (r.2, r.3) == (x0, x1) => r.1 = x + 1,
             _ => runs.push((x, x + 1, x0, x1)),
