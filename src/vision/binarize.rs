@@ -10,6 +10,7 @@
 //! grey at `threshold`. Output mask: 1 = tape (darker than the threshold), 0 = floor.
 
 use crate::config::{ThresholdMethod, VisionConfig};
+use multiversion::multiversion;
 
 /// A binary mask, row-major, 1 = tape.
 #[derive(Debug, Clone, Default)]
@@ -29,12 +30,15 @@ impl Mask {
 }
 
 /// Grey image from interleaved RGB bytes.
+#[multiversion(targets("x86_64+avx2", "x86_64+sse4.2"))]
 pub fn grey_from_rgb(rgb: &[u8], out: &mut Vec<u8>) {
+    // A plain loop over a sized output: an iterator adapter would be compiled outside the
+    // SIMD versions and not vectorised with them.
     out.clear();
-    out.extend(
-        rgb.chunks_exact(3)
-            .map(|p| ((p[0] as u16 + p[1] as u16 + p[2] as u16) / 3) as u8),
-    );
+    out.resize(rgb.len() / 3, 0);
+    for (g, p) in out.iter_mut().zip(rgb.chunks_exact(3)) {
+        *g = ((p[0] as u16 + p[1] as u16 + p[2] as u16) / 3) as u8;
+    }
 }
 
 /// Otsu's threshold of a histogram and the two class means; None for a flat histogram.
@@ -107,6 +111,7 @@ pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
 
 /// The background of each `BLOCK` of `grey`: its top-10 % grey level (at least 8), row-major
 /// over the `(bw, bh)` blocks.
+#[multiversion(targets("x86_64+avx2", "x86_64+sse4.2"))]
 fn block_backgrounds(
     grey: &[u8],
     width: usize,
@@ -179,6 +184,7 @@ fn fill_bands(bg: &mut [f32], (bw, bh): (usize, usize)) {
 /// columns. Integer walk: gains in 16.16 fixed point, column weights in 0..=256. The
 /// columns between two block centres (and those beyond the outer centres) share their two
 /// blocks: one run each, so the inner loops are over plain slices and vectorise.
+#[multiversion(targets("x86_64+avx2", "x86_64+sse4.2"))]
 fn apply_interpolated_gains(
     grey: &mut [u8],
     width: usize,
@@ -289,8 +295,18 @@ pub fn binarize(
     };
     mask.threshold = threshold;
     match threshold {
-        Some(t) => mask.data.extend(grey.iter().map(|&g| (g < t) as u8)),
+        Some(t) => below(grey, t, &mut mask.data),
         None => mask.data.resize(width * height, 0),
+    }
+}
+
+/// Append 1 for each pixel of `grey` darker than `t`, else 0 (a mask's rows).
+#[multiversion(targets("x86_64+avx2", "x86_64+sse4.2"))]
+pub fn below(grey: &[u8], t: u8, out: &mut Vec<u8>) {
+    let start = out.len();
+    out.resize(start + grey.len(), 0);
+    for (m, &g) in out[start..].iter_mut().zip(grey) {
+        *m = (g < t) as u8;
     }
 }
 

@@ -20,18 +20,30 @@ pub enum BoundaryKind {
 
 /// Window sum tau_mn at (x, y).
 pub fn window_sum(mask: &Mask, x: isize, y: isize, floor_value: u32) -> u32 {
-    let mut floor = 0u32;
-    for dy in -2..=2isize {
-        let yy = y + dy;
-        for dx in -2..=2isize {
-            let xx = x + dx;
-            let inside =
-                xx >= 0 && yy >= 0 && (xx as usize) < mask.width && (yy as usize) < mask.height;
-            if !inside || mask.at(xx as usize, yy as usize) == 0 {
-                floor += 1;
+    let (w, h) = (mask.width as isize, mask.height as isize);
+    let floor = if x >= 2 && y >= 2 && x + 2 < w && y + 2 < h {
+        // Inside: five row slices of the 0/1 mask; floor is what is not tape.
+        let (x, y, w) = (x as usize, y as usize, w as usize);
+        let tape: u32 = (y - 2..=y + 2)
+            .map(|yy| {
+                let i = yy * w + x - 2;
+                mask.data[i..i + 5]
+                    .iter()
+                    .map(|&p| (p != 0) as u32)
+                    .sum::<u32>()
+            })
+            .sum();
+        25 - tape
+    } else {
+        let mut floor = 0u32;
+        for yy in y - 2..=y + 2 {
+            for xx in x - 2..=x + 2 {
+                let inside = xx >= 0 && yy >= 0 && xx < w && yy < h;
+                floor += (!inside || mask.at(xx as usize, yy as usize) == 0) as u32;
             }
         }
-    }
+        floor
+    };
     floor * floor_value
 }
 
@@ -97,5 +109,37 @@ mod tests {
             "...##...", "...##...", "...##...", "..###...", "..###...", "..###...",
         ]);
         assert_eq!(classify(&m, 2, 2, 41, 82, 8), BoundaryKind::Normal);
+    }
+
+    #[test]
+    fn the_window_sum_equals_its_definition_everywhere_and_at_the_borders() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        for _ in 0..20 {
+            let (w, h) = (rng.random_range(1..20), rng.random_range(1..12));
+            let data = (0..w * h).map(|_| rng.random_bool(0.4) as u8).collect();
+            let m = Mask {
+                width: w,
+                height: h,
+                data,
+                threshold: Some(100),
+            };
+            for y in -3..h as isize + 3 {
+                for x in -3..w as isize + 3 {
+                    // Pixels outside the image count as floor.
+                    let floor = (-2..=2)
+                        .flat_map(|dy| (-2..=2).map(move |dx| (x + dx, y + dy)))
+                        .filter(|&(xx, yy)| {
+                            xx < 0
+                                || yy < 0
+                                || xx >= w as isize
+                                || yy >= h as isize
+                                || m.at(xx as usize, yy as usize) == 0
+                        })
+                        .count() as u32;
+                    assert_eq!(window_sum(&m, x, y, 8), floor * 8, "({x}, {y}) in {w}x{h}");
+                }
+            }
+        }
     }
 }

@@ -410,10 +410,7 @@ impl Pipeline {
         self.top_mask.threshold = self.mask.threshold;
         self.top_mask.data.clear();
         match self.mask.threshold {
-            Some(t) => self
-                .top_mask
-                .data
-                .extend(self.top_grey.iter().map(|&g| (g < t) as u8)),
+            Some(t) => binarize::below(&self.top_grey, t, &mut self.top_mask.data),
             None => self.top_mask.data.resize(n * n, 0),
         }
         let top = &self.top;

@@ -72,21 +72,26 @@ impl Trace {
     }
 }
 
-/// Maximal runs of tape in row `y`, inclusive column ranges.
+/// Maximal runs of tape in row `y`, inclusive column ranges. Floor is skipped eight pixels
+/// at a time (a row is mostly floor).
 pub fn runs(mask: &Mask, y: usize, out: &mut Vec<(usize, usize)>) {
     out.clear();
     let row = &mask.data[y * mask.width..(y + 1) * mask.width];
+    let n = row.len();
     let mut x = 0;
-    while x < row.len() {
-        if row[x] == 1 {
-            let s = x;
-            while x < row.len() && row[x] == 1 {
-                x += 1;
+    while x < n {
+        while let Some(word) = row.get(x..x + 8) {
+            if u64::from_ne_bytes(word.try_into().unwrap()) != 0 {
+                break;
             }
-            out.push((s, x - 1));
-        } else {
-            x += 1;
+            x += 8;
         }
+        let Some(k) = row[x..].iter().position(|&p| p == 1) else {
+            return;
+        };
+        let s = x + k;
+        x = row[s..].iter().position(|&p| p != 1).map_or(n, |k| s + k);
+        out.push((s, x - 1));
     }
 }
 
@@ -181,5 +186,33 @@ mod tests {
             joined(&[(10, 19), (22, 24)], &[(10, 19), (22, 24)]),
             vec![(10, 19), (22, 24)]
         );
+    }
+
+    #[test]
+    fn runs_skipping_floor_by_words_equal_a_pixel_scan() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+        let mut out = Vec::new();
+        for _ in 0..500 {
+            let w = rng.random_range(1..70);
+            let p = rng.random_range(0.02..0.9);
+            let data: Vec<u8> = (0..w).map(|_| rng.random_bool(p) as u8).collect();
+            let mut expected = Vec::new();
+            for (x, &v) in data.iter().enumerate() {
+                match expected.last_mut() {
+                    Some((_, r)) if v == 1 && *r + 1 == x => *r = x,
+                    _ if v == 1 => expected.push((x, x)),
+                    _ => {}
+                }
+            }
+            let m = Mask {
+                width: w,
+                height: 1,
+                data,
+                threshold: Some(100),
+            };
+            runs(&m, 0, &mut out);
+            assert_eq!(out, expected);
+        }
     }
 }

@@ -11,6 +11,7 @@ use super::polyfit::{Poly, circle_curvature, fit};
 use super::span::Trace;
 use crate::camera::Calibration;
 use crate::config::{CurvatureFit, VisionConfig};
+use multiversion::multiversion;
 
 /// Precomputed inverse perspective map.
 #[derive(Debug, Clone)]
@@ -91,19 +92,7 @@ impl TopView {
 
     /// Warp a grey source frame into the top view.
     pub fn warp(&self, grey: &[u8], out: &mut Vec<u8>) {
-        out.clear();
-        let w = self.src_width;
-        out.extend(self.taps.iter().map(|&(idx, wt)| {
-            if idx == u32::MAX {
-                return 255;
-            }
-            let i = idx as usize;
-            let s = grey[i] as u32 * wt[0] as u32
-                + grey[i + 1] as u32 * wt[1] as u32
-                + grey[i + w] as u32 * wt[2] as u32
-                + grey[i + w + 1] as u32 * wt[3] as u32;
-            ((s + 128) >> 8).min(255) as u8
-        }));
+        warp(&self.taps, self.src_width, grey, out);
     }
 
     /// Fit the centreline y(x) of a top-view trace (robot frame, m) and return its signed
@@ -126,6 +115,24 @@ impl TopView {
             CurvatureFit::Circle => circle_curvature(&xs, &ys).unwrap_or(0.0),
         };
         Some((c, poly))
+    }
+}
+
+/// Bilinear warp through `taps` (see [`TopView`]) of a grey frame `w` px wide.
+#[multiversion(targets("x86_64+avx2", "x86_64+sse4.2"))]
+fn warp(taps: &[(u32, [u16; 4])], w: usize, grey: &[u8], out: &mut Vec<u8>) {
+    out.clear();
+    out.resize(taps.len(), 255);
+    for (o, &(idx, wt)) in out.iter_mut().zip(taps) {
+        if idx == u32::MAX {
+            continue;
+        }
+        let i = idx as usize;
+        let s = grey[i] as u32 * wt[0] as u32
+            + grey[i + 1] as u32 * wt[1] as u32
+            + grey[i + w] as u32 * wt[2] as u32
+            + grey[i + w + 1] as u32 * wt[3] as u32;
+        *o = ((s + 128) >> 8).min(255) as u8;
     }
 }
 
