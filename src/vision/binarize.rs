@@ -91,9 +91,18 @@ fn count4<T: Copy + std::ops::AddAssign + From<u8>>(px: &[u8], h: &mut [[T; 256]
     }
 }
 
-/// A block's background below this fraction of its brightest neighbour's is tape (see
-/// [`flatten`]).
+/// A block's background below this fraction of its neighbourhood's floor level is tape (see
+/// [`fill_bands`]).
 const BAND_RATIO: f32 = 0.5;
+
+/// A block's background above this multiple of the median of its neighbours' is a glare
+/// spot's (see [`cap_glare`]).
+const GLARE_RATIO: f32 = 1.3;
+
+/// The rank in its 3 x 3 neighbourhood (itself included) of the level a band block takes:
+/// the third brightest, so that a glare spot over one or two blocks is not the floor's level
+/// (see [`fill_bands`]).
+const FLOOR_RANK: usize = 3;
 
 /// Block size of the background estimate, px.
 const BLOCK: (usize, usize) = (16, 12);
@@ -102,6 +111,7 @@ const BLOCK: (usize, usize) = (16, 12);
 pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
     let blocks = (width.div_ceil(BLOCK.0), height.div_ceil(BLOCK.1));
     let mut bg = block_backgrounds(grey, width, height, blocks);
+    cap_glare(&mut bg, blocks);
     fill_bands(&mut bg, blocks);
     for b in bg.iter_mut() {
         *b = 230.0 / *b;
@@ -155,24 +165,64 @@ fn block_backgrounds(
     bg
 }
 
+/// The backgrounds of the blocks around `(bx, by)` (itself included when `centre`), in the
+/// 3 x 3 neighbourhood the grid has there.
+fn neighbourhood(
+    bg: &[f32],
+    (bw, bh): (usize, usize),
+    (bx, by): (usize, usize),
+    centre: bool,
+) -> Vec<f32> {
+    let mut out = Vec::with_capacity(9);
+    for ny in by.saturating_sub(1)..(by + 2).min(bh) {
+        for nx in bx.saturating_sub(1)..(bx + 2).min(bw) {
+            if centre || (nx, ny) != (bx, by) {
+                out.push(bg[ny * bw + nx]);
+            }
+        }
+    }
+    out
+}
+
+/// A glare spot (a lamp's reflection) is far brighter than the floor around it, and the
+/// top-10 % level of a block it covers is the glare's: divided by it, the floor in that
+/// block would read dark, and [`fill_bands`] would spread the glare's level to the blocks
+/// around it, so that the whole floor near the spot read as dark as tape. Lighting varies
+/// slowly from block to block: a block brighter than `GLARE_RATIO` times the median of its
+/// neighbours takes that median (the glare then reads above 255, which is floor).
+fn cap_glare(bg: &mut [f32], blocks: (usize, usize)) {
+    let prev = bg.to_vec();
+    for by in 0..blocks.1 {
+        for bx in 0..blocks.0 {
+            let mut around = neighbourhood(&prev, blocks, (bx, by), false);
+            if around.is_empty() {
+                continue;
+            }
+            around.sort_by(f32::total_cmp);
+            let median = around[around.len() / 2];
+            if prev[by * blocks.0 + bx] > GLARE_RATIO * median {
+                bg[by * blocks.0 + bx] = median;
+            }
+        }
+    }
+}
+
 /// A block inside a band of tape wider than the block has tape as its top-10 % level, and
 /// dividing by it would turn the inside of the band into floor. Lighting varies slowly from
-/// block to block, tape against floor by 3x or more: a block darker than `BAND_RATIO` of its
-/// brightest neighbour takes that neighbour's level. Three passes fill bands up to six
-/// blocks (96 px) across from their edges.
-fn fill_bands(bg: &mut [f32], (bw, bh): (usize, usize)) {
+/// block to block, tape against floor by 3x or more: a block darker than `BAND_RATIO` of
+/// the `FLOOR_RANK`-th brightest level of its neighbourhood takes that level (the brightest
+/// alone would be a glare spot's, where [`cap_glare`] left one). Three passes fill bands up
+/// to six blocks (96 px) across from their edges.
+fn fill_bands(bg: &mut [f32], blocks: (usize, usize)) {
     for _ in 0..3 {
         let prev = bg.to_vec();
-        for by in 0..bh {
-            for bx in 0..bw {
-                let mut brightest = 0f32;
-                for ny in by.saturating_sub(1)..(by + 2).min(bh) {
-                    for nx in bx.saturating_sub(1)..(bx + 2).min(bw) {
-                        brightest = brightest.max(prev[ny * bw + nx]);
-                    }
-                }
-                if prev[by * bw + bx] < BAND_RATIO * brightest {
-                    bg[by * bw + bx] = brightest;
+        for by in 0..blocks.1 {
+            for bx in 0..blocks.0 {
+                let mut around = neighbourhood(&prev, blocks, (bx, by), true);
+                around.sort_by(|a, b| b.total_cmp(a));
+                let floor = around[FLOOR_RANK.min(around.len()) - 1];
+                if prev[by * blocks.0 + bx] < BAND_RATIO * floor {
+                    bg[by * blocks.0 + bx] = floor;
                 }
             }
         }
@@ -342,6 +392,36 @@ mod tests {
         binarize(&mut grey, (w, h), &VisionConfig::default(), false, &mut m);
         for (i, &v) in m.data.iter().enumerate() {
             assert_eq!(v == 1, (60..63).contains(&(i % w)), "px {}", i % w);
+        }
+    }
+
+    #[test]
+    fn a_glare_spot_on_a_dark_floor_neither_dims_the_floor_nor_hides_the_tape() {
+        // A dark floor (60) with a lamp's reflection (up to 250, about 2 x 2 blocks) right
+        // of a 6 px tape (20). Divided by the glare's level, the floor around the spot read
+        // as dark as tape, and its level spread over the blocks around it.
+        let (w, h) = (128, 72);
+        let mut grey: Vec<u8> = (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as f64, (i / w) as f64);
+                let r2 = ((x - 92.0).powi(2) + (y - 36.0).powi(2)) / (2.0 * 9.0f64.powi(2));
+                if (30.0..36.0).contains(&x) {
+                    20
+                } else {
+                    (60.0 + 190.0 * (-r2).exp()) as u8
+                }
+            })
+            .collect();
+        let mut m = Mask::default();
+        binarize(&mut grey, (w, h), &VisionConfig::default(), false, &mut m);
+        for (i, &v) in m.data.iter().enumerate() {
+            assert_eq!(
+                v == 1,
+                (30..36).contains(&(i % w)),
+                "px ({}, {})",
+                i % w,
+                i / w
+            );
         }
     }
 

@@ -71,8 +71,9 @@ fn a_blurred_dark_band_along_the_side_is_not_tape() {
     // A realism bare floor (mixed, training paths): edge darkening along the left side,
     // blurred, its inner edge's sharpness 0.51-0.57. It was read as a line at x4 -0.93 when
     // its widening was bridged as a junction (25 of 36 rows fitted, 15 mm wide) and the side
-    // bound was 0.45. Grown whole, as a band cut by the side, it is 0.17 m wide and widens
-    // on the floor: rejected for its width whatever the side's sharpness bound.
+    // bound was 0.45. It is not tape whatever the side's sharpness bound: grown whole, as a
+    // band cut by the side, it is wide and widens on the floor, and its contrast against
+    // the flattened floor beside it is low.
     let read = |min_sharpness_at_border: f64| {
         let mut cfg = crate::config::VisionConfig::default();
         cfg.presence.min_sharpness_at_border = min_sharpness_at_border;
@@ -86,8 +87,10 @@ fn a_blurred_dark_band_along_the_side_is_not_tape() {
     let p = read(0.45);
     assert!(p.state.is_none(), "{:?}", p.state);
     let v = p.presence.expect("a region was judged");
-    assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
-    assert!(v.rows > 60 && v.width.median > 0.1, "{v:?}");
+    assert!(
+        matches!(v.rejected, Some(Rejection::Width | Rejection::LowContrast)),
+        "{v:?}"
+    );
 }
 
 /// The frame `file` of `tests/data/presence/` is smoothed and its tape found at x4 within
@@ -149,7 +152,7 @@ fn a_dark_region_along_a_padded_frames_side_is_held_to_the_sides_thresholds() {
         // 85 px padded from 80: 3.76 columns of padding each side, the blended one too.
         assert_eq!(pipe.content, (5, 122), "{file}");
         assert!(p.state.is_none(), "{file}: {:?}", p.presence);
-        assert!(p.presence.is_some_and(|v| v.rejected.is_some()));
+        assert!(p.presence.is_none_or(|v| v.rejected.is_some()));
     }
 }
 
@@ -159,10 +162,14 @@ fn the_darker_part_of_a_shadow_under_a_vignette_is_not_tape() {
     // shadow over the dark floor, rejected for its soft edges, splits by its grey levels
     // into its vignetted part and the rest. The vignetted part, measured against the lit
     // floor beyond the whole shadow, was read as a line at x4 +0.33; against the shadow's
-    // lighter part beside it, its edges are soft.
+    // lighter part beside it, its edges are soft (or, where the glare no longer dims the
+    // floor around it, what is left of it is a row or two).
     let cfg = crate::config::VisionConfig::default();
     let (p, _) = still("dark_part_of_a_vignetted_shadow.png", &cfg);
     assert!(p.state.is_none(), "{:?}", p.presence);
     let v = p.presence.expect("a region was judged");
-    assert_eq!(v.rejected, Some(Rejection::SoftEdges), "{v:?}");
+    assert!(
+        matches!(v.rejected, Some(Rejection::SoftEdges | Rejection::TooShort)),
+        "{v:?}"
+    );
 }

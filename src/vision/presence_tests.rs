@@ -202,16 +202,17 @@ fn a_soft_band_along_the_side_that_widens_on_the_floor_is_not_tape_and_cut_tape_
         })
     };
     let t = spans(0..72, |_| (0.0, rim as f64));
-    let v = verdict(&band(80), 120, &t);
+    // Its edge (sharpness 0.73) clears the side's bound (0.7) and is not a crisp step (0.8).
+    let v = verdict(&band(74), 120, &t);
     assert!(
         v.border && v.width.far > 0.07 && v.width.far > v.width.near,
         "{v:?}"
     );
-    assert!(v.sharpness > 0.6 && v.sharpness < 0.8, "{v:?}");
+    assert!(v.sharpness > 0.7 && v.sharpness < 0.8, "{v:?}");
     assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
     // Softer still, its edge alone is not tape's at the side.
     let v = verdict(&band(100), 120, &t);
-    assert!(v.sharpness < 0.6, "{v:?}");
+    assert!(v.sharpness < 0.7, "{v:?}");
     assert_eq!(v.rejected, Some(Rejection::SoftEdges), "{v:?}");
     // The same band with a crisp step: tape cut by the side of a close-up camera, read with
     // the default calibration, widens on the floor too, and is tape.
