@@ -174,9 +174,10 @@ pub struct PresenceConfig {
     pub min_sharpness: f64,
     /// `min_contrast` and `min_sharpness` for a region most of whose rows touch the frame's
     /// left or right edge (floor on one side only: where vignetting and a lens's dark rim
-    /// lie; tape there still has its full contrast and a sharp inner edge). Sharpness 0.6
-    /// at the side: a blurred band of edge darkening or vignetting measured 0.5-0.6
-    /// (docs/vision.md, "A side region needs a sharper edge").
+    /// lie; tape there still has its full contrast and a sharp inner edge). 0.7 / 0.7 at
+    /// the side: a blurred band of edge darkening or vignetting measured sharpness 0.5-0.73
+    /// and contrast 0.66-0.81 (docs/vision.md, "A side region needs a sharper edge" and "A
+    /// glare spot on a dark floor").
     pub min_contrast_at_border: f64,
     pub min_sharpness_at_border: f64,
     /// Median width of the region across its floor heading, m: [min, max] (tape is 19-60 mm;

@@ -3,7 +3,8 @@
 //! Grey = (R + G + B) / 3 in 0..255. With the Otsu method the grey image is first flattened:
 //! divided by a background estimate (the 90th percentile of each 16 x 12 px block, bilinearly
 //! interpolated between block centres; the floor is the majority of every block because the
-//! tape is narrower than a block) and rescaled so floor reads about 230. This removes lighting
+//! tape is narrower than a block; a block inside a wider band and a block under a glare spot
+//! take the floor level around them) and rescaled so floor reads about 230. This removes lighting
 //! gradients and brightness changes; Otsu's threshold on the flattened image, capped at
 //! `threshold_cap`, then splits tape from floor. A frame whose Otsu classes differ by less
 //! than `min_contrast` levels holds no tape: all floor. The fixed method thresholds the raw
