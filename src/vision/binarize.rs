@@ -173,16 +173,17 @@ fn neighbourhood(
     (bw, bh): (usize, usize),
     (bx, by): (usize, usize),
     centre: bool,
-) -> Vec<f32> {
-    let mut out = Vec::with_capacity(9);
+) -> ([f32; 9], usize) {
+    let (mut out, mut n) = ([0f32; 9], 0);
     for ny in by.saturating_sub(1)..(by + 2).min(bh) {
         for nx in bx.saturating_sub(1)..(bx + 2).min(bw) {
             if centre || (nx, ny) != (bx, by) {
-                out.push(bg[ny * bw + nx]);
+                out[n] = bg[ny * bw + nx];
+                n += 1;
             }
         }
     }
-    out
+    (out, n)
 }
 
 /// A glare spot (a lamp's reflection) is far brighter than the floor around it, and the
@@ -195,7 +196,8 @@ fn cap_glare(bg: &mut [f32], blocks: (usize, usize)) {
     let prev = bg.to_vec();
     for by in 0..blocks.1 {
         for bx in 0..blocks.0 {
-            let mut around = neighbourhood(&prev, blocks, (bx, by), false);
+            let (mut levels, n) = neighbourhood(&prev, blocks, (bx, by), false);
+            let around = &mut levels[..n];
             if around.is_empty() {
                 continue;
             }
@@ -219,7 +221,8 @@ fn fill_bands(bg: &mut [f32], blocks: (usize, usize)) {
         let prev = bg.to_vec();
         for by in 0..blocks.1 {
             for bx in 0..blocks.0 {
-                let mut around = neighbourhood(&prev, blocks, (bx, by), true);
+                let (mut levels, n) = neighbourhood(&prev, blocks, (bx, by), true);
+                let around = &mut levels[..n];
                 around.sort_by(|a, b| b.total_cmp(a));
                 let floor = around[FLOOR_RANK.min(around.len()) - 1];
                 if prev[by * blocks.0 + bx] < BAND_RATIO * floor {
