@@ -198,7 +198,9 @@ fn cap_glare(bg: &mut [f32], blocks: (usize, usize)) {
         for bx in 0..blocks.0 {
             let (mut levels, n) = neighbourhood(&prev, blocks, (bx, by), false);
             let around = &mut levels[..n];
-            if around.is_empty() {
+            // No brighter than GLARE_RATIO times the darkest neighbour: not above the median's.
+            let darkest = around.iter().fold(f32::INFINITY, |m, &v| m.min(v));
+            if around.is_empty() || prev[by * blocks.0 + bx] <= GLARE_RATIO * darkest {
                 continue;
             }
             around.sort_by(f32::total_cmp);
@@ -223,6 +225,11 @@ fn fill_bands(bg: &mut [f32], blocks: (usize, usize)) {
             for bx in 0..blocks.0 {
                 let (mut levels, n) = neighbourhood(&prev, blocks, (bx, by), true);
                 let around = &mut levels[..n];
+                // Not darker than BAND_RATIO of the brightest: not of any lower rank either.
+                let brightest = around.iter().fold(0f32, |m, &v| m.max(v));
+                if prev[by * blocks.0 + bx] >= BAND_RATIO * brightest {
+                    continue;
+                }
                 around.sort_by(|a, b| b.total_cmp(a));
                 let floor = around[FLOOR_RANK.min(around.len()) - 1];
                 if prev[by * blocks.0 + bx] < BAND_RATIO * floor {
