@@ -198,9 +198,10 @@ fn cap_glare(bg: &mut [f32], blocks: (usize, usize)) {
         for bx in 0..blocks.0 {
             let (mut levels, n) = neighbourhood(&prev, blocks, (bx, by), false);
             let around = &mut levels[..n];
-            // No brighter than GLARE_RATIO times the darkest neighbour: not above the median's.
+            // No brighter than GLARE_RATIO times the darkest neighbour (infinite where there
+            // is none): not above the median's.
             let darkest = around.iter().fold(f32::INFINITY, |m, &v| m.min(v));
-            if around.is_empty() || prev[by * blocks.0 + bx] <= GLARE_RATIO * darkest {
+            if prev[by * blocks.0 + bx] <= GLARE_RATIO * darkest {
                 continue;
             }
             around.sort_by(f32::total_cmp);
