@@ -196,18 +196,21 @@ fn cap_glare(bg: &mut [f32], blocks: (usize, usize)) {
     let prev = bg.to_vec();
     for by in 0..blocks.1 {
         for bx in 0..blocks.0 {
-            let (mut levels, n) = neighbourhood(&prev, blocks, (bx, by), false);
+            let (i, (mut levels, n)) = (
+                by * blocks.0 + bx,
+                neighbourhood(&prev, blocks, (bx, by), false),
+            );
             let around = &mut levels[..n];
             // No brighter than GLARE_RATIO times the darkest neighbour (infinite where there
             // is none): not above the median's.
             let darkest = around.iter().fold(f32::INFINITY, |m, &v| m.min(v));
-            if prev[by * blocks.0 + bx] <= GLARE_RATIO * darkest {
+            if prev[i] <= GLARE_RATIO * darkest {
                 continue;
             }
             around.sort_by(f32::total_cmp);
             let median = around[around.len() / 2];
-            if prev[by * blocks.0 + bx] > GLARE_RATIO * median {
-                bg[by * blocks.0 + bx] = median;
+            if prev[i] > GLARE_RATIO * median {
+                bg[i] = median;
             }
         }
     }
@@ -224,17 +227,20 @@ fn fill_bands(bg: &mut [f32], blocks: (usize, usize)) {
         let prev = bg.to_vec();
         for by in 0..blocks.1 {
             for bx in 0..blocks.0 {
-                let (mut levels, n) = neighbourhood(&prev, blocks, (bx, by), true);
+                let (i, (mut levels, n)) = (
+                    by * blocks.0 + bx,
+                    neighbourhood(&prev, blocks, (bx, by), true),
+                );
                 let around = &mut levels[..n];
                 // Not darker than BAND_RATIO of the brightest: not of any lower rank either.
                 let brightest = around.iter().fold(0f32, |m, &v| m.max(v));
-                if prev[by * blocks.0 + bx] >= BAND_RATIO * brightest {
+                if prev[i] >= BAND_RATIO * brightest {
                     continue;
                 }
                 around.sort_by(|a, b| b.total_cmp(a));
                 let floor = around[FLOOR_RANK.min(around.len()) - 1];
-                if prev[by * blocks.0 + bx] < BAND_RATIO * floor {
-                    bg[by * blocks.0 + bx] = floor;
+                if prev[i] < BAND_RATIO * floor {
+                    bg[i] = floor;
                 }
             }
         }
@@ -362,12 +368,12 @@ pub fn binarize(
     }
 }
 
-/// Append 1 for each pixel of `grey` darker than `t`, else 0 (a mask's rows).
+/// `out` becomes 1 for each pixel of `grey` darker than `t`, else 0 (a mask's data).
 #[multiversion(targets("x86_64+avx2", "x86_64+sse4.2"))]
 pub fn below(grey: &[u8], t: u8, out: &mut Vec<u8>) {
-    let start = out.len();
-    out.resize(start + grey.len(), 0);
-    for (m, &g) in out[start..].iter_mut().zip(grey) {
+    out.clear();
+    out.resize(grey.len(), 0);
+    for (m, &g) in out.iter_mut().zip(grey) {
         *m = (g < t) as u8;
     }
 }
