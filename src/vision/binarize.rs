@@ -7,7 +7,9 @@
 //! take the floor level around them) and rescaled so floor reads about 230. This removes lighting
 //! gradients and brightness changes; Otsu's threshold on the flattened image, capped at
 //! `threshold_cap`, then splits tape from floor. A frame whose Otsu classes differ by less
-//! than `min_contrast` levels holds no tape: all floor. The fixed method thresholds the raw
+//! than `min_contrast` levels holds no tape: all floor. A frame smoothed against its noise
+//! is cut below the floor's spread instead ([`below_the_floor`], or Otsu's threshold where
+//! tape covers much of the frame: [`wide_dark_class`]). The fixed method thresholds the raw
 //! grey at `threshold`. Output mask: 1 = tape (darker than the threshold), 0 = floor.
 
 use crate::config::{ThresholdMethod, VisionConfig};
@@ -96,6 +98,17 @@ fn count4<T: Copy + std::ops::AddAssign + From<u8>>(px: &[u8], h: &mut [[T; 256]
 /// [`fill_bands`]).
 const BAND_RATIO: f32 = 0.5;
 
+/// [`BAND_RATIO`] on a frame smoothed against its noise ([`super::noise`]): there the noise
+/// left after smoothing and the floor's texture lift a block's top-10 % level, and a block
+/// inside wide tape on a dark textured floor reads 0.5-0.7 of the floor around it.
+const BAND_RATIO_SMOOTHED: f32 = 0.7;
+
+/// On a smoothed frame, a dark class of Otsu's split holding at least this share of the
+/// pixels, with its mean at most [`WIDE_DARK_MEAN`] of the lighter class's, is tape covering
+/// much of the frame (see [`wide_dark_class`]).
+const WIDE_DARK_SHARE: f64 = 0.1;
+const WIDE_DARK_MEAN: f64 = 0.6;
+
 /// A block's background above this multiple of the median of its neighbours' is a glare
 /// spot's (see [`cap_glare`]).
 const GLARE_RATIO: f32 = 1.3;
@@ -108,12 +121,18 @@ const FLOOR_RANK: usize = 3;
 /// Block size of the background estimate, px.
 const BLOCK: (usize, usize) = (16, 12);
 
-/// Flatten the lighting of `grey` in place (see the module docs).
-pub fn flatten(grey: &mut [u8], width: usize, height: usize) {
+/// Flatten the lighting of `grey` in place (see the module docs); `smoothed`: the frame was
+/// smoothed against its noise ([`BAND_RATIO_SMOOTHED`]).
+pub fn flatten(grey: &mut [u8], width: usize, height: usize, smoothed: bool) {
     let blocks = (width.div_ceil(BLOCK.0), height.div_ceil(BLOCK.1));
     let mut bg = block_backgrounds(grey, width, height, blocks);
     cap_glare(&mut bg, blocks);
-    fill_bands(&mut bg, blocks);
+    let band_ratio = if smoothed {
+        BAND_RATIO_SMOOTHED
+    } else {
+        BAND_RATIO
+    };
+    fill_bands(&mut bg, blocks, band_ratio);
     for b in bg.iter_mut() {
         *b = 230.0 / *b;
     }
@@ -218,11 +237,11 @@ fn cap_glare(bg: &mut [f32], blocks: (usize, usize)) {
 
 /// A block inside a band of tape wider than the block has tape as its top-10 % level, and
 /// dividing by it would turn the inside of the band into floor. Lighting varies slowly from
-/// block to block, tape against floor by 3x or more: a block darker than `BAND_RATIO` of
-/// the `FLOOR_RANK`-th brightest level of its neighbourhood takes that level (the brightest
-/// alone would be a glare spot's, where [`cap_glare`] left one). Three passes fill bands up
-/// to six blocks (96 px) across from their edges.
-fn fill_bands(bg: &mut [f32], blocks: (usize, usize)) {
+/// block to block, tape against floor by 3x or more: a block darker than `ratio`
+/// ([`BAND_RATIO`]) of the `FLOOR_RANK`-th brightest level of its neighbourhood takes that
+/// level (the brightest alone would be a glare spot's, where [`cap_glare`] left one). Three
+/// passes fill bands up to six blocks (96 px) across from their edges.
+fn fill_bands(bg: &mut [f32], blocks: (usize, usize), ratio: f32) {
     for _ in 0..3 {
         let prev = bg.to_vec();
         for by in 0..blocks.1 {
@@ -232,14 +251,14 @@ fn fill_bands(bg: &mut [f32], blocks: (usize, usize)) {
                     neighbourhood(&prev, blocks, (bx, by), true),
                 );
                 let around = &mut levels[..n];
-                // Not darker than BAND_RATIO of the brightest: not of any lower rank either.
+                // Not darker than `ratio` of the brightest: not of any lower rank either.
                 let brightest = around.iter().fold(0f32, |m, &v| m.max(v));
-                if prev[i] >= BAND_RATIO * brightest {
+                if prev[i] >= ratio * brightest {
                     continue;
                 }
                 around.sort_by(|a, b| b.total_cmp(a));
                 let floor = around[FLOOR_RANK.min(around.len()) - 1];
-                if prev[i] < BAND_RATIO * floor {
+                if prev[i] < ratio * floor {
                     bg[i] = floor;
                 }
             }
@@ -320,6 +339,19 @@ pub fn below_the_floor(hist: &[u32; 256], sigmas: f64) -> u8 {
     (median - sigmas * (median - q1) / 0.674).clamp(0.0, 255.0) as u8
 }
 
+/// The threshold of a smoothed frame where tape covers much of it (a low camera over wide
+/// tape): Otsu's, where its darker class holds [`WIDE_DARK_SHARE`] of the pixels or more and
+/// is clearly darker ([`WIDE_DARK_MEAN`]). There the lower quartile is tape, and
+/// [`below_the_floor`] falls under the tape's own level. On a bare textured floor Otsu splits
+/// the floor's blotches, whose classes are closer than that.
+pub fn wide_dark_class(hist: &[u32; 256]) -> Option<u8> {
+    let (t, dark_mean, light_mean) = otsu(hist)?;
+    let total: u64 = hist.iter().map(|&h| h as u64).sum();
+    let dark: u64 = hist[..t as usize].iter().map(|&h| h as u64).sum();
+    let wide = dark as f64 >= WIDE_DARK_SHARE * total as f64;
+    (wide && dark_mean <= WIDE_DARK_MEAN * light_mean).then_some(t)
+}
+
 /// The grey level at a fraction `f` of a histogram's pixels: the lowest level with more than
 /// that fraction of them at or below it.
 pub fn quantile(hist: &[u32; 256], f: f64) -> f64 {
@@ -338,7 +370,8 @@ pub fn quantile(hist: &[u32; 256], f: f64) -> f64 {
 /// Binarise a grey image into `mask` (reusing its buffer). With the Otsu method `grey` is
 /// flattened in place first, so callers that warp it afterwards see the flattened image; a
 /// frame `smoothed` against noise ([`super::noise`]) is cut at [`below_the_floor`] instead
-/// of Otsu's threshold (capped at `threshold_cap` as well).
+/// of Otsu's threshold, or at Otsu's where [`wide_dark_class`] finds tape covering much of
+/// the frame (the higher of the two, capped at `threshold_cap` as well).
 pub fn binarize(
     grey: &mut [u8],
     (width, height): (usize, usize),
@@ -347,7 +380,7 @@ pub fn binarize(
     mask: &mut Mask,
 ) {
     if cfg.threshold_method == ThresholdMethod::Otsu {
-        flatten(grey, width, height);
+        flatten(grey, width, height, smoothed);
     }
     mask.width = width;
     mask.height = height;
@@ -355,7 +388,10 @@ pub fn binarize(
     let threshold = match cfg.threshold_method {
         ThresholdMethod::Fixed => Some(cfg.threshold),
         ThresholdMethod::Otsu if smoothed => {
-            Some(below_the_floor(&histogram(grey), cfg.denoise.sigmas).min(cfg.threshold_cap))
+            let hist = histogram(grey);
+            let t =
+                below_the_floor(&hist, cfg.denoise.sigmas).max(wide_dark_class(&hist).unwrap_or(0));
+            Some(t.min(cfg.threshold_cap))
         }
         ThresholdMethod::Otsu => otsu(&histogram(grey)).and_then(|(t, m0, m1)| {
             (m1 - m0 >= cfg.min_contrast).then_some(t.min(cfg.threshold_cap))
@@ -453,6 +489,56 @@ mod tests {
         // Tape of 3 % of the pixels at 60 moves neither the median nor the quartile much.
         h[60] = 30;
         assert!((155..=162).contains(&below_the_floor(&h, 2.5)));
+    }
+
+    /// A dark floor (about 60) with blotches of +-20 % over 6 x 6 px cells and a little
+    /// noise, as a smoothed noisy frame is, with tape at 0.45 of the floor over the columns
+    /// `tape` (empty: a bare floor).
+    fn dark_textured_frame(tape: std::ops::Range<usize>) -> Vec<u8> {
+        let (w, h) = (128usize, 72usize);
+        let hash = |a: usize, b: usize| ((a * 7919 + b * 104729) % 1000) as f64 / 1000.0;
+        (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                let blotch = 1.0 + 0.4 * (hash(x / 6, y / 6) - 0.5);
+                let level = if tape.contains(&x) { 0.45 } else { 1.0 };
+                (60.0 * blotch * level + 6.0 * (hash(x, y) - 0.5)) as u8
+            })
+            .collect()
+    }
+
+    #[test]
+    fn wide_tape_on_a_smoothed_dark_textured_floor_is_cut_whole() {
+        // 40 px of tape, a third of the frame, as a camera 8 cm above 60 mm tape sees it.
+        let mut grey = dark_textured_frame(40..80);
+        let mut m = Mask::default();
+        binarize(&mut grey, (128, 72), &VisionConfig::default(), true, &mut m);
+        let share = |cols: std::ops::Range<usize>| {
+            let n = m
+                .data
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| cols.contains(&(i % 128)));
+            let (mut tape, mut all) = (0, 0);
+            for (_, &v) in n {
+                (tape, all) = (tape + v as usize, all + 1);
+            }
+            tape as f64 / all as f64
+        };
+        // Inside the band (its edge columns aside) and on the floor well away from it.
+        assert!(share(42..78) > 0.95, "tape cut {:.3}", share(42..78));
+        assert!(share(0..30) < 0.02, "floor cut {:.3}", share(0..30));
+        assert!(share(90..128) < 0.02, "floor cut {:.3}", share(90..128));
+    }
+
+    #[test]
+    fn a_bare_dark_textured_floor_has_no_wide_dark_class() {
+        let mut grey = dark_textured_frame(0..0);
+        flatten(&mut grey, 128, 72, true);
+        assert_eq!(wide_dark_class(&histogram(&grey)), None);
+        let mut with_tape = dark_textured_frame(40..80);
+        flatten(&mut with_tape, 128, 72, true);
+        assert!(wide_dark_class(&histogram(&with_tape)).is_some());
     }
 
     #[test]
