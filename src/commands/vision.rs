@@ -100,6 +100,7 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             "presence": p.presence.map(|v| serde_json::json!({
                 "rows": v.rows, "contrast": v.contrast, "sharpness": v.sharpness,
                 "width_m": v.width.median, "smooth": v.smooth, "snr": v.snr,
+                "clutter": v.clutter,
                 "rejected": v.rejected.map(|r| format!("{r:?}")),
             })),
             "spans": pipe.trace().spans.iter().map(|s| (s.row, s.left, s.right, s.fitted)).collect::<Vec<_>>(),
@@ -111,8 +112,9 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
             None => match p.presence.and_then(|v| v.rejected.map(|r| (v, r))) {
                 Some((v, r)) => println!(
                     "line lost: the traced region is not tape ({r:?}: {} rows, contrast {:.2} \
-                     ({:.1} x the noise), sharpness {:.2}, width {:.3} m, smooth edges {:.2})",
-                    v.rows, v.contrast, v.snr, v.sharpness, v.width.median, v.smooth
+                     ({:.1} x the noise), sharpness {:.2}, width {:.3} m, smooth edges {:.2}, \
+                     dark outside it {:.2})",
+                    v.rows, v.contrast, v.snr, v.sharpness, v.width.median, v.smooth, v.clutter
                 ),
                 None => println!("line lost (no tape found in the bottom third of the frame)"),
             },

@@ -232,6 +232,13 @@ pub struct PresenceConfig {
     /// "Specks before the tape").
     pub strict_after: usize,
     pub strict: StrictPresence,
+    /// Share of the camera's image dark in the mask outside the region, above which the
+    /// region's edges must clear `strict` too (sharpness and smooth edges; not its
+    /// contrast, which on a dark floor is 0.5-0.8 of tape's on a light one). Where a
+    /// blotchy floor's texture is cut by the threshold, the region is one blob among many as
+    /// dark as it; tape is seldom a fifth of the view away from the rest of the mask
+    /// (docs/vision.md, "A region among many as dark").
+    pub max_clutter: f64,
 }
 
 /// `[vision.presence.strict]`: the thresholds for a region judged after
@@ -276,6 +283,7 @@ impl Default for PresenceConfig {
             max_regions: 8,
             strict_after: 2,
             strict: StrictPresence::default(),
+            max_clutter: 0.2,
         }
     }
 }

@@ -24,8 +24,9 @@ pub enum Rejection {
     SoftEdges,
     Width,
     RaggedEdges,
-    /// Tape-like, but judged after `presence.strict_after` other regions of the frame and
-    /// short of the stricter thresholds (`presence.strict`).
+    /// Tape-like, but short of the stricter thresholds (`presence.strict`) where they
+    /// apply: judged after `presence.strict_after` other regions of the frame, or in a
+    /// frame cluttered with dark blobs (`presence.max_clutter`).
     NotClearly,
 }
 
@@ -49,6 +50,8 @@ pub struct Verdict {
     /// Median over the seen rows of (floor beside - tape), grey levels, on the weaker side,
     /// over the frame's sensor noise ([`Grey::noise`]).
     pub snr: f64,
+    /// Share of the camera's image dark in the mask outside the region ([`clutter`]).
+    pub clutter: f64,
     /// None: tape.
     pub rejected: Option<Rejection>,
 }
@@ -284,6 +287,24 @@ pub fn split_dark(g: &Grey, mask: &mut Mask, trace: &Trace, floor: &mut [u8]) ->
     true
 }
 
+/// The share of the camera's image `content` (columns) that is dark in `mask` outside the
+/// region's `runs`.
+fn clutter(mask: &Mask, runs: &[Span], content: (usize, usize)) -> f64 {
+    let inside: usize = runs.iter().map(|r| (r.right - r.left) as usize + 1).sum();
+    let dark: usize = mask
+        .data
+        .chunks_exact(mask.width)
+        .map(|row| {
+            row[content.0..=content.1]
+                .iter()
+                .map(|&v| v as usize)
+                .sum::<usize>()
+        })
+        .sum();
+    let area = (content.1 + 1 - content.0) * mask.height;
+    dark.saturating_sub(inside) as f64 / area.max(1) as f64
+}
+
 /// Judge the region of `trace` in `mask` (see the module docs).
 pub fn judge(
     g: &Grey,
@@ -339,6 +360,7 @@ pub fn judge(
         border: along_border(&seen, g.content),
         width: fw,
         snr,
+        clutter: clutter(mask, &runs, g.content),
         rejected: None,
     };
     v.rejected = if seen.is_empty() {
@@ -383,6 +405,8 @@ fn rejection(
         Some(Rejection::Width)
     } else if v.smooth < cfg.min_smooth_edges {
         Some(Rejection::RaggedEdges)
+    } else if v.clutter > cfg.max_clutter && !v.crisp(&cfg.strict) {
+        Some(Rejection::NotClearly)
     } else {
         None
     }

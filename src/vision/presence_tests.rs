@@ -372,3 +372,43 @@ fn a_wide_band_away_from_the_sides_is_tape_only_where_it_is_clearly_tape() {
     assert!(v.sharpness < cfg.strict.min_sharpness, "{v:?}");
     assert_eq!(v.rejected, Some(Rejection::Width), "{v:?}");
 }
+
+#[test]
+fn a_region_among_many_as_dark_needs_crisp_edges() {
+    // A band with soft edges (2 px of ramp inside the mask on either side) alone, and among
+    // 8 x 8 px blobs as dark covering a quarter of the view (a blotchy floor cut by the
+    // threshold); then the band with crisp edges among the same blobs.
+    let blobs = |x: usize, y: usize| (x < 36 || x >= 88) && (x / 8 + y / 8) % 2 == 0;
+    let ramp = [40u8, 90, 95];
+    let band = |x: usize, soft: bool| {
+        let d = (60i32 - x as i32).max(x as i32 - 67).max(0) as usize;
+        match (d, soft) {
+            (0, _) => Some(40),
+            (1..=2, true) => Some(ramp[d]),
+            _ => None,
+        }
+    };
+    let frame = |soft: bool, cluttered: bool| {
+        image(|x, y| match band(x, soft) {
+            Some(v) => v,
+            None if cluttered && blobs(x, y) => 40,
+            None => 200,
+        })
+    };
+    let t = |soft: bool| {
+        let (l, r) = if soft { (58.0, 69.0) } else { (60.0, 67.0) };
+        spans(20..72, move |_| (l, r))
+    };
+    let strict = PresenceConfig::default().strict;
+    let alone = verdict(&frame(true, false), 100, &t(true));
+    assert!(alone.is_tape() && !alone.crisp(&strict), "{alone:?}");
+    assert!(alone.clutter < 0.05, "{alone:?}");
+    let among = verdict(&frame(true, true), 100, &t(true));
+    assert!(
+        among.clutter > PresenceConfig::default().max_clutter,
+        "{among:?}"
+    );
+    assert_eq!(among.rejected, Some(Rejection::NotClearly), "{among:?}");
+    let crisp = verdict(&frame(false, true), 100, &t(false));
+    assert!(crisp.is_tape(), "{crisp:?}");
+}
