@@ -53,7 +53,8 @@ fn a_dark_noisy_floor_is_smoothed_its_faint_tape_found_and_its_blobs_not() {
     assert!((-0.35..-0.23).contains(&x4), "{x4}");
     let (bare, smoothed) = through_the_pipeline("blob_on_a_dark_noisy_floor.png", true);
     assert!(smoothed && bare.is_none(), "{bare:?}");
-    // Binarised pixel by pixel (the paper's pipeline), both were wrong.
+    // Binarised pixel by pixel (the paper's pipeline), both were wrong. The blob is one of
+    // many in that mask, and the clutter rule (`presence.max_clutter`) now rejects it too.
     assert!(
         through_the_pipeline("faint_tape_on_a_dark_noisy_floor.png", false)
             .0
@@ -62,8 +63,13 @@ fn a_dark_noisy_floor_is_smoothed_its_faint_tape_found_and_its_blobs_not() {
     assert!(
         through_the_pipeline("blob_on_a_dark_noisy_floor.png", false)
             .0
-            .is_some()
+            .is_none()
     );
+    let mut cfg = crate::config::VisionConfig::default();
+    cfg.denoise.enabled = false;
+    cfg.presence.max_clutter = 1.0;
+    let (p, _) = still("blob_on_a_dark_noisy_floor.png", &cfg);
+    assert!(p.state.is_some(), "{:?}", p.presence);
 }
 
 #[test]
