@@ -288,19 +288,11 @@ pub fn split_dark(g: &Grey, mask: &mut Mask, trace: &Trace, floor: &mut [u8]) ->
 }
 
 /// The share of the camera's image `content` (columns) that is dark in `mask` outside the
-/// region's `runs`.
+/// region's `runs` (the padding beside the content is never dark in the mask).
 fn clutter(mask: &Mask, runs: &[Span], content: (usize, usize)) -> f64 {
     let inside: usize = runs.iter().map(|r| (r.right - r.left) as usize + 1).sum();
-    let dark: usize = mask
-        .data
-        .chunks_exact(mask.width)
-        .map(|row| {
-            row[content.0..=content.1]
-                .iter()
-                .map(|&v| v as usize)
-                .sum::<usize>()
-        })
-        .sum();
+    // u32 lanes: the sum vectorises (a 128 x 72 mask holds at most 9216).
+    let dark = mask.data.iter().map(|&v| u32::from(v)).sum::<u32>() as usize;
     let area = (content.1 + 1 - content.0) * mask.height;
     dark.saturating_sub(inside) as f64 / area.max(1) as f64
 }
