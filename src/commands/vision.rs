@@ -83,30 +83,7 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
         "x1", "y1", "x2", "y2", "x3", "y3", "x4", "y4", "x5", "y5", "e_c", "v_x", "v_w",
     ];
     if args.json {
-        let obj = serde_json::json!({
-            "line_lost": p.state.is_none(),
-            "state": p.state.map(|s| s.0.to_vec()),
-            "x4": p.state.map(|s| s.x4()),
-            "x4_frame": p.state.map(|s| s.x4() * k),
-            "pad_factor": k,
-            "x_label_row_frame": x_label_row,
-            "e_c": p.state.map(|s| s.ec()),
-            "rows": p.rows,
-            "c_line": p.c_line,
-            "c_robot": p.c_robot,
-            "threshold": pipe.mask().threshold,
-            "fork_pixels": pipe.trace().forks.len(),
-            "top_fork_pixels": pipe.top_trace().forks.len(),
-            "presence": p.presence.map(|v| serde_json::json!({
-                "rows": v.rows, "contrast": v.contrast, "sharpness": v.sharpness,
-                "width_m": v.width.median, "smooth": v.smooth, "snr": v.snr,
-                "clutter": v.clutter,
-                "rejected": v.rejected.map(|r| format!("{r:?}")),
-            })),
-            "spans": pipe.trace().spans.iter().map(|s| (s.row, s.left, s.right, s.fitted)).collect::<Vec<_>>(),
-            "top_spans": pipe.top_trace().spans.iter().map(|s| (s.row, s.left, s.right, s.fitted)).collect::<Vec<_>>(),
-        });
-        println!("{obj}");
+        println!("{}", still_json(&p, &pipe, k, x_label_row));
     } else {
         match p.state {
             None => match p.presence.and_then(|v| v.rejected.map(|r| (v, r))) {
@@ -142,4 +119,37 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `vision --json`: what the pipeline perceived in a still frame, with its intermediate
+/// results (`k`: the padding's factor on x; `x_label_row`: x at 3/4 of the height).
+fn still_json(
+    p: &crate::vision::Perception,
+    pipe: &Pipeline,
+    k: f64,
+    x_label_row: Option<f64>,
+) -> serde_json::Value {
+    serde_json::json!({
+        "line_lost": p.state.is_none(),
+        "state": p.state.map(|s| s.0.to_vec()),
+        "x4": p.state.map(|s| s.x4()),
+        "x4_frame": p.state.map(|s| s.x4() * k),
+        "pad_factor": k,
+        "x_label_row_frame": x_label_row,
+        "e_c": p.state.map(|s| s.ec()),
+        "rows": p.rows,
+        "c_line": p.c_line,
+        "c_robot": p.c_robot,
+        "threshold": pipe.mask().threshold,
+        "fork_pixels": pipe.trace().forks.len(),
+        "top_fork_pixels": pipe.top_trace().forks.len(),
+        "presence": p.presence.map(|v| serde_json::json!({
+            "rows": v.rows, "contrast": v.contrast, "sharpness": v.sharpness,
+            "width_m": v.width.median, "smooth": v.smooth, "snr": v.snr,
+            "clutter": v.clutter,
+            "rejected": v.rejected.map(|r| format!("{r:?}")),
+        })),
+        "spans": pipe.trace().spans.iter().map(|s| (s.row, s.left, s.right, s.fitted)).collect::<Vec<_>>(),
+        "top_spans": pipe.top_trace().spans.iter().map(|s| (s.row, s.left, s.right, s.fitted)).collect::<Vec<_>>(),
+    })
 }

@@ -14,6 +14,7 @@
 
 mod below;
 pub mod binarize;
+pub mod flatten;
 pub mod fork;
 #[cfg(test)]
 mod heading_tests;
