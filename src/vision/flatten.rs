@@ -106,24 +106,30 @@ fn block_backgrounds(
     bg
 }
 
-/// The backgrounds of the blocks around `(bx, by)` (itself included when `centre`), in the
-/// 3 x 3 neighbourhood the grid has there.
-fn neighbourhood(
+/// Call `f(i, level, around)` for each block `i` of the `(bw, bh)` grid `bg` (row-major): its
+/// background `level` and the backgrounds of the blocks around it (itself included when
+/// `centre`), in the 3 x 3 neighbourhood the grid has there, for `f` to reorder.
+fn each_neighbourhood(
     bg: &[f32],
     (bw, bh): (usize, usize),
-    (bx, by): (usize, usize),
     centre: bool,
-) -> ([f32; 9], usize) {
-    let (mut out, mut n) = ([0f32; 9], 0);
-    for ny in by.saturating_sub(1)..(by + 2).min(bh) {
-        for nx in bx.saturating_sub(1)..(bx + 2).min(bw) {
-            if centre || (nx, ny) != (bx, by) {
-                out[n] = bg[ny * bw + nx];
-                n += 1;
+    mut f: impl FnMut(usize, f32, &mut [f32]),
+) {
+    for by in 0..bh {
+        for bx in 0..bw {
+            let (mut around, mut n) = ([0f32; 9], 0);
+            for ny in by.saturating_sub(1)..(by + 2).min(bh) {
+                for nx in bx.saturating_sub(1)..(bx + 2).min(bw) {
+                    if centre || (nx, ny) != (bx, by) {
+                        around[n] = bg[ny * bw + nx];
+                        n += 1;
+                    }
+                }
             }
+            let i = by * bw + bx;
+            f(i, bg[i], &mut around[..n]);
         }
     }
-    (out, n)
 }
 
 /// A glare spot (a lamp's reflection) is far brighter than the floor around it, and the
@@ -134,26 +140,19 @@ fn neighbourhood(
 /// neighbours takes that median (the glare then reads above 255, which is floor).
 fn cap_glare(bg: &mut [f32], blocks: (usize, usize)) {
     let prev = bg.to_vec();
-    for by in 0..blocks.1 {
-        for bx in 0..blocks.0 {
-            let (i, (mut levels, n)) = (
-                by * blocks.0 + bx,
-                neighbourhood(&prev, blocks, (bx, by), false),
-            );
-            let around = &mut levels[..n];
-            // No brighter than GLARE_RATIO times the darkest neighbour (infinite where there
-            // is none): not above the median's.
-            let darkest = around.iter().fold(f32::INFINITY, |m, &v| m.min(v));
-            if prev[i] <= GLARE_RATIO * darkest {
-                continue;
-            }
-            around.sort_by(f32::total_cmp);
-            let median = around[around.len() / 2];
-            if prev[i] > GLARE_RATIO * median {
-                bg[i] = median;
-            }
+    each_neighbourhood(&prev, blocks, false, |i, level, around| {
+        // No brighter than GLARE_RATIO times the darkest neighbour (infinite where there is
+        // none): not above the median's.
+        let darkest = around.iter().fold(f32::INFINITY, |m, &v| m.min(v));
+        if level <= GLARE_RATIO * darkest {
+            return;
         }
-    }
+        around.sort_by(f32::total_cmp);
+        let median = around[around.len() / 2];
+        if level > GLARE_RATIO * median {
+            bg[i] = median;
+        }
+    });
 }
 
 /// A block inside a band of tape wider than the block has tape as its top-10 % level, and
@@ -165,25 +164,18 @@ fn cap_glare(bg: &mut [f32], blocks: (usize, usize)) {
 fn fill_bands(bg: &mut [f32], blocks: (usize, usize), ratio: f32) {
     for _ in 0..3 {
         let prev = bg.to_vec();
-        for by in 0..blocks.1 {
-            for bx in 0..blocks.0 {
-                let (i, (mut levels, n)) = (
-                    by * blocks.0 + bx,
-                    neighbourhood(&prev, blocks, (bx, by), true),
-                );
-                let around = &mut levels[..n];
-                // Not darker than `ratio` of the brightest: not of any lower rank either.
-                let brightest = around.iter().fold(0f32, |m, &v| m.max(v));
-                if prev[i] >= ratio * brightest {
-                    continue;
-                }
-                around.sort_by(|a, b| b.total_cmp(a));
-                let floor = around[FLOOR_RANK.min(around.len()) - 1];
-                if prev[i] < ratio * floor {
-                    bg[i] = floor;
-                }
+        each_neighbourhood(&prev, blocks, true, |i, level, around| {
+            // Not darker than `ratio` of the brightest: not of any lower rank either.
+            let brightest = around.iter().fold(0f32, |m, &v| m.max(v));
+            if level >= ratio * brightest {
+                return;
             }
-        }
+            around.sort_by(|a, b| b.total_cmp(a));
+            let floor = around[FLOOR_RANK.min(around.len()) - 1];
+            if level < ratio * floor {
+                bg[i] = floor;
+            }
+        });
     }
 }
 
