@@ -88,10 +88,17 @@ pub fn run(cfg: &Config, args: &VisionArgs) -> Result<()> {
         match p.state {
             None => match p.presence.and_then(|v| v.rejected.map(|r| (v, r))) {
                 Some((v, r)) => println!(
-                    "line lost: the traced region is not tape ({r:?}: {} rows, contrast {:.2} \
-                     ({:.1} x the noise), sharpness {:.2}, width {:.3} m, smooth edges {:.2}, \
-                     dark outside it {:.2})",
-                    v.rows, v.contrast, v.snr, v.sharpness, v.width.median, v.smooth, v.clutter
+                    "line lost: the traced region is not tape ({r:?}: {} rows, {} seen, contrast \
+                     {:.2} ({:.1} x the noise), sharpness {:.2}, width {:.3} m, smooth edges \
+                     {:.2}, dark outside it {:.2})",
+                    v.rows,
+                    v.seen_rows,
+                    v.contrast,
+                    v.snr,
+                    v.sharpness,
+                    v.width.median,
+                    v.smooth,
+                    v.clutter
                 ),
                 None => println!("line lost (no tape found in the bottom third of the frame)"),
             },
@@ -144,9 +151,9 @@ fn still_json(
         "fork_pixels": pipe.trace().forks.len(),
         "top_fork_pixels": pipe.top_trace().forks.len(),
         "presence": p.presence.map(|v| serde_json::json!({
-            "rows": v.rows, "contrast": v.contrast, "sharpness": v.sharpness,
+            "rows": v.rows, "seen_rows": v.seen_rows, "contrast": v.contrast, "sharpness": v.sharpness,
             "width_m": v.width.median, "smooth": v.smooth, "snr": v.snr,
-            "clutter": v.clutter,
+            "clutter": v.clutter, "evidence": v.evidence(),
             "rejected": v.rejected.map(|r| format!("{r:?}")),
         })),
         "spans": pipe.trace().spans.iter().map(|s| (s.row, s.left, s.right, s.fitted)).collect::<Vec<_>>(),

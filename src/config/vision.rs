@@ -239,6 +239,20 @@ pub struct PresenceConfig {
     /// dark as it; tape is seldom a fifth of the view away from the rest of the mask
     /// (docs/vision.md, "A region among many as dark").
     pub max_clutter: f64,
+    /// A region away from the frame's sides seen (not bridged) over at least this fraction
+    /// of the image height, with edges that clear `strict` (sharpness and smooth edges),
+    /// need only reach `min_contrast_long`: thin tape on a dark floor under blur keeps a
+    /// crisp, straight edge down the whole frame but measures a contrast of 0.3-0.45; a
+    /// bare floor's blob of that contrast is short or ragged (docs/vision.md, "Long, crisp
+    /// regions of low contrast").
+    pub long_rows: f64,
+    pub min_contrast_long: f64,
+    /// On a frame smoothed against its noise (`vision.denoise`): the region's contrast over
+    /// the noise (`min_snr`'s measure) times the square root of its rows seen, at least. A
+    /// few rows of the smoothed grain bridged into a longer region are as faint as one; a
+    /// longer region of the same contrast is more evidence (docs/vision.md, "Few rows of
+    /// grain, bridged").
+    pub min_evidence_smoothed: f64,
 }
 
 /// `[vision.presence.strict]`: the thresholds for a region judged after
@@ -284,6 +298,9 @@ impl Default for PresenceConfig {
             strict_after: 2,
             strict: StrictPresence::default(),
             max_clutter: 0.2,
+            long_rows: 0.5,
+            min_contrast_long: 0.35,
+            min_evidence_smoothed: 8.0,
         }
     }
 }

@@ -35,6 +35,8 @@ pub enum Rejection {
 pub struct Verdict {
     /// Rows of the region (seen and bridged).
     pub rows: usize,
+    /// Rows of the region seen in the mask (not bridged).
+    pub seen_rows: usize,
     /// Median over the seen rows of 1 - tape / floor beside it, on its weaker side.
     pub contrast: f64,
     /// Median sharpness of the inner edges (1: a step, low: a ramp).
@@ -65,6 +67,12 @@ impl Verdict {
     /// contrast need only clear the plain one: tape on a dark floor is 0.5-0.8 of it).
     pub fn crisp(&self, t: &StrictPresence) -> bool {
         self.sharpness >= t.min_sharpness && self.smooth >= t.min_smooth_edges
+    }
+
+    /// Its contrast over the noise times the square root of its rows seen: the evidence
+    /// of a faint region grows with its length (`presence.min_evidence_smoothed`).
+    pub fn evidence(&self) -> f64 {
+        self.snr * (self.seen_rows as f64).sqrt()
     }
 
     /// Whether its measures clear the stricter thresholds `t`.
@@ -346,6 +354,7 @@ pub fn judge(
     let smooth = smoothness(&traced, g.width, cfg.edge_tolerance * scale).min(continuity(&seen));
     let mut v = Verdict {
         rows: trace.spans.len(),
+        seen_rows: traced.len(),
         contrast,
         sharpness,
         smooth,
@@ -371,12 +380,17 @@ fn rejection(
     smoothed: bool,
     cfg: &PresenceConfig,
 ) -> Option<Rejection> {
+    let rows_of = |f: f64| (f * height as f64).ceil() as usize;
     let (min_contrast, min_sharpness) = if v.border {
         (cfg.min_contrast_at_border, cfg.min_sharpness_at_border)
+    } else if v.seen_rows >= rows_of(cfg.long_rows) && v.crisp(&cfg.strict) {
+        (
+            cfg.min_contrast.min(cfg.min_contrast_long),
+            cfg.min_sharpness,
+        )
     } else {
         (cfg.min_contrast, cfg.min_sharpness)
     };
-    let rows_of = |f: f64| (f * height as f64).ceil() as usize;
     let min_snr = if v.rows < rows_of(cfg.short_rows) {
         cfg.min_snr.max(cfg.min_snr_short)
     } else {
@@ -389,7 +403,10 @@ fn rejection(
     };
     if v.rows < rows_of(min_rows).max(2) {
         Some(Rejection::TooShort)
-    } else if !(v.contrast >= min_contrast) || v.snr < min_snr {
+    } else if !(v.contrast >= min_contrast)
+        || v.snr < min_snr
+        || (smoothed && v.evidence() < cfg.min_evidence_smoothed)
+    {
         Some(Rejection::LowContrast)
     } else if v.sharpness < min_sharpness {
         Some(Rejection::SoftEdges)

@@ -1,7 +1,8 @@
 //! Unit tests of the line-presence check ([`super::presence`]) on frames of
 //! `tests/data/presence/` (realism frames the pipeline once read wrong, run through the whole
 //! pipeline): a 4:3 frame's padding, a dark noisy floor, a blurred band along a side, specks
-//! before the tape, a dark region along a padded frame's side, the darker part of a shadow.
+//! before the tape, a dark region along a padded frame's side, the darker part of a shadow,
+//! thin tape down a blurred dark frame, a few rows of grain bridged upward.
 use super::presence::*;
 use super::presence_tests::calibration;
 use crate::config::PresenceConfig;
@@ -177,5 +178,47 @@ fn the_darker_part_of_a_shadow_under_a_vignette_is_not_tape() {
     assert!(
         matches!(v.rejected, Some(Rejection::SoftEdges | Rejection::TooShort)),
         "{v:?}"
+    );
+}
+
+#[test]
+fn thin_tape_down_a_blurred_dark_frame_is_found_despite_its_low_contrast() {
+    // A mixed realism frame (shadow, dark floor, lens blur, 160x120 camera; training paths):
+    // the tape is seen down all 72 rows with crisp edges, its contrast 0.42 under blur.
+    let mut cfg = crate::config::VisionConfig::default();
+    let (p, _) = still("thin_tape_on_a_blurred_dark_floor.png", &cfg);
+    let x4 = p.state.expect("the tape is found").x4();
+    assert!((0.05..0.2).contains(&x4), "{x4}");
+    let v = p.presence.unwrap();
+    assert!(
+        v.contrast < cfg.presence.min_contrast && v.seen_rows == 72,
+        "{v:?}"
+    );
+    cfg.presence.min_contrast_long = cfg.presence.min_contrast;
+    assert!(
+        still("thin_tape_on_a_blurred_dark_floor.png", &cfg)
+            .0
+            .state
+            .is_none()
+    );
+}
+
+#[test]
+fn a_few_rows_of_a_smoothed_floors_grain_bridged_upward_are_not_a_line() {
+    // A bare dark_textured_floor frame (training paths): two rows of the smoothed grain,
+    // bridged to ten, were read as a line at x4 -0.89.
+    let mut cfg = crate::config::VisionConfig::default();
+    let (p, pipe) = still("grain_bridged_on_a_dark_noisy_floor.png", &cfg);
+    assert!(
+        pipe.noise().smoothed && p.state.is_none(),
+        "{:?}",
+        p.presence
+    );
+    cfg.presence.min_evidence_smoothed = 0.0;
+    assert!(
+        still("grain_bridged_on_a_dark_noisy_floor.png", &cfg)
+            .0
+            .state
+            .is_some()
     );
 }

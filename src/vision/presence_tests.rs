@@ -1,7 +1,8 @@
 //! Unit tests of the line-presence check ([`super::presence`]) on generated cases: tape,
 //! tape at the frame edge, a faint region, a shadow-edge band, a vignette ramp, ragged edges,
 //! a half-frame dark region, a one-row stub, tape inside a shadow, a band along a side,
-//! noise, a few faint rows, a region across the whole view, a wide band away from the sides
+//! noise, a few faint rows, a region across the whole view, a wide band away from the sides,
+//! a region among blobs as dark, a long crisp band of low contrast, faint rows bridged
 //! (realism frames through the whole pipeline: `presence_frame_tests`).
 use super::binarize::Mask;
 use super::noise::Noise;
@@ -411,4 +412,73 @@ fn a_region_among_many_as_dark_needs_crisp_edges() {
     assert_eq!(among.rejected, Some(Rejection::NotClearly), "{among:?}");
     let crisp = verdict(&frame(false, true), 100, &t(false));
     assert!(crisp.is_tape(), "{crisp:?}");
+}
+
+#[test]
+fn a_long_crisp_band_of_low_contrast_is_tape_and_a_short_or_soft_one_is_not() {
+    // Contrast 0.4 (120 against a floor of 200): under `min_contrast`. Seen down the whole
+    // frame with step edges it is thin tape on a dark floor under blur; over 22 rows, or
+    // with 2 px of ramp inside either edge, it is not clearly tape.
+    let band = |soft: bool| {
+        image(move |x, _| match x {
+            60..=67 => 120,
+            58..=59 | 68..=69 if soft => 150,
+            _ => 200,
+        })
+    };
+    let long = verdict(&band(false), 170, &spans(0..72, |_| (60.0, 67.0)));
+    assert!(
+        long.is_tape() && (0.35..0.45).contains(&long.contrast),
+        "{long:?}"
+    );
+    let short = verdict(&band(false), 170, &spans(50..72, |_| (60.0, 67.0)));
+    assert_eq!(short.rejected, Some(Rejection::LowContrast), "{short:?}");
+    let soft = verdict(&band(true), 170, &spans(0..72, |_| (58.0, 69.0)));
+    assert!(
+        soft.sharpness < PresenceConfig::default().strict.min_sharpness,
+        "{soft:?}"
+    );
+    assert_eq!(soft.rejected, Some(Rejection::LowContrast), "{soft:?}");
+}
+
+#[test]
+fn on_a_smoothed_frame_a_few_faint_rows_bridged_upward_are_not_tape() {
+    // A band 100 levels deep against noise of std 30 (3.3 sigma): 4 rows seen at the bottom
+    // and 30 bridged above them (a blob of the smoothed grain), then seen over 34 rows.
+    let judge_seen = |seen: usize, smoothed: bool| {
+        let data = image(|x, y| {
+            if (60..64).contains(&x) && y >= 72 - seen {
+                100
+            } else {
+                200
+            }
+        });
+        let (mask, g) = mask_and_grey(&data, 150);
+        let noise = Noise {
+            level: 30.0,
+            smoothed,
+        };
+        let mut t = spans(38..72, |_| (60.0, 63.0));
+        for s in t.spans.iter_mut().filter(|s| s.row < 72 - seen) {
+            s.fitted = true;
+        }
+        judge(
+            &Grey { noise, ..g },
+            &mask,
+            &t,
+            &calibration(),
+            &PresenceConfig::default(),
+        )
+    };
+    let bridged = judge_seen(4, true);
+    assert_eq!((bridged.rows, bridged.seen_rows), (34, 4), "{bridged:?}");
+    assert!(bridged.evidence() < 8.0, "{bridged:?}");
+    assert_eq!(
+        bridged.rejected,
+        Some(Rejection::LowContrast),
+        "{bridged:?}"
+    );
+    assert!(judge_seen(4, false).is_tape());
+    let seen = judge_seen(34, true);
+    assert!(seen.is_tape(), "{seen:?}");
 }
