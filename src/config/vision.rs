@@ -180,6 +180,12 @@ pub struct PresenceConfig {
     /// glare spot on a dark floor").
     pub min_contrast_at_border: f64,
     pub min_sharpness_at_border: f64,
+    /// Further (contrast, sharpness) pairs that suffice along a side instead: tape cut by
+    /// the side under a close-up camera's blur keeps a contrast of 0.9 with sharpness
+    /// 0.57-0.68, and on a dark floor a crisp edge (0.95 and more) with contrast 0.55-0.65;
+    /// the bands of a vignette or edge darkening measured contrast 0.46-0.84 with sharpness
+    /// 0.54-0.81 (docs/vision.md, "Tape cut by a side: contrast for sharpness").
+    pub border_trades: Vec<[f64; 2]>,
     /// Median width of the region across its floor heading, m: [min, max] (tape is 19-60 mm;
     /// the band allows for blur, binarisation and a roughly calibrated camera). Along a
     /// frame side, which cuts tape, only the upper bound.
@@ -284,6 +290,7 @@ impl Default for PresenceConfig {
             min_sharpness: 0.45,
             min_contrast_at_border: 0.7,
             min_sharpness_at_border: 0.7,
+            border_trades: vec![[0.8, 0.6], [0.6, 0.95]],
             width: [0.006, 0.2],
             max_width_clear: 0.3,
             max_far_width_at_border: 0.07,

@@ -372,6 +372,17 @@ pub fn judge(
     v
 }
 
+/// The contrast and sharpness a region along a side must reach: the first of
+/// `min_contrast_at_border` / `min_sharpness_at_border` and the `border_trades` that its
+/// measures `v` clear (the first where they clear none).
+fn border_thresholds(v: &Verdict, cfg: &PresenceConfig) -> (f64, f64) {
+    let first = (cfg.min_contrast_at_border, cfg.min_sharpness_at_border);
+    std::iter::once(first)
+        .chain(cfg.border_trades.iter().map(|t| (t[0], t[1])))
+        .find(|&(c, s)| v.contrast >= c && v.sharpness >= s)
+        .unwrap_or(first)
+}
+
 /// The first threshold of `cfg` that the measures `v` of a region in an image `height` rows
 /// tall (`smoothed` against noise) fall short of, in the order the module docs give them.
 fn rejection(
@@ -382,7 +393,7 @@ fn rejection(
 ) -> Option<Rejection> {
     let rows_of = |f: f64| (f * height as f64).ceil() as usize;
     let (min_contrast, min_sharpness) = if v.border {
-        (cfg.min_contrast_at_border, cfg.min_sharpness_at_border)
+        border_thresholds(v, cfg)
     } else if v.seen_rows >= rows_of(cfg.long_rows) && v.crisp(&cfg.strict) {
         (
             cfg.min_contrast.min(cfg.min_contrast_long),

@@ -482,3 +482,56 @@ fn on_a_smoothed_frame_a_few_faint_rows_bridged_upward_are_not_tape() {
     let seen = judge_seen(34, true);
     assert!(seen.is_tape(), "{seen:?}");
 }
+
+#[test]
+fn tape_cut_by_a_side_trades_contrast_for_sharpness() {
+    // Tape leaving the frame by its left side (the part in view narrows as it goes), its
+    // inner edge pixel at `edge`: under a close-up camera's blur (contrast 0.9, sharpness
+    // 0.6-0.7), a band as soft but fainter (contrast 0.75), and crisp tape on a dark floor
+    // (contrast 0.62, a step).
+    let cut = |y: usize| 4 + y / 6;
+    let judge_cut = |tape: u8, edge: u8, cfg: &PresenceConfig| {
+        // The run ends at cut(y); one pixel inside its edge the grey is `edge`.
+        let data = image(|x, y| match x {
+            x if x + 1 < cut(y) => tape,
+            x if x + 1 == cut(y) => edge,
+            x if x == cut(y) => edge.saturating_add(10),
+            _ => 200,
+        });
+        let (mask, g) = mask_and_grey(&data, 190);
+        judge(
+            &g,
+            &mask,
+            &spans(20..72, |y| (0.0, cut(y) as f64)),
+            &calibration(),
+            cfg,
+        )
+    };
+    let cfg = PresenceConfig::default();
+    let none = PresenceConfig {
+        border_trades: Vec::new(),
+        ..PresenceConfig::default()
+    };
+    let blurred = judge_cut(20, 65, &cfg);
+    assert!(blurred.border && blurred.contrast > 0.85, "{blurred:?}");
+    assert!((0.6..0.7).contains(&blurred.sharpness), "{blurred:?}");
+    assert!(blurred.is_tape(), "{blurred:?}");
+    assert_eq!(
+        judge_cut(20, 65, &none).rejected,
+        Some(Rejection::SoftEdges)
+    );
+    let faint = judge_cut(50, 88, &cfg);
+    assert!((0.7..0.8).contains(&faint.contrast), "{faint:?}");
+    assert!((0.6..0.7).contains(&faint.sharpness), "{faint:?}");
+    assert_eq!(faint.rejected, Some(Rejection::SoftEdges), "{faint:?}");
+    let crisp = judge_cut(76, 76, &cfg);
+    assert!(
+        (0.6..0.7).contains(&crisp.contrast) && crisp.sharpness > 0.95,
+        "{crisp:?}"
+    );
+    assert!(crisp.is_tape(), "{crisp:?}");
+    assert_eq!(
+        judge_cut(76, 76, &none).rejected,
+        Some(Rejection::LowContrast)
+    );
+}
