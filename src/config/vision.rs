@@ -24,6 +24,12 @@ pub struct VisionConfig {
     pub threshold_cap: u8,
     /// Minimum contrast between Otsu's two class means for a frame to contain tape, grey levels.
     pub min_contrast: f64,
+    /// Below `min_contrast`, down to this: the frame is cut all the same, but a region of it
+    /// must be seen over `presence.min_rows_faint` of the height. Thin tape on a dark,
+    /// blotchy floor is a few per cent of the pixels, and Otsu splits the blotches 30-50
+    /// levels apart; a vignette's corner in such a frame gave short pieces (docs/vision.md,
+    /// "Faint frames: cut, but only a long region").
+    pub min_contrast_faint: f64,
     /// Lower fork threshold tau1 (paper section 4.1: 41), in the window-sum scale below.
     pub tau1: u32,
     /// Upper fork threshold tau2 (paper section 4.1: 82).
@@ -129,6 +135,7 @@ impl Default for VisionConfig {
             threshold: 100,
             threshold_cap: 180,
             min_contrast: 50.0,
+            min_contrast_faint: 30.0,
             tau1: 41,
             tau2: 82,
             floor_value: 8,
@@ -259,6 +266,9 @@ pub struct PresenceConfig {
     /// longer region of the same contrast is more evidence (docs/vision.md, "Few rows of
     /// grain, bridged").
     pub min_evidence_smoothed: f64,
+    /// Rows a region of a faint frame (`vision.min_contrast_faint`) must be seen over, as a
+    /// fraction of the image height.
+    pub min_rows_faint: f64,
 }
 
 /// `[vision.presence.strict]`: the thresholds for a region judged after
@@ -308,6 +318,7 @@ impl Default for PresenceConfig {
             long_rows: 0.5,
             min_contrast_long: 0.35,
             min_evidence_smoothed: 8.0,
+            min_rows_faint: 0.33,
         }
     }
 }

@@ -4,7 +4,9 @@
 //! ([`super::flatten`]: divided by a background estimate, the floor then about 230), which
 //! removes lighting gradients and brightness changes; Otsu's threshold on the flattened image,
 //! capped at `threshold_cap`, then splits tape from floor. A frame whose Otsu classes differ
-//! by less than `min_contrast` levels holds no tape: all floor. A frame smoothed against its
+//! by less than `min_contrast_faint` levels holds no tape: all floor; by less than
+//! `min_contrast`, it is cut but flagged faint ([`Mask::faint`]: only a long region of it is
+//! tape, [`super::presence`]). A frame smoothed against its
 //! noise is cut below the floor's spread instead ([`below_the_floor`], or Otsu's threshold
 //! where tape covers much of the frame: [`wide_dark_class`]). The fixed method thresholds the
 //! raw grey at `threshold`. Output mask: 1 = tape (darker than the threshold), 0 = floor.
@@ -21,6 +23,10 @@ pub struct Mask {
     pub data: Vec<u8>,
     /// Threshold used, grey level (pixels below are tape); None when the frame had no contrast.
     pub threshold: Option<u8>,
+    /// Otsu's classes were closer than `vision.min_contrast` (but at least
+    /// `vision.min_contrast_faint` apart): a region of this mask must be seen over
+    /// `presence.min_rows_faint` of the height.
+    pub faint: bool,
 }
 
 impl Mask {
@@ -139,6 +145,7 @@ pub fn binarize(
     mask.width = width;
     mask.height = height;
     mask.data.clear();
+    mask.faint = false;
     let threshold = match cfg.threshold_method {
         ThresholdMethod::Fixed => Some(cfg.threshold),
         ThresholdMethod::Otsu if smoothed => {
@@ -148,7 +155,9 @@ pub fn binarize(
             Some(t.min(cfg.threshold_cap))
         }
         ThresholdMethod::Otsu => otsu(&histogram(grey)).and_then(|(t, m0, m1)| {
-            (m1 - m0 >= cfg.min_contrast).then_some(t.min(cfg.threshold_cap))
+            mask.faint = m1 - m0 < cfg.min_contrast;
+            (m1 - m0 >= cfg.min_contrast_faint.min(cfg.min_contrast))
+                .then_some(t.min(cfg.threshold_cap))
         }),
     };
     mask.threshold = threshold;
@@ -316,5 +325,44 @@ mod tests {
                 assert_eq!(v == 1, i % 8 == 3, "scale {scale} px {i}");
             }
         }
+    }
+
+    #[test]
+    fn a_faint_frame_is_cut_and_flagged_and_a_bare_floor_is_not_cut() {
+        // A floor of 2 px cells of 200 and 165 (fine texture) with a 3 px band of 140: Otsu
+        // splits the texture, its classes 30-50 levels apart once flattened, and only the
+        // band is under the cap. Then the band at 60 on an even floor, and that floor bare.
+        let (w, h) = (128, 72);
+        let frame = |band: u8, dark_cell: u8| -> Vec<u8> {
+            (0..w * h)
+                .map(|i| match (i % w, i / w) {
+                    (x, _) if (60..63).contains(&x) => band,
+                    (x, y) if (x / 2 + y / 2) % 2 == 0 => 200,
+                    _ => dark_cell,
+                })
+                .collect()
+        };
+        let cut = |band: u8, dark_cell: u8| {
+            let mut m = Mask::default();
+            let cfg = VisionConfig::default();
+            binarize(&mut frame(band, dark_cell), (w, h), &cfg, false, &mut m);
+            m
+        };
+        let faint = cut(140, 165);
+        assert!(
+            faint.faint && faint.threshold.is_some(),
+            "{:?}",
+            faint.threshold
+        );
+        let col = |x: usize| (0..h).map(|y| faint.at(x, y) as usize).sum::<usize>();
+        assert!(
+            col(61) == h && col(20) + col(21) == 0,
+            "{:?}",
+            faint.threshold
+        );
+        let clear = cut(60, 200);
+        assert!(!clear.faint && clear.threshold.is_some());
+        let bare = cut(200, 200);
+        assert!(bare.threshold.is_none() && bare.data.iter().all(|&v| v == 0));
     }
 }

@@ -78,6 +78,7 @@ mod tests {
                 .flat_map(|r| r.bytes().map(|b| (b == b'#') as u8))
                 .collect(),
             threshold: Some(100),
+            faint: false,
         }
     }
 
@@ -123,6 +124,7 @@ mod tests {
                 height: h,
                 data,
                 threshold: Some(100),
+                faint: false,
             };
             for y in -3..h as isize + 3 {
                 for x in -3..w as isize + 3 {

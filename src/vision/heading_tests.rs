@@ -14,6 +14,7 @@ pub(super) fn test_mask(w: usize, h: usize, data: Vec<u8>) -> Mask {
         height: h,
         data,
         threshold: Some(100),
+        faint: false,
     }
 }
 

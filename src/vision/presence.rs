@@ -98,6 +98,9 @@ pub struct Grey<'a> {
     /// regions judged after it may be pieces of its darker class, and their floor is looked
     /// for close beside them ([`SPLIT_REACH`]).
     pub split: bool,
+    /// The mask was cut from a faint frame ([`Mask::faint`]): a region must be seen over
+    /// `presence.min_rows_faint` of the height.
+    pub faint: bool,
 }
 
 /// The floor beside a run on one side: the brightest mean of `k` pixels starting 2 to
@@ -367,7 +370,7 @@ pub fn judge(
     v.rejected = if seen.is_empty() {
         Some(Rejection::TooShort)
     } else {
-        rejection(&v, g.height, g.noise.smoothed, cfg)
+        rejection(&v, g, cfg)
     };
     v
 }
@@ -383,14 +386,11 @@ fn border_thresholds(v: &Verdict, cfg: &PresenceConfig) -> (f64, f64) {
         .unwrap_or(first)
 }
 
-/// The first threshold of `cfg` that the measures `v` of a region in an image `height` rows
-/// tall (`smoothed` against noise) fall short of, in the order the module docs give them.
-fn rejection(
-    v: &Verdict,
-    height: usize,
-    smoothed: bool,
-    cfg: &PresenceConfig,
-) -> Option<Rejection> {
+/// The first threshold of `cfg` that the measures `v` of a region of the image `g` (its
+/// height, whether it was smoothed against noise or cut from a faint frame) fall short of,
+/// in the order the module docs give them.
+fn rejection(v: &Verdict, g: &Grey, cfg: &PresenceConfig) -> Option<Rejection> {
+    let (height, smoothed) = (g.height, g.noise.smoothed);
     let rows_of = |f: f64| (f * height as f64).ceil() as usize;
     let (min_contrast, min_sharpness) = if v.border {
         border_thresholds(v, cfg)
@@ -412,7 +412,7 @@ fn rejection(
     } else {
         cfg.min_rows
     };
-    if v.rows < rows_of(min_rows).max(2) {
+    if v.rows < rows_of(min_rows).max(2) || (g.faint && v.seen_rows < rows_of(cfg.min_rows_faint)) {
         Some(Rejection::TooShort)
     } else if !(v.contrast >= min_contrast)
         || v.snr < min_snr

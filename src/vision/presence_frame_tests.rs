@@ -2,7 +2,7 @@
 //! `tests/data/presence/` (realism frames the pipeline once read wrong, run through the whole
 //! pipeline): a 4:3 frame's padding, a dark noisy floor, a blurred band along a side, specks
 //! before the tape, a dark region along a padded frame's side, the darker part of a shadow,
-//! thin tape down a blurred dark frame, a few rows of grain bridged upward.
+//! thin tape down a blurred dark frame, a few rows of grain bridged upward, a faint frame.
 use super::presence::*;
 use super::presence_tests::calibration;
 use crate::config::PresenceConfig;
@@ -220,5 +220,41 @@ fn a_few_rows_of_a_smoothed_floors_grain_bridged_upward_are_not_a_line() {
             .0
             .state
             .is_some()
+    );
+}
+
+#[test]
+fn a_faint_frame_is_cut_and_only_a_long_region_of_it_is_a_line() {
+    // A mixed realism frame (dark floor, edge darkening, vignette, noise, 160x120 camera;
+    // training paths) whose Otsu classes lie under `vision.min_contrast` apart: the mask was
+    // empty. Cut as a faint frame, the tape is found down the whole frame.
+    let mut cfg = crate::config::VisionConfig::default();
+    let (p, pipe) = still("thin_tape_in_a_faint_frame.png", &cfg);
+    assert!(pipe.mask().faint, "{:?}", pipe.mask().threshold);
+    let x4 = p.state.expect("the tape is found").x4();
+    assert!((-0.25..-0.1).contains(&x4), "{x4}");
+    // A vignette's bare floor, as faint: the piece of its dark corner traced is 8 rows.
+    let (p, pipe) = still("vignette_corner_in_a_faint_frame.png", &cfg);
+    assert!(pipe.mask().faint && p.state.is_none(), "{:?}", p.presence);
+    cfg.presence.min_rows_faint = 0.0;
+    assert!(
+        still("vignette_corner_in_a_faint_frame.png", &cfg)
+            .0
+            .state
+            .is_some()
+    );
+    // Not cut at all below `min_contrast`, as before: both lost.
+    cfg.min_contrast_faint = cfg.min_contrast;
+    assert!(
+        still("thin_tape_in_a_faint_frame.png", &cfg)
+            .0
+            .state
+            .is_none()
+    );
+    assert!(
+        still("vignette_corner_in_a_faint_frame.png", &cfg)
+            .0
+            .state
+            .is_none()
     );
 }

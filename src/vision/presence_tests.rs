@@ -78,9 +78,11 @@ fn a_band_darker_than_the_floor_on_one_side_only_is_a_shadow_edge() {
             .map(|i| u8::from((60..66).contains(&(i % 128))))
             .collect(),
         threshold: Some(120),
+        faint: false,
     };
     let g = Grey {
         split: false,
+        faint: false,
         data: &data,
         width: 128,
         height: 72,
@@ -141,9 +143,11 @@ fn mask_and_grey(data: &[u8], cut: u8) -> (Mask, Grey<'_>) {
         height: 72,
         data: data.iter().map(|&g| u8::from(g < cut)).collect(),
         threshold: Some(cut),
+        faint: false,
     };
     let g = Grey {
         split: false,
+        faint: false,
         data,
         width: 128,
         height: 72,
@@ -274,6 +278,7 @@ fn judge_band(level: f64, smoothed: bool, rows: std::ops::Range<usize>) -> Verdi
     let noise = Noise { level, smoothed };
     let g = Grey {
         split: false,
+        faint: false,
         noise,
         ..g
     };

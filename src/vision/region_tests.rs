@@ -16,6 +16,7 @@ fn mask_from(w: usize, h: usize, f: impl Fn(usize, usize) -> bool) -> Mask {
             .map(|(x, y)| f(x, y) as u8)
             .collect(),
         threshold: Some(100),
+        faint: false,
     }
 }
 

@@ -143,6 +143,7 @@ mod tests {
             height: 1,
             data: vec![1, 1, 0, 0, 1, 0, 1, 1],
             threshold: Some(100),
+            faint: false,
         };
         let mut out = Vec::new();
         runs(&m, 0, &mut out);
@@ -166,6 +167,7 @@ mod tests {
                     })
                     .collect(),
                 threshold: Some(100),
+                faint: false,
             };
             let mut rs = bottom.to_vec();
             join_fragments(&m, 1, &mut rs);
@@ -210,6 +212,7 @@ mod tests {
                 height: 1,
                 data,
                 threshold: Some(100),
+                faint: false,
             };
             runs(&m, 0, &mut out);
             assert_eq!(out, expected);
