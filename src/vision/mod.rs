@@ -25,6 +25,8 @@ pub mod presence;
 #[cfg(test)]
 mod presence_frame_tests;
 #[cfg(test)]
+mod presence_noise_tests;
+#[cfg(test)]
 mod presence_tests;
 mod previous;
 pub mod region;
@@ -33,6 +35,7 @@ mod state;
 mod tape_edges;
 mod tape_width;
 pub mod topview;
+pub mod verdict;
 
 use crate::camera::Calibration;
 use crate::config::VisionConfig;
@@ -230,7 +233,16 @@ impl Pipeline {
     /// look for their floor close beside them. Returns the verdict on the region finally
     /// traced.
     fn check_presence(&mut self) -> Option<presence::Verdict> {
-        let cfg = self.cfg.presence.clone();
+        // Taken out of the config while the regions are judged, not cloned (it holds a Vec:
+        // an allocation each frame otherwise), and put back.
+        let cfg = std::mem::take(&mut self.cfg.presence);
+        let verdict = self.judge_regions(&cfg);
+        self.cfg.presence = cfg;
+        verdict
+    }
+
+    /// The loop of [`Self::check_presence`], with its config `cfg`.
+    fn judge_regions(&mut self, cfg: &crate::config::PresenceConfig) -> Option<presence::Verdict> {
         if !cfg.enabled || self.trace.spans.is_empty() {
             return None;
         }
@@ -255,7 +267,7 @@ impl Pipeline {
                 split,
                 faint: self.mask.faint,
             };
-            let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, &cfg);
+            let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, cfg);
             if candidates >= cfg.strict_after && v.is_tape() && !v.clears(&cfg.strict) {
                 v.rejected = Some(presence::Rejection::NotClearly);
             }

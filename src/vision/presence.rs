@@ -12,76 +12,10 @@ use super::noise::Noise;
 use super::span::{Span, Trace};
 use super::tape_edges::{along_border, continuity, smoothness, steep_edges};
 pub use super::tape_width::FloorWidth;
-use super::tape_width::{floor_width, median, width_plausible};
+use super::tape_width::{floor_width, median};
+pub use super::verdict::{Rejection, Verdict};
 use crate::camera::Calibration;
-use crate::config::{PresenceConfig, StrictPresence};
-
-/// Why a region was not taken for tape.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Rejection {
-    TooShort,
-    LowContrast,
-    SoftEdges,
-    Width,
-    RaggedEdges,
-    /// Tape-like, but short of the stricter thresholds (`presence.strict`) where they
-    /// apply: judged after `presence.strict_after` other regions of the frame, or in a
-    /// frame cluttered with dark blobs (`presence.max_clutter`).
-    NotClearly,
-}
-
-/// The measures of one traced region and the verdict.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Verdict {
-    /// Rows of the region (seen and bridged).
-    pub rows: usize,
-    /// Rows of the region seen in the mask (not bridged).
-    pub seen_rows: usize,
-    /// Median over the seen rows of 1 - tape / floor beside it, on its weaker side.
-    pub contrast: f64,
-    /// Median sharpness of the inner edges (1: a step, low: a ramp).
-    pub sharpness: f64,
-    /// The lesser of: the fraction of edge points within the tolerance of their local line,
-    /// and the fraction of consecutive rows whose runs continue each other (1 with too few).
-    pub smooth: f64,
-    /// Most of its rows touch the frame's left or right edge.
-    pub border: bool,
-    /// Its widths across the floor heading, m: the median, near and far (NaN without a
-    /// calibration ray).
-    pub width: FloorWidth,
-    /// Median over the seen rows of (floor beside - tape), grey levels, on the weaker side,
-    /// over the frame's sensor noise ([`Grey::noise`]).
-    pub snr: f64,
-    /// Share of the camera's image dark in the mask outside the region ([`clutter`]).
-    pub clutter: f64,
-    /// None: tape.
-    pub rejected: Option<Rejection>,
-}
-
-impl Verdict {
-    pub fn is_tape(&self) -> bool {
-        self.rejected.is_none()
-    }
-
-    /// Whether its edges clear the stricter thresholds `t` (sharpness and smooth edges; its
-    /// contrast need only clear the plain one: tape on a dark floor is 0.5-0.8 of it).
-    pub fn crisp(&self, t: &StrictPresence) -> bool {
-        self.sharpness >= t.min_sharpness && self.smooth >= t.min_smooth_edges
-    }
-
-    /// Its contrast over the noise times the square root of its rows seen: the evidence
-    /// of a faint region grows with its length (`presence.min_evidence_smoothed`).
-    pub fn evidence(&self) -> f64 {
-        self.snr * (self.seen_rows as f64).sqrt()
-    }
-
-    /// Whether its measures clear the stricter thresholds `t`.
-    pub fn clears(&self, t: &StrictPresence) -> bool {
-        self.contrast >= t.min_contrast
-            && self.sharpness >= t.min_sharpness
-            && self.smooth >= t.min_smooth_edges
-    }
-}
+use crate::config::PresenceConfig;
 
 /// The flattened grey image the mask was cut from.
 pub struct Grey<'a> {
@@ -370,64 +304,7 @@ pub fn judge(
     v.rejected = if seen.is_empty() {
         Some(Rejection::TooShort)
     } else {
-        rejection(&v, g, cfg)
+        v.rejection(g.height, g.noise.smoothed, g.faint, cfg)
     };
     v
-}
-
-/// The contrast and sharpness a region along a side must reach: the first of
-/// `min_contrast_at_border` / `min_sharpness_at_border` and the `border_trades` that its
-/// measures `v` clear (the first where they clear none).
-fn border_thresholds(v: &Verdict, cfg: &PresenceConfig) -> (f64, f64) {
-    let first = (cfg.min_contrast_at_border, cfg.min_sharpness_at_border);
-    std::iter::once(first)
-        .chain(cfg.border_trades.iter().map(|t| (t[0], t[1])))
-        .find(|&(c, s)| v.contrast >= c && v.sharpness >= s)
-        .unwrap_or(first)
-}
-
-/// The first threshold of `cfg` that the measures `v` of a region of the image `g` (its
-/// height, whether it was smoothed against noise or cut from a faint frame) fall short of,
-/// in the order the module docs give them.
-fn rejection(v: &Verdict, g: &Grey, cfg: &PresenceConfig) -> Option<Rejection> {
-    let (height, smoothed) = (g.height, g.noise.smoothed);
-    let rows_of = |f: f64| (f * height as f64).ceil() as usize;
-    let (min_contrast, min_sharpness) = if v.border {
-        border_thresholds(v, cfg)
-    } else if v.seen_rows >= rows_of(cfg.long_rows) && v.crisp(&cfg.strict) {
-        (
-            cfg.min_contrast.min(cfg.min_contrast_long),
-            cfg.min_sharpness,
-        )
-    } else {
-        (cfg.min_contrast, cfg.min_sharpness)
-    };
-    let min_snr = if v.rows < rows_of(cfg.short_rows) {
-        cfg.min_snr.max(cfg.min_snr_short)
-    } else {
-        cfg.min_snr
-    };
-    let min_rows = if smoothed {
-        cfg.min_rows.max(cfg.short_rows)
-    } else {
-        cfg.min_rows
-    };
-    if v.rows < rows_of(min_rows).max(2) || (g.faint && v.seen_rows < rows_of(cfg.min_rows_faint)) {
-        Some(Rejection::TooShort)
-    } else if !(v.contrast >= min_contrast)
-        || v.snr < min_snr
-        || (smoothed && v.evidence() < cfg.min_evidence_smoothed)
-    {
-        Some(Rejection::LowContrast)
-    } else if v.sharpness < min_sharpness {
-        Some(Rejection::SoftEdges)
-    } else if !width_plausible(&v.width, v.border, v.sharpness, v.crisp(&cfg.strict), cfg) {
-        Some(Rejection::Width)
-    } else if v.smooth < cfg.min_smooth_edges {
-        Some(Rejection::RaggedEdges)
-    } else if v.clutter > cfg.max_clutter && !v.crisp(&cfg.strict) {
-        Some(Rejection::NotClearly)
-    } else {
-        None
-    }
 }

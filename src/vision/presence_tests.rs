@@ -1,9 +1,9 @@
 //! Unit tests of the line-presence check ([`super::presence`]) on generated cases: tape,
 //! tape at the frame edge, a faint region, a shadow-edge band, a vignette ramp, ragged edges,
 //! a half-frame dark region, a one-row stub, tape inside a shadow, a band along a side,
-//! noise, a few faint rows, a region across the whole view, a wide band away from the sides,
-//! a region among blobs as dark, a long crisp band of low contrast, faint rows bridged
-//! (realism frames through the whole pipeline: `presence_frame_tests`).
+//! a region across the whole view, a wide band away from the sides, a region among blobs as
+//! dark, a long crisp band of low contrast, tape cut by a side (against the frame's noise:
+//! `presence_noise_tests`; realism frames through the whole pipeline: `presence_frame_tests`).
 use super::binarize::Mask;
 use super::noise::Noise;
 use super::presence::*;
@@ -11,7 +11,7 @@ use super::span::{Span, Trace};
 use crate::camera::Calibration;
 use crate::config::PresenceConfig;
 
-fn spans(rows: std::ops::Range<usize>, f: impl Fn(usize) -> (f64, f64)) -> Trace {
+pub(super) fn spans(rows: std::ops::Range<usize>, f: impl Fn(usize) -> (f64, f64)) -> Trace {
     Trace {
         spans: rows
             .rev()
@@ -29,7 +29,7 @@ fn spans(rows: std::ops::Range<usize>, f: impl Fn(usize) -> (f64, f64)) -> Trace
     }
 }
 
-fn image(f: impl Fn(usize, usize) -> u8) -> Vec<u8> {
+pub(super) fn image(f: impl Fn(usize, usize) -> u8) -> Vec<u8> {
     (0..128 * 72).map(|i| f(i % 128, i / 128)).collect()
 }
 
@@ -137,7 +137,7 @@ fn a_one_row_stub_is_too_short() {
 }
 
 /// The mask (grey < `cut`) and grey view (no noise) of a 128 x 72 grey image.
-fn mask_and_grey(data: &[u8], cut: u8) -> (Mask, Grey<'_>) {
+pub(super) fn mask_and_grey(data: &[u8], cut: u8) -> (Mask, Grey<'_>) {
     let mask = Mask {
         width: 128,
         height: 72,
@@ -247,59 +247,6 @@ fn the_strict_thresholds_ask_more_of_every_measure() {
 }
 
 #[test]
-fn a_dark_band_as_faint_as_the_noise_is_not_tape() {
-    // A band 12 grey levels darker than a floor of 40 (relative contrast 0.3 would pass
-    // a lower threshold; against noise of std 8 it is 1.5 sigma).
-    let data = image(|x, _| if (60..64).contains(&x) { 28 } else { 40 });
-    let (mask, g) = mask_and_grey(&data, 34);
-    let t = spans(30..72, |_| (60.0, 63.0));
-    let cfg = PresenceConfig {
-        min_contrast: 0.2,
-        ..PresenceConfig::default()
-    };
-    let judge_at = |level: f64| {
-        let noise = Noise {
-            level,
-            smoothed: false,
-        };
-        judge(&Grey { noise, ..g }, &mask, &t, &calibration(), &cfg)
-    };
-    let quiet = judge_at(1.0);
-    assert!(quiet.is_tape() && quiet.snr > 10.0, "{quiet:?}");
-    let noisy = judge_at(8.0);
-    assert_eq!(noisy.rejected, Some(Rejection::LowContrast), "{noisy:?}");
-}
-
-/// A band 100 grey levels darker than a floor of 200 at columns 60-63 over `rows`, judged on
-/// a frame of sensor noise `level` (std), `smoothed` or not, with the default thresholds.
-fn judge_band(level: f64, smoothed: bool, rows: std::ops::Range<usize>) -> Verdict {
-    let data = image(|x, _| if (60..64).contains(&x) { 100 } else { 200 });
-    let (mask, g) = mask_and_grey(&data, 150);
-    let noise = Noise { level, smoothed };
-    let g = Grey {
-        split: false,
-        faint: false,
-        noise,
-        ..g
-    };
-    let t = spans(rows, |_| (60.0, 63.0));
-    judge(&g, &mask, &t, &calibration(), &PresenceConfig::default())
-}
-
-#[test]
-fn a_few_rows_must_stand_further_above_the_noise_than_a_long_band() {
-    // Against noise of std 20 the band is 5 sigma. Over 42 rows it is tape; as three rows
-    // at the bottom (a noisy floor's blob is as tall) it is not, and the same three rows at
-    // 25 sigma are (tape leaving the view).
-    let long = judge_band(20.0, false, 30..72);
-    assert!(long.is_tape() && (4.0..6.0).contains(&long.snr), "{long:?}");
-    let short = judge_band(20.0, false, 69..72);
-    assert_eq!(short.rejected, Some(Rejection::LowContrast), "{short:?}");
-    let clear = judge_band(4.0, false, 69..72);
-    assert!(clear.is_tape(), "{clear:?}");
-}
-
-#[test]
 fn a_region_across_the_whole_view_is_not_tape_and_a_crossing_through_tape_is() {
     let both = |y: usize, full: std::ops::Range<usize>| full.contains(&y);
     // A shadow across the lower 14 of 42 rows (the median row is the band above it); tape
@@ -334,22 +281,6 @@ fn a_region_across_the_whole_view_is_not_tape_and_a_crossing_through_tape_is() {
     });
     let v = verdict(&crossed, 120, &t);
     assert!(v.is_tape() && v.width.across_view > 0.0, "{v:?}");
-}
-
-#[test]
-fn on_a_smoothed_frame_a_few_rows_are_too_short_for_tape() {
-    // Three rows at 25 sigma are tape (tape leaving the view) on a frame binarised as it
-    // is; on a smoothed frame a blob of the noise's grain is that tall.
-    assert!(judge_band(4.0, false, 69..72).is_tape());
-    let v = judge_band(4.0, true, 69..72);
-    assert_eq!(v.rejected, Some(Rejection::TooShort), "{v:?}");
-    // Short is under 0.1 of the height: 7 of 72 rows are, 8 are not.
-    assert_eq!(
-        judge_band(4.0, true, 65..72).rejected,
-        Some(Rejection::TooShort)
-    );
-    let v = judge_band(4.0, true, 64..72);
-    assert!(v.is_tape(), "{v:?}");
 }
 
 #[test]
@@ -444,48 +375,6 @@ fn a_long_crisp_band_of_low_contrast_is_tape_and_a_short_or_soft_one_is_not() {
         "{soft:?}"
     );
     assert_eq!(soft.rejected, Some(Rejection::LowContrast), "{soft:?}");
-}
-
-#[test]
-fn on_a_smoothed_frame_a_few_faint_rows_bridged_upward_are_not_tape() {
-    // A band 100 levels deep against noise of std 30 (3.3 sigma): 4 rows seen at the bottom
-    // and 30 bridged above them (a blob of the smoothed grain), then seen over 34 rows.
-    let judge_seen = |seen: usize, smoothed: bool| {
-        let data = image(|x, y| {
-            if (60..64).contains(&x) && y >= 72 - seen {
-                100
-            } else {
-                200
-            }
-        });
-        let (mask, g) = mask_and_grey(&data, 150);
-        let noise = Noise {
-            level: 30.0,
-            smoothed,
-        };
-        let mut t = spans(38..72, |_| (60.0, 63.0));
-        for s in t.spans.iter_mut().filter(|s| s.row < 72 - seen) {
-            s.fitted = true;
-        }
-        judge(
-            &Grey { noise, ..g },
-            &mask,
-            &t,
-            &calibration(),
-            &PresenceConfig::default(),
-        )
-    };
-    let bridged = judge_seen(4, true);
-    assert_eq!((bridged.rows, bridged.seen_rows), (34, 4), "{bridged:?}");
-    assert!(bridged.evidence() < 8.0, "{bridged:?}");
-    assert_eq!(
-        bridged.rejected,
-        Some(Rejection::LowContrast),
-        "{bridged:?}"
-    );
-    assert!(judge_seen(4, false).is_tape());
-    let seen = judge_seen(34, true);
-    assert!(seen.is_tape(), "{seen:?}");
 }
 
 #[test]
