@@ -22,7 +22,8 @@ pub struct VisionConfig {
     pub threshold: u8,
     /// Upper cap on the Otsu threshold, grey level 0..255.
     pub threshold_cap: u8,
-    /// Minimum contrast between Otsu's two class means for a frame to contain tape, grey levels.
+    /// Minimum contrast between Otsu's two class means for a frame to be cut as it is, grey
+    /// levels.
     pub min_contrast: f64,
     /// Below `min_contrast`, down to this: the frame is cut all the same, but a region of it
     /// must be seen over `presence.min_rows_faint` of the height. Thin tape on a dark,
