@@ -265,7 +265,6 @@ impl Pipeline {
                 content: self.content,
                 noise: self.noise,
                 split,
-                faint: self.mask.faint,
             };
             let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, cfg);
             if candidates >= cfg.strict_after && v.is_tape() && !v.clears(&cfg.strict) {

@@ -32,9 +32,6 @@ pub struct Grey<'a> {
     /// regions judged after it may be pieces of its darker class, and their floor is looked
     /// for close beside them ([`SPLIT_REACH`]).
     pub split: bool,
-    /// The mask was cut from a faint frame ([`Mask::faint`]): a region must be seen over
-    /// `presence.min_rows_faint` of the height.
-    pub faint: bool,
 }
 
 /// The floor beside a run on one side: the brightest mean of `k` pixels starting 2 to
@@ -304,7 +301,7 @@ pub fn judge(
     v.rejected = if seen.is_empty() {
         Some(Rejection::TooShort)
     } else {
-        v.rejection(g.height, g.noise.smoothed, g.faint, cfg)
+        v.rejection(g.height, g.noise.smoothed, mask.faint, cfg)
     };
     v
 }

@@ -34,6 +34,11 @@ fn still(file: &str, cfg: &crate::config::VisionConfig) -> (super::Perception, s
     (p, pipe)
 }
 
+/// Whether a pipeline of `cfg` reads a line in the frame `file` ([`still`]).
+fn reads_a_line(file: &str, cfg: &crate::config::VisionConfig) -> bool {
+    still(file, cfg).0.state.is_some()
+}
+
 /// [`still`] with the default vision, smoothing against noise on or off: the state (None:
 /// line lost) and whether the frame was smoothed.
 fn through_the_pipeline(file: &str, denoise: bool) -> (Option<super::State>, bool) {
@@ -195,12 +200,7 @@ fn thin_tape_down_a_blurred_dark_frame_is_found_despite_its_low_contrast() {
         "{v:?}"
     );
     cfg.presence.min_contrast_long = cfg.presence.min_contrast;
-    assert!(
-        still("thin_tape_on_a_blurred_dark_floor.png", &cfg)
-            .0
-            .state
-            .is_none()
-    );
+    assert!(!reads_a_line("thin_tape_on_a_blurred_dark_floor.png", &cfg));
 }
 
 #[test]
@@ -215,12 +215,10 @@ fn a_few_rows_of_a_smoothed_floors_grain_bridged_upward_are_not_a_line() {
         p.presence
     );
     cfg.presence.min_evidence_smoothed = 0.0;
-    assert!(
-        still("grain_bridged_on_a_dark_noisy_floor.png", &cfg)
-            .0
-            .state
-            .is_some()
-    );
+    assert!(reads_a_line(
+        "grain_bridged_on_a_dark_noisy_floor.png",
+        &cfg
+    ));
 }
 
 #[test]
@@ -237,24 +235,9 @@ fn a_faint_frame_is_cut_and_only_a_long_region_of_it_is_a_line() {
     let (p, pipe) = still("vignette_corner_in_a_faint_frame.png", &cfg);
     assert!(pipe.mask().faint && p.state.is_none(), "{:?}", p.presence);
     cfg.presence.min_rows_faint = 0.0;
-    assert!(
-        still("vignette_corner_in_a_faint_frame.png", &cfg)
-            .0
-            .state
-            .is_some()
-    );
+    assert!(reads_a_line("vignette_corner_in_a_faint_frame.png", &cfg));
     // Not cut at all below `min_contrast`, as before: both lost.
     cfg.min_contrast_faint = cfg.min_contrast;
-    assert!(
-        still("thin_tape_in_a_faint_frame.png", &cfg)
-            .0
-            .state
-            .is_none()
-    );
-    assert!(
-        still("vignette_corner_in_a_faint_frame.png", &cfg)
-            .0
-            .state
-            .is_none()
-    );
+    assert!(!reads_a_line("thin_tape_in_a_faint_frame.png", &cfg));
+    assert!(!reads_a_line("vignette_corner_in_a_faint_frame.png", &cfg));
 }

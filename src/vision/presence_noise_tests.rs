@@ -38,7 +38,6 @@ fn judge_band(level: f64, smoothed: bool, rows: std::ops::Range<usize>) -> Verdi
     let noise = Noise { level, smoothed };
     let g = Grey {
         split: false,
-        faint: false,
         noise,
         ..g
     };

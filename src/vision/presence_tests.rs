@@ -82,7 +82,6 @@ fn a_band_darker_than_the_floor_on_one_side_only_is_a_shadow_edge() {
     };
     let g = Grey {
         split: false,
-        faint: false,
         data: &data,
         width: 128,
         height: 72,
@@ -147,7 +146,6 @@ pub(super) fn mask_and_grey(data: &[u8], cut: u8) -> (Mask, Grey<'_>) {
     };
     let g = Grey {
         split: false,
-        faint: false,
         data,
         width: 128,
         height: 72,

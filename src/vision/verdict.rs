@@ -67,8 +67,10 @@ impl Verdict {
         self.snr * (self.seen_rows as f64).sqrt()
     }
 
-    /// Why it is not tape by the thresholds of `cfg`, in an image `height` rows tall
-    /// (`smoothed` against noise, or cut from a `faint` frame); None: tape.
+    /// The first threshold of `cfg` that its measures fall short of, in an image `height`
+    /// rows tall (`smoothed` against noise, or cut from a `faint` frame:
+    /// [`super::binarize::Mask`]), in the order the module docs of [`super::presence`] give
+    /// them; None: tape.
     pub fn rejection(
         &self,
         height: usize,
@@ -76,7 +78,53 @@ impl Verdict {
         faint: bool,
         cfg: &PresenceConfig,
     ) -> Option<Rejection> {
-        rejection(self, height, (smoothed, faint), cfg)
+        let rows_of = |f: f64| (f * height as f64).ceil() as usize;
+        let (min_contrast, min_sharpness) = if self.border {
+            border_thresholds(self, cfg)
+        } else if self.seen_rows >= rows_of(cfg.long_rows) && self.crisp(&cfg.strict) {
+            (
+                cfg.min_contrast.min(cfg.min_contrast_long),
+                cfg.min_sharpness,
+            )
+        } else {
+            (cfg.min_contrast, cfg.min_sharpness)
+        };
+        let min_snr = if self.rows < rows_of(cfg.short_rows) {
+            cfg.min_snr.max(cfg.min_snr_short)
+        } else {
+            cfg.min_snr
+        };
+        let min_rows = if smoothed {
+            cfg.min_rows.max(cfg.short_rows)
+        } else {
+            cfg.min_rows
+        };
+        if self.rows < rows_of(min_rows).max(2)
+            || (faint && self.seen_rows < rows_of(cfg.min_rows_faint))
+        {
+            Some(Rejection::TooShort)
+        } else if !(self.contrast >= min_contrast)
+            || self.snr < min_snr
+            || (smoothed && self.evidence() < cfg.min_evidence_smoothed)
+        {
+            Some(Rejection::LowContrast)
+        } else if self.sharpness < min_sharpness {
+            Some(Rejection::SoftEdges)
+        } else if !width_plausible(
+            &self.width,
+            self.border,
+            self.sharpness,
+            self.crisp(&cfg.strict),
+            cfg,
+        ) {
+            Some(Rejection::Width)
+        } else if self.smooth < cfg.min_smooth_edges {
+            Some(Rejection::RaggedEdges)
+        } else if self.clutter > cfg.max_clutter && !self.crisp(&cfg.strict) {
+            Some(Rejection::NotClearly)
+        } else {
+            None
+        }
     }
 
     /// Whether its measures clear the stricter thresholds `t`.
@@ -96,54 +144,4 @@ fn border_thresholds(v: &Verdict, cfg: &PresenceConfig) -> (f64, f64) {
         .chain(cfg.border_trades.iter().map(|t| (t[0], t[1])))
         .find(|&(c, s)| v.contrast >= c && v.sharpness >= s)
         .unwrap_or(first)
-}
-
-/// The first threshold of `cfg` that the measures `v` of a region in an image `height` rows
-/// tall (`smoothed` against noise, or cut from a `faint` frame: [`super::binarize::Mask`])
-/// fall short of, in the order the module docs of [`super::presence`] give them.
-fn rejection(
-    v: &Verdict,
-    height: usize,
-    (smoothed, faint): (bool, bool),
-    cfg: &PresenceConfig,
-) -> Option<Rejection> {
-    let rows_of = |f: f64| (f * height as f64).ceil() as usize;
-    let (min_contrast, min_sharpness) = if v.border {
-        border_thresholds(v, cfg)
-    } else if v.seen_rows >= rows_of(cfg.long_rows) && v.crisp(&cfg.strict) {
-        (
-            cfg.min_contrast.min(cfg.min_contrast_long),
-            cfg.min_sharpness,
-        )
-    } else {
-        (cfg.min_contrast, cfg.min_sharpness)
-    };
-    let min_snr = if v.rows < rows_of(cfg.short_rows) {
-        cfg.min_snr.max(cfg.min_snr_short)
-    } else {
-        cfg.min_snr
-    };
-    let min_rows = if smoothed {
-        cfg.min_rows.max(cfg.short_rows)
-    } else {
-        cfg.min_rows
-    };
-    if v.rows < rows_of(min_rows).max(2) || (faint && v.seen_rows < rows_of(cfg.min_rows_faint)) {
-        Some(Rejection::TooShort)
-    } else if !(v.contrast >= min_contrast)
-        || v.snr < min_snr
-        || (smoothed && v.evidence() < cfg.min_evidence_smoothed)
-    {
-        Some(Rejection::LowContrast)
-    } else if v.sharpness < min_sharpness {
-        Some(Rejection::SoftEdges)
-    } else if !width_plausible(&v.width, v.border, v.sharpness, v.crisp(&cfg.strict), cfg) {
-        Some(Rejection::Width)
-    } else if v.smooth < cfg.min_smooth_edges {
-        Some(Rejection::RaggedEdges)
-    } else if v.clutter > cfg.max_clutter && !v.crisp(&cfg.strict) {
-        Some(Rejection::NotClearly)
-    } else {
-        None
-    }
 }
