@@ -163,6 +163,11 @@ pub(super) struct VisionEvalCli {
     /// (`sacpid vision --image F` shows why each went wrong).
     #[arg(long, requires = "realism")]
     pub(super) failures: Option<PathBuf>,
+    /// With --realism: write every region the presence check judged on every frame to this
+    /// CSV file: its measures, the verdict, and on a tape frame whether it lies on the line
+    /// (what a `[vision.presence]` threshold would take, and cost, counted without a rerun).
+    #[arg(long, requires = "realism")]
+    pub(super) regions: Option<PathBuf>,
     /// With --realism: every frame from a camera of its own (mount height 0.08-0.4 m, pitch
     /// 20-60 degrees, field of view 50-100 degrees), read with the config's calibration, as
     /// on a robot whose camera nobody calibrated.

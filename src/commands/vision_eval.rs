@@ -87,6 +87,9 @@ pub struct RealismArgs {
     /// Save the first frames each condition got wrong here, as `<condition>/miss_<i>.png`
     /// and `<condition>/false_<i>.png` (`sacpid vision --image` shows why).
     pub failures: Option<std::path::PathBuf>,
+    /// Write every region judged on every frame here, one CSV row each
+    /// ([`crate::evaluate::realism_regions`]).
+    pub regions: Option<std::path::PathBuf>,
     /// Every frame from a camera of its own, read with the config's calibration
     /// ([`crate::evaluate::realism::OTHER_MOUNT_HEIGHT`] and the rest).
     pub other_cameras: bool,
@@ -108,10 +111,13 @@ pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
         &args.conditions,
         args.samples,
         args.seed,
-        if args.failures.is_some() {
-            FAILURES_KEPT
-        } else {
-            0
+        crate::evaluate::realism::Keep {
+            failures: if args.failures.is_some() {
+                FAILURES_KEPT
+            } else {
+                0
+            },
+            regions: args.regions.is_some(),
         },
         args.other_cameras,
         |r| {
@@ -122,6 +128,9 @@ pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
     bar.finish();
     if let Some(dir) = &args.failures {
         save_failures(dir, &rows)?;
+    }
+    if let Some(file) = &args.regions {
+        save_regions(file, &rows)?;
     }
     if args.json {
         println!(
@@ -213,5 +222,21 @@ fn save_failures(
         crate::atomic::write(&sub.join("index.csv"), index.as_bytes())?;
     }
     eprintln!("failures saved under {}", dir.display());
+    Ok(())
+}
+
+fn save_regions(
+    file: &std::path::Path,
+    rows: &[crate::evaluate::realism::RealismRow],
+) -> Result<()> {
+    use crate::evaluate::realism_regions::CSV_HEADER;
+    let mut csv = String::from(CSV_HEADER);
+    let mut n = 0;
+    for region in rows.iter().flat_map(|r| &r.regions) {
+        csv.push_str(&region.csv());
+        n += 1;
+    }
+    crate::atomic::write(file, csv.as_bytes())?;
+    eprintln!("{n} regions judged written to {}", file.display());
     Ok(())
 }

@@ -7,6 +7,7 @@
 pub mod paired;
 pub mod plots;
 pub mod realism;
+pub mod realism_regions;
 pub mod replay;
 pub mod results;
 pub mod vision;

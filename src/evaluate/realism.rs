@@ -4,6 +4,7 @@
 //! anywhere in view). Line presence: recall on tape frames, the rate of lines reported on
 //! bare floors, precision over both; and the x4 error where the line was found.
 
+use super::realism_regions::{RegionRow, rows_of};
 use super::vision::{median, p95};
 use crate::camera::Calibration;
 use crate::camera::realism::{Condition, apply_traced, kept_width};
@@ -70,9 +71,22 @@ pub struct RealismRow {
     /// drawn into it, over the frames that had it; which parts of a combination cost.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub components: Vec<ComponentRow>,
-    /// The first frames the pipeline got wrong (at most `keep` of each kind), to look at.
+    /// The first frames the pipeline got wrong (at most [`Keep::failures`] of each kind),
+    /// to look at.
     #[serde(skip)]
     pub failures: Vec<Failure>,
+    /// Every region judged on every frame, where [`Keep::regions`].
+    #[serde(skip)]
+    pub regions: Vec<RegionRow>,
+}
+
+/// What [`eval_realism`] keeps besides the counts.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Keep {
+    /// The first frames of each kind each condition got wrong.
+    pub failures: usize,
+    /// Every region judged on every frame ([`RegionRow`]).
+    pub regions: bool,
 }
 
 /// The frames of a combination that had one single condition among their draws.
@@ -270,11 +284,13 @@ fn eval_condition(
     cond: Condition,
     samples: usize,
     seed: u64,
-    keep: usize,
+    keep: Keep,
     other_cameras: bool,
 ) -> RealismRow {
     let calib = scenes[0].renderers[0].calib;
     let mut pipe = Pipeline::new(calib, &cfg.vision);
+    pipe.keep_judged(keep.regions);
+    let mut regions = Vec::new();
     let mut rng = StdRng::seed_from_u64(seed);
     let (mut found, mut false_lines, mut wrong) = (0, 0, 0);
     let mut errs = Vec::new();
@@ -282,7 +298,7 @@ fn eval_condition(
     let mut failures = Vec::new();
     let mut components = Components::default();
     let mut keep_failure = |kind: &'static str, sample: usize, drawn: &_| {
-        keep_first(&mut failures, keep, kind, sample, drawn)
+        keep_first(&mut failures, keep.failures, kind, sample, drawn)
     };
     for i in 0..samples {
         let scene = &scenes[i % scenes.len()];
@@ -294,6 +310,11 @@ fn eval_condition(
         };
         let (s, pose, drawn) = tape_frame(scene, &renderer, &seen_by, cond, &mut rng);
         let p = pipe.process_still(&drawn.0, 0.3, 0.0);
+        if keep.regions {
+            let truth = |row| truth::x_at_row(&scene.track, &pose, s, &seen_by, row);
+            let frame = (cond.name(), i, &drawn.1[..]);
+            regions.extend(rows_of(&pipe, frame, Some(&truth)));
+        }
         count_rejection(&p, &mut tape_rejected);
         components.count(&drawn.1, true, p.state.is_some());
         if let Some(st) = p.state {
@@ -313,6 +334,9 @@ fn eval_condition(
         let bare = renderer(0).render(&bare_pose(&mut rng));
         let drawn = apply_traced(&bare, cond, &mut rng);
         let p = pipe.process_still(&drawn.0, 0.3, 0.0);
+        if keep.regions {
+            regions.extend(rows_of(&pipe, (cond.name(), i, &drawn.1[..]), None));
+        }
         count_rejection(&p, &mut bare_rejected);
         components.count(&drawn.1, false, p.state.is_some());
         if p.state.is_some() {
@@ -337,11 +361,12 @@ fn eval_condition(
         bare_rejected,
         components: components.rows(),
         failures,
+        regions,
     }
 }
 
 /// Every condition of `conds` on the paths `tracks`, `samples` frames of each kind; the
-/// seed of condition k is `seed + k`. Each row keeps its first `keep` failures of each kind.
+/// seed of condition k is `seed + k`. Each row keeps what `keep` asks for.
 /// With `other_cameras`, every frame comes from a camera of its own ([`OTHER_MOUNT_HEIGHT`]
 /// and the rest), read with `cfg`'s calibration. `done` is called after each condition.
 #[allow(clippy::too_many_arguments)]
@@ -351,7 +376,7 @@ pub fn eval_realism(
     conds: &[Condition],
     samples: usize,
     seed: u64,
-    keep: usize,
+    keep: Keep,
     other_cameras: bool,
     mut done: impl FnMut(&RealismRow),
 ) -> Vec<RealismRow> {

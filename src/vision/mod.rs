@@ -18,6 +18,7 @@ pub mod flatten;
 pub mod fork;
 #[cfg(test)]
 mod heading_tests;
+mod judging;
 pub mod junction;
 pub mod noise;
 pub mod polyfit;
@@ -44,12 +45,6 @@ use image::RgbImage;
 use span::Trace;
 pub use state::{Perception, STATE_DIM, State};
 use topview::TopView;
-
-/// On a frame smoothed against its noise, specks too short to be tape use up no region of
-/// `presence.max_regions`; at most this many times as many regions are judged in all (a
-/// bound on a frame's time). 2: six of the 40 missed dark_textured_floor frames through
-/// other cameras had been eight specks (docs/vision.md, "Specks before the tape").
-const JUDGED_PER_REGION: usize = 2;
 
 /// Columns at each side of a padded frame's camera image that the resize to the
 /// calibration's size blends with the padding, px: left out of the image's `content`. A
@@ -103,6 +98,8 @@ pub struct Pipeline {
     /// The robot's turn for this frame, 1/m: c_robot, the yaw rate over the forward speed
     /// (for the heading rule's merging-branch correction, [`junction::Junctions::turning`]).
     turning: f64,
+    /// Every region the last frame judged, where kept ([`Pipeline::keep_judged`]).
+    judged: Option<Vec<verdict::Judged>>,
 }
 
 impl Pipeline {
@@ -133,6 +130,7 @@ impl Pipeline {
             expected: Vec::new(),
             frame_period: 0.1,
             turning: 0.0,
+            judged: None,
         }
     }
 
@@ -217,95 +215,6 @@ impl Pipeline {
             c_robot,
             presence,
         }
-    }
-
-    /// Step 2b: is the traced region tape ([`presence`])? A region that is not is taken out
-    /// of the mask and the line grown again from what is left (a vignette's corner, a
-    /// crossing band nearer the centre than the line, a texture blob beside it), up to
-    /// `presence.max_regions` regions; after that the line is lost. From the
-    /// `presence.strict_after`-th region on (not counting a smoothed frame's specks, too
-    /// short to be tape, which use up no region either: [`JUDGED_PER_REGION`]), a region
-    /// must clear the stricter thresholds
-    /// ([`presence::Verdict::clears`]): each further region judged is one more chance for
-    /// a bare floor's blob to pass. The first region rejected as too wide, too faint or
-    /// soft-edged is split by its own grey levels instead, where they split clearly
-    /// ([`presence::split_dark`]: tape inside a shadow); the regions judged after a split
-    /// look for their floor close beside them. Returns the verdict on the region finally
-    /// traced.
-    fn check_presence(&mut self) -> Option<presence::Verdict> {
-        // Taken out of the config while the regions are judged, not cloned (it holds a Vec:
-        // an allocation each frame otherwise), and put back.
-        let cfg = std::mem::take(&mut self.cfg.presence);
-        let verdict = self.judge_regions(&cfg);
-        self.cfg.presence = cfg;
-        verdict
-    }
-
-    /// The loop of [`Self::check_presence`], with its config `cfg`.
-    fn judge_regions(&mut self, cfg: &crate::config::PresenceConfig) -> Option<presence::Verdict> {
-        if !cfg.enabled || self.trace.spans.is_empty() {
-            return None;
-        }
-        let mut verdict = None;
-        // Whether a region was found splittable (one split a frame), and whether it split.
-        let (mut split_tried, mut split) = (false, false);
-        // Regions judged so far, less those of a frame smoothed against its noise rejected
-        // as too short: the noise's grain, a few rows tall, is no chance for a bare floor's
-        // blob to pass, and uses up neither `strict_after` nor `max_regions`.
-        let mut candidates = 0;
-        let most = cfg.max_regions.max(1);
-        for judged in 0..most * JUDGED_PER_REGION {
-            if self.trace.spans.is_empty() {
-                break;
-            }
-            let g = presence::Grey {
-                data: &self.raw_grey,
-                width: self.mask.width,
-                height: self.mask.height,
-                content: self.content,
-                noise: self.noise,
-                split,
-            };
-            let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, cfg);
-            if candidates >= cfg.strict_after && v.is_tape() && !v.clears(&cfg.strict) {
-                v.rejected = Some(presence::Rejection::NotClearly);
-            }
-            let speck = self.noise.smoothed && v.rejected == Some(presence::Rejection::TooShort);
-            candidates += (!speck) as usize;
-            verdict = Some(v);
-            if v.is_tape() {
-                return verdict;
-            }
-            let splittable = matches!(
-                v.rejected,
-                Some(
-                    presence::Rejection::Width
-                        | presence::Rejection::LowContrast
-                        | presence::Rejection::SoftEdges
-                        | presence::Rejection::NotClearly
-                )
-            );
-            // What is taken out of the mask is floor for the top view too.
-            let floor = &mut self.grey;
-            if splittable
-                && !split_tried
-                && presence::split_dark(&g, &mut self.mask, &self.trace, floor)
-            {
-                split = true;
-            } else {
-                presence::erase(&mut self.mask, &self.trace, floor);
-            }
-            split_tried |= splittable;
-            self.trace.clear();
-            self.trace_floor.clear();
-            if candidates >= most || judged + 1 >= most * JUDGED_PER_REGION {
-                break;
-            }
-            self.trace_image();
-        }
-        self.trace.clear();
-        self.trace_floor.clear();
-        verdict
     }
 
     /// Step 1: the frame at the calibration's size (resized if it is not), grey, binarised.

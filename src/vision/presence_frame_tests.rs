@@ -2,7 +2,8 @@
 //! `tests/data/presence/` (realism frames the pipeline once read wrong, run through the whole
 //! pipeline): a 4:3 frame's padding, a dark noisy floor, a blurred band along a side, specks
 //! before the tape, a dark region along a padded frame's side, the darker part of a shadow,
-//! thin tape down a blurred dark frame, a few rows of grain bridged upward, a faint frame.
+//! thin tape down a blurred dark frame, a few rows of grain bridged upward, a faint frame,
+//! a long region after other regions.
 use super::presence::*;
 use super::presence_tests::calibration;
 use crate::config::PresenceConfig;
@@ -127,11 +128,15 @@ fn specks_of_a_row_or_two_do_not_make_the_tape_beside_them_clear_stricter_thresh
     // A realism frame (dark_textured_floor, training paths): three specks of the floor's
     // noise, nearer the image centre, were judged before the tape (contrast 0.55, short of
     // the strict 0.7), and made it the fourth region judged: it was held to the strict
-    // thresholds and the line was lost. Held to them from the first region, it is lost.
+    // thresholds and the line was lost. Held to them from the first region, and not long
+    // (a region seen down half the frame is exempt), it is lost.
     specks_frame(
         "tape_beside_specks_on_a_dark_noisy_floor.png",
         -0.42..-0.28,
-        |p| p.strict_after = 0,
+        |p| {
+            p.strict_after = 0;
+            p.long_rows = 1.1;
+        },
     );
 }
 
@@ -240,4 +245,18 @@ fn a_faint_frame_is_cut_and_only_a_long_region_of_it_is_a_line() {
     cfg.min_contrast_faint = cfg.min_contrast;
     assert!(!reads_a_line("thin_tape_in_a_faint_frame.png", &cfg));
     assert!(!reads_a_line("vignette_corner_in_a_faint_frame.png", &cfg));
+}
+
+#[test]
+fn a_long_region_after_other_regions_is_held_to_no_stricter_thresholds() {
+    // A mixed frame (dark, textured floor, edge darkening; training paths): the tape, seen
+    // down most of the frame, came after two blobs of the floor and was held to the strict
+    // contrast (0.7): the line was lost.
+    let mut cfg = crate::config::VisionConfig::default();
+    let file = "long_tape_after_other_regions_on_a_blotchy_floor.png";
+    let x4 = still(file, &cfg).0.state.expect("the tape is found").x4();
+    assert!((0.1..0.3).contains(&x4), "{x4}");
+    // With no region long, it is lost, as before.
+    cfg.presence.long_rows = 1.1;
+    assert!(!reads_a_line(file, &cfg));
 }

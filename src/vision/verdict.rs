@@ -61,6 +61,18 @@ impl Verdict {
         self.sharpness >= t.min_sharpness && self.smooth >= t.min_smooth_edges
     }
 
+    /// Whether it is a long crisp region: seen (not bridged) over at least
+    /// `presence.long_rows` of an image `height` rows tall, away from the frame's sides,
+    /// with edges that clear the strict sharpness and smooth edges ([`Self::crisp`]). Such
+    /// a region needs less contrast (`presence.min_contrast_long`) and is not held to the
+    /// stricter thresholds for the regions judged before it (`presence.strict_after`): a
+    /// bare floor's blob is short or soft.
+    pub fn long(&self, height: usize, cfg: &PresenceConfig) -> bool {
+        !self.border
+            && self.seen_rows >= (cfg.long_rows * height as f64).ceil() as usize
+            && self.crisp(&cfg.strict)
+    }
+
     /// Its contrast over the noise times the square root of its rows seen: the evidence
     /// of a faint region grows with its length (`presence.min_evidence_smoothed`).
     pub fn evidence(&self) -> f64 {
@@ -81,7 +93,7 @@ impl Verdict {
         let rows_of = |f: f64| (f * height as f64).ceil() as usize;
         let (min_contrast, min_sharpness) = if self.border {
             border_thresholds(self, cfg)
-        } else if self.seen_rows >= rows_of(cfg.long_rows) && self.crisp(&cfg.strict) {
+        } else if self.long(height, cfg) {
             (
                 cfg.min_contrast.min(cfg.min_contrast_long),
                 cfg.min_sharpness,
@@ -135,6 +147,35 @@ impl Verdict {
     }
 }
 
+/// One region a frame judged, as kept by [`super::Pipeline::keep_judged`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Judged {
+    pub verdict: Verdict,
+    /// Regions judged before it that count toward `presence.strict_after`.
+    pub before: usize,
+    /// The centres of its seen rows: (row, px from the top; x, -1 at the image's left edge
+    /// to 1 at its right, as the state's x points).
+    pub centres: Vec<(usize, f64)>,
+}
+
+impl Judged {
+    /// The region of `trace` in an image `width` px wide, judged `verdict` after `before`.
+    pub fn of(verdict: Verdict, before: usize, trace: &super::span::Trace, width: usize) -> Self {
+        let half = width as f64 / 2.0;
+        let centres = trace
+            .spans
+            .iter()
+            .filter(|s| !s.fitted)
+            .map(|s| (s.row, (s.centre() + 0.5 - half) / half))
+            .collect();
+        Self {
+            verdict,
+            before,
+            centres,
+        }
+    }
+}
+
 /// The contrast and sharpness a region along a side must reach: the first of
 /// `min_contrast_at_border` / `min_sharpness_at_border` and the `border_trades` that its
 /// measures `v` clear (the first where they clear none).
@@ -144,4 +185,51 @@ fn border_thresholds(v: &Verdict, cfg: &PresenceConfig) -> (f64, f64) {
         .chain(cfg.border_trades.iter().map(|t| (t[0], t[1])))
         .find(|&(c, s)| v.contrast >= c && v.sharpness >= s)
         .unwrap_or(first)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A region seen down `seen` of 72 rows, along a side or not: contrast 0.6, a crisp
+    /// edge (sharpness 0.9), 40 mm wide.
+    fn region(seen: usize, border: bool) -> Verdict {
+        let w = 0.04;
+        Verdict {
+            rows: seen,
+            seen_rows: seen,
+            contrast: 0.6,
+            sharpness: 0.9,
+            smooth: 1.0,
+            border,
+            width: FloorWidth {
+                median: w,
+                near: w,
+                far: w,
+                across_view: 0.0,
+            },
+            snr: 30.0,
+            clutter: 0.0,
+            rejected: None,
+        }
+    }
+
+    #[test]
+    fn a_region_is_long_seen_down_half_the_frame_away_from_the_sides_with_crisp_edges() {
+        let cfg = PresenceConfig::default();
+        assert!(region(36, false).long(72, &cfg));
+        assert!(!region(35, false).long(72, &cfg));
+        // A soft blob of a blotchy floor runs as far.
+        let soft = Verdict {
+            sharpness: 0.6,
+            ..region(72, false)
+        };
+        assert!(!soft.long(72, &cfg));
+        // Along a side it is not long: crisp bands of edge darkening on a dark floor run as
+        // far, and need the side's contrast (0.7) however long.
+        assert!(!region(72, true).long(72, &cfg));
+        let judge = |v: Verdict| v.rejection(72, false, false, &cfg);
+        assert_eq!(judge(region(72, true)), Some(Rejection::LowContrast));
+        assert_eq!(judge(region(72, false)), None);
+    }
 }
