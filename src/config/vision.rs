@@ -204,6 +204,14 @@ pub struct PresenceConfig {
     /// (`vision-eval --realism --other-cameras`, docs/vision.md); a shadow's or a dark
     /// band's edge is softer.
     pub max_width_clear: f64,
+    /// The most a region away from the sides as dark as tape on a light floor (contrast at
+    /// least `min_contrast_dark`), crisp or blurred, may measure across, m: through cameras
+    /// nobody calibrated, tape rejected as too wide read 0.2-0.46 m with such contrast; the
+    /// generator's shadows are 35-60 % darker than the floor, and none of its bare floors'
+    /// regions away from the sides reached such contrast (docs/vision.md, "Close-ups: a
+    /// wide band as dark as tape").
+    pub max_width_dark: f64,
+    pub min_contrast_dark: f64,
     /// Along a frame side: the most the farthest third of a soft-edged region may measure
     /// across on the floor where it is wider than the nearest third, m (a vignette's band
     /// keeps its width in pixels and so widens on the floor; tape cut by the side does not).
@@ -304,6 +312,8 @@ impl Default for PresenceConfig {
             border_trades: vec![[0.8, 0.6], [0.6, 0.95]],
             width: [0.006, 0.2],
             max_width_clear: 0.3,
+            max_width_dark: 0.4,
+            min_contrast_dark: 0.85,
             max_far_width_at_border: 0.07,
             crisp_sharpness: 0.8,
             max_across_view: 0.25,

@@ -110,14 +110,14 @@ pub(super) fn line_at(pts: &[(f64, f64)], r: f64) -> (f64, f64) {
 /// in pixels and so widens on the floor, while tape cut by the side does not. A crisp edge
 /// is exempt: the floor widths hold only for a calibrated camera, and tape cut by the side
 /// of a close-up camera read with the default calibration widens too.
-/// Away from the sides, a region with `crisp_edges` (they clear the strict thresholds,
-/// [`super::presence::Verdict::crisp`]) may measure up to `cfg.max_width_clear`; along a side, where half a frame's dark corner or a
-/// sharp shadow's edge lies, the band's upper bound holds.
+/// Away from the sides, a region may measure up to `max_away` (the band's upper bound, or
+/// more for crisp edges: [`super::presence::Verdict::max_width_away`]); along a side, where
+/// half a frame's dark corner or a sharp shadow's edge lies, the band's upper bound holds.
 pub(super) fn width_plausible(
     fw: &FloorWidth,
     border: bool,
     sharpness: f64,
-    crisp_edges: bool,
+    max_away: f64,
     cfg: &PresenceConfig,
 ) -> bool {
     if fw.across_view > cfg.max_across_view {
@@ -127,12 +127,7 @@ pub(super) fn width_plausible(
         return true;
     }
     if !border {
-        let max = if crisp_edges {
-            cfg.width[1].max(cfg.max_width_clear)
-        } else {
-            cfg.width[1]
-        };
-        return (cfg.width[0]..=max).contains(&fw.median);
+        return (cfg.width[0]..=max_away).contains(&fw.median);
     }
     let widening = fw.far > cfg.max_far_width_at_border && fw.far > fw.near;
     fw.median <= cfg.width[1] && !(widening && sharpness < cfg.crisp_sharpness)

@@ -73,6 +73,21 @@ impl Verdict {
             && self.crisp(&cfg.strict)
     }
 
+    /// The most it may measure across away from the frame's sides, m: the width band's upper
+    /// bound; `max_width_clear` where its edges are crisp ([`Self::crisp`]); and
+    /// `max_width_dark` where it is as dark as tape on a light floor (`min_contrast_dark`),
+    /// crisp or blurred.
+    pub fn max_width_away(&self, cfg: &PresenceConfig) -> f64 {
+        let band = cfg.width[1];
+        if self.contrast >= cfg.min_contrast_dark {
+            band.max(cfg.max_width_clear).max(cfg.max_width_dark)
+        } else if self.crisp(&cfg.strict) {
+            band.max(cfg.max_width_clear)
+        } else {
+            band
+        }
+    }
+
     /// Its contrast over the noise times the square root of its rows seen: the evidence
     /// of a faint region grows with its length (`presence.min_evidence_smoothed`).
     pub fn evidence(&self) -> f64 {
@@ -126,7 +141,7 @@ impl Verdict {
             &self.width,
             self.border,
             self.sharpness,
-            self.crisp(&cfg.strict),
+            self.max_width_away(cfg),
             cfg,
         ) {
             Some(Rejection::Width)
@@ -194,7 +209,11 @@ mod tests {
     /// A region seen down `seen` of 72 rows, along a side or not: contrast 0.6, a crisp
     /// edge (sharpness 0.9), 40 mm wide.
     fn region(seen: usize, border: bool) -> Verdict {
-        let w = 0.04;
+        wide(seen, border, 0.04)
+    }
+
+    /// [`region`], `w` m wide.
+    fn wide(seen: usize, border: bool, w: f64) -> Verdict {
         Verdict {
             rows: seen,
             seen_rows: seen,
@@ -231,5 +250,46 @@ mod tests {
         let judge = |v: Verdict| v.rejection(72, false, false, &cfg);
         assert_eq!(judge(region(72, true)), Some(Rejection::LowContrast));
         assert_eq!(judge(region(72, false)), None);
+    }
+
+    #[test]
+    fn a_band_as_dark_as_tape_may_be_wider_away_from_the_sides() {
+        // 0.35 m across: a close-up camera's wide tape, read with the default calibration.
+        let cfg = PresenceConfig::default();
+        let judge = |v: Verdict| v.rejection(72, false, false, &cfg);
+        let dark = |contrast: f64, sharpness: f64| Verdict {
+            contrast,
+            sharpness,
+            ..wide(72, false, 0.35)
+        };
+        assert_eq!(judge(dark(0.9, 0.9)), None);
+        // Blurred, as wide tape under a soft lens is: still tape.
+        assert_eq!(judge(dark(0.9, 0.6)), None);
+        // As dark as a shadow: too wide, crisp (past `max_width_clear`) or soft.
+        assert_eq!(judge(dark(0.8, 0.9)), Some(Rejection::Width));
+        assert_eq!(
+            judge(Verdict {
+                width: FloorWidth {
+                    median: 0.25,
+                    ..dark(0.8, 0.6).width
+                },
+                ..dark(0.8, 0.6)
+            }),
+            Some(Rejection::Width)
+        );
+        // Along a side the band's bound holds however dark.
+        assert_eq!(
+            judge(Verdict {
+                border: true,
+                ..dark(0.9, 0.9)
+            }),
+            Some(Rejection::Width)
+        );
+        // Wider than `max_width_dark`: not tape.
+        let wider = Verdict {
+            contrast: 0.9,
+            ..wide(72, false, 0.45)
+        };
+        assert_eq!(judge(wider), Some(Rejection::Width));
     }
 }
