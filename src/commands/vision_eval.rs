@@ -137,8 +137,14 @@ pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
             "{}",
             serde_json::json!({ "paths": args.paths, "conditions": rows })
         );
-        return Ok(());
+    } else {
+        print_realism(&rows);
     }
+    Ok(())
+}
+
+/// The realism table: one row per condition, then each combination by its parts.
+fn print_realism(rows: &[crate::evaluate::realism::RealismRow]) {
     println!(
         "{:<16} {:>6} {:>8} {:>6} {:>9} {:>9} {:>9} {:>8} {:>8} {:>6}  {:<16} {:<16}",
         "condition",
@@ -154,7 +160,7 @@ pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
         "tape_rej s/c/e/w/r/n",
         "bare_rej s/c/e/w/r/n"
     );
-    for r in &rows {
+    for r in rows {
         let rej = |r: &[usize; 6]| {
             let s: Vec<String> = r.iter().map(|n| n.to_string()).collect();
             s.join("/")
@@ -178,7 +184,6 @@ pub fn realism(cfg: &Config, args: &RealismArgs) -> Result<()> {
     for r in rows.iter().filter(|r| !r.components.is_empty()) {
         print_components(r);
     }
-    Ok(())
 }
 
 /// A combination's frames by the single conditions drawn into them.

@@ -277,6 +277,45 @@ fn tape_frame<'a>(
     }
 }
 
+/// The counts of one condition as its frames are judged.
+#[derive(Default)]
+struct Tally {
+    found: usize,
+    false_lines: usize,
+    wrong: usize,
+    errs: Vec<f64>,
+    tape_rejected: [usize; 6],
+    bare_rejected: [usize; 6],
+    components: Components,
+    failures: Vec<Failure>,
+    regions: Vec<RegionRow>,
+}
+
+impl Tally {
+    /// The row of condition `cond` after `samples` frames of each kind.
+    fn into_row(mut self, cond: Condition, samples: usize) -> RealismRow {
+        let ratio = |a: usize, b: usize| if b == 0 { 1.0 } else { a as f64 / b as f64 };
+        RealismRow {
+            condition: cond.name().to_string(),
+            tape_frames: samples,
+            found: self.found,
+            bare_frames: samples,
+            false_lines: self.false_lines,
+            recall: ratio(self.found, samples),
+            precision: ratio(self.found, self.found + self.false_lines),
+            false_line_rate: ratio(self.false_lines, samples),
+            x4_err_median: median(&mut self.errs),
+            x4_err_p95: p95(&mut self.errs),
+            wrong_place: self.wrong,
+            tape_rejected: self.tape_rejected,
+            bare_rejected: self.bare_rejected,
+            components: self.components.rows(),
+            failures: self.failures,
+            regions: self.regions,
+        }
+    }
+}
+
 /// Evaluate one condition on `samples` tape frames and `samples` bare floors.
 fn eval_condition(
     cfg: &Config,
@@ -289,16 +328,12 @@ fn eval_condition(
 ) -> RealismRow {
     let calib = scenes[0].renderers[0].calib;
     let mut pipe = Pipeline::new(calib, &cfg.vision);
+    // Kept only where asked: `rows_of` reads none otherwise.
     pipe.keep_judged(keep.regions);
-    let mut regions = Vec::new();
     let mut rng = StdRng::seed_from_u64(seed);
-    let (mut found, mut false_lines, mut wrong) = (0, 0, 0);
-    let mut errs = Vec::new();
-    let (mut tape_rejected, mut bare_rejected) = ([0; 6], [0; 6]);
-    let mut failures = Vec::new();
-    let mut components = Components::default();
+    let mut t = Tally::default();
     let mut keep_failure = |kind: &'static str, sample: usize, drawn: &_| {
-        keep_first(&mut failures, keep.failures, kind, sample, drawn)
+        keep_first(&mut t.failures, keep.failures, kind, sample, drawn)
     };
     for i in 0..samples {
         let scene = &scenes[i % scenes.len()];
@@ -310,22 +345,17 @@ fn eval_condition(
         };
         let (s, pose, drawn) = tape_frame(scene, &renderer, &seen_by, cond, &mut rng);
         let p = pipe.process_still(&drawn.0, 0.3, 0.0);
-        if keep.regions {
-            let truth = |row| truth::x_at_row(&scene.track, &pose, s, &seen_by, row);
-            let frame = (cond.name(), i, &drawn.1[..]);
-            regions.extend(rows_of(&pipe, frame, Some(&truth)));
-        }
-        count_rejection(&p, &mut tape_rejected);
-        components.count(&drawn.1, true, p.state.is_some());
+        let truth = |row| truth::x_at_row(&scene.track, &pose, s, &seen_by, row);
+        let frame = (cond.name(), i, &drawn.1[..]);
+        t.regions.extend(rows_of(&pipe, frame, Some(&truth)));
+        count_rejection(&p, &mut t.tape_rejected);
+        t.components.count(&drawn.1, true, p.state.is_some());
         if let Some(st) = p.state {
-            found += 1;
-            let err = truth::x_at_row(&scene.track, &pose, s, &seen_by, p.rows[3])
-                .map(|x| (st.x4() - x).abs());
-            if let Some(e) = err {
-                errs.push(e);
-            }
+            t.found += 1;
+            let err = truth(p.rows[3]).map(|x| (st.x4() - x).abs());
+            t.errs.extend(err);
             if err.is_none_or(|e| e > 0.2) {
-                wrong += 1;
+                t.wrong += 1;
                 keep_failure("miss", i, &drawn);
             }
         } else {
@@ -334,35 +364,16 @@ fn eval_condition(
         let bare = renderer(0).render(&bare_pose(&mut rng));
         let drawn = apply_traced(&bare, cond, &mut rng);
         let p = pipe.process_still(&drawn.0, 0.3, 0.0);
-        if keep.regions {
-            regions.extend(rows_of(&pipe, (cond.name(), i, &drawn.1[..]), None));
-        }
-        count_rejection(&p, &mut bare_rejected);
-        components.count(&drawn.1, false, p.state.is_some());
+        t.regions
+            .extend(rows_of(&pipe, (cond.name(), i, &drawn.1[..]), None));
+        count_rejection(&p, &mut t.bare_rejected);
+        t.components.count(&drawn.1, false, p.state.is_some());
         if p.state.is_some() {
-            false_lines += 1;
+            t.false_lines += 1;
             keep_failure("false", i, &drawn);
         }
     }
-    let ratio = |a: usize, b: usize| if b == 0 { 1.0 } else { a as f64 / b as f64 };
-    RealismRow {
-        condition: cond.name().to_string(),
-        tape_frames: samples,
-        found,
-        bare_frames: samples,
-        false_lines,
-        recall: ratio(found, samples),
-        precision: ratio(found, found + false_lines),
-        false_line_rate: ratio(false_lines, samples),
-        x4_err_median: median(&mut errs),
-        x4_err_p95: p95(&mut errs),
-        wrong_place: wrong,
-        tape_rejected,
-        bare_rejected,
-        components: components.rows(),
-        failures,
-        regions,
-    }
+    t.into_row(cond, samples)
 }
 
 /// Every condition of `conds` on the paths `tracks`, `samples` frames of each kind; the

@@ -40,6 +40,9 @@ pub(super) fn rows_of(
     frame: (&str, usize, &[Condition]),
     truth: Option<&dyn Fn(usize) -> Option<f64>>,
 ) -> Vec<RegionRow> {
+    if pipe.judged().is_empty() {
+        return Vec::new();
+    }
     let (condition, sample, applied) = frame;
     let names = applied
         .iter()

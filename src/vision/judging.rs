@@ -1,9 +1,9 @@
 //! Step 2b of the pipeline: the regions of a frame judged one by one until one is tape
-//! ([`super::presence`]), and, where asked, the log of every region judged
+//! ([`presence`]), and, where asked, the log of every region judged
 //! ([`Pipeline::keep_judged`], for `vision-eval --realism --regions`).
 
-use super::Pipeline;
 use super::verdict::Judged;
+use super::{Pipeline, presence};
 
 /// On a frame smoothed against its noise, specks too short to be tape use up no region of
 /// `presence.max_regions`; at most this many times as many regions are judged in all (a
@@ -23,25 +23,25 @@ impl Pipeline {
         self.judged.as_deref().unwrap_or(&[])
     }
 
-    /// Step 2b: is the traced region tape ([`super::presence`])? A region that is not is taken out
-    /// of the mask and the line grown again from what is left (a vignette's corner, a
+    /// Step 2b: is the traced region tape ([`presence`])? A region that is not is taken
+    /// out of the mask and the line grown again from what is left (a vignette's corner, a
     /// crossing band nearer the centre than the line, a texture blob beside it), up to
     /// `presence.max_regions` regions; after that the line is lost. From the
     /// `presence.strict_after`-th region on (not counting a smoothed frame's specks, too
     /// short to be tape, which use up no region either: [`JUDGED_PER_REGION`]), a region
-    /// must clear the stricter thresholds
-    /// ([`super::presence::Verdict::clears`]): each further region judged is one more chance for
-    /// a bare floor's blob to pass. The first region rejected as too wide, too faint or
+    /// must clear the stricter thresholds ([`presence::Verdict::clears`]) unless it is a
+    /// long crisp one ([`presence::Verdict::long`]): each further region judged is one more
+    /// chance for a bare floor's blob to pass, and a blob is short or soft. The first region rejected as too wide, too faint or
     /// soft-edged is split by its own grey levels instead, where they split clearly
-    /// ([`super::presence::split_dark`]: tape inside a shadow); the regions judged after a split
+    /// ([`presence::split_dark`]: tape inside a shadow); the regions judged after a split
     /// look for their floor close beside them. Returns the verdict on the region finally
     /// traced.
-    pub(super) fn check_presence(&mut self) -> Option<super::presence::Verdict> {
-        // Taken out of the config while the regions are judged, not cloned (it holds a Vec:
-        // an allocation each frame otherwise), and put back.
+    pub(super) fn check_presence(&mut self) -> Option<presence::Verdict> {
         if let Some(log) = &mut self.judged {
             log.clear();
         }
+        // Taken out of the config while the regions are judged, not cloned (it holds a Vec:
+        // an allocation each frame otherwise), and put back.
         let cfg = std::mem::take(&mut self.cfg.presence);
         let verdict = self.judge_regions(&cfg);
         self.cfg.presence = cfg;
@@ -49,10 +49,7 @@ impl Pipeline {
     }
 
     /// The loop of [`Self::check_presence`], with its config `cfg`.
-    fn judge_regions(
-        &mut self,
-        cfg: &crate::config::PresenceConfig,
-    ) -> Option<super::presence::Verdict> {
+    fn judge_regions(&mut self, cfg: &crate::config::PresenceConfig) -> Option<presence::Verdict> {
         if !cfg.enabled || self.trace.spans.is_empty() {
             return None;
         }
@@ -68,7 +65,7 @@ impl Pipeline {
             if self.trace.spans.is_empty() {
                 break;
             }
-            let g = super::presence::Grey {
+            let g = presence::Grey {
                 data: &self.raw_grey,
                 width: self.mask.width,
                 height: self.mask.height,
@@ -76,19 +73,18 @@ impl Pipeline {
                 noise: self.noise,
                 split,
             };
-            let mut v = super::presence::judge(&g, &self.mask, &self.trace, &self.calib, cfg);
+            let mut v = presence::judge(&g, &self.mask, &self.trace, &self.calib, cfg);
             if candidates >= cfg.strict_after
                 && v.is_tape()
                 && !v.clears(&cfg.strict)
                 && !v.long(self.mask.height, cfg)
             {
-                v.rejected = Some(super::presence::Rejection::NotClearly);
+                v.rejected = Some(presence::Rejection::NotClearly);
             }
             if let Some(log) = &mut self.judged {
                 log.push(Judged::of(v, candidates, &self.trace, self.mask.width));
             }
-            let speck =
-                self.noise.smoothed && v.rejected == Some(super::presence::Rejection::TooShort);
+            let speck = self.noise.smoothed && v.rejected == Some(presence::Rejection::TooShort);
             candidates += (!speck) as usize;
             verdict = Some(v);
             if v.is_tape() {
@@ -97,21 +93,21 @@ impl Pipeline {
             let splittable = matches!(
                 v.rejected,
                 Some(
-                    super::presence::Rejection::Width
-                        | super::presence::Rejection::LowContrast
-                        | super::presence::Rejection::SoftEdges
-                        | super::presence::Rejection::NotClearly
+                    presence::Rejection::Width
+                        | presence::Rejection::LowContrast
+                        | presence::Rejection::SoftEdges
+                        | presence::Rejection::NotClearly
                 )
             );
             // What is taken out of the mask is floor for the top view too.
             let floor = &mut self.grey;
             if splittable
                 && !split_tried
-                && super::presence::split_dark(&g, &mut self.mask, &self.trace, floor)
+                && presence::split_dark(&g, &mut self.mask, &self.trace, floor)
             {
                 split = true;
             } else {
-                super::presence::erase(&mut self.mask, &self.trace, floor);
+                presence::erase(&mut self.mask, &self.trace, floor);
             }
             split_tried |= splittable;
             self.trace.clear();

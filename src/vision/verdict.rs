@@ -1,8 +1,9 @@
 //! The verdict on a traced region: its measures ([`Verdict`], measured by
 //! [`super::presence::judge`]) and, in one place, the thresholds of `[vision.presence]` they
 //! must clear: rows, contrast (over the noise; lower for a long crisp region, traded
-//! against sharpness along a side), sharpness, width, smooth edges, and the stricter bounds
-//! of a cluttered frame.
+//! against sharpness along a side), sharpness, width (wider for crisp edges, and for a
+//! region as dark as tape), smooth edges, and the stricter bounds of a cluttered frame; and
+//! [`Judged`], one region as a frame's log keeps it.
 
 pub use super::tape_width::FloorWidth;
 use super::tape_width::width_plausible;
