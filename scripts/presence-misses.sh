@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # What the presence check missed, from the CSV files of
 # `sacpid vision-eval --realism --regions FILE`: the tape frames with a region judged, how
-# many of them no region was taken for tape in, and for each such frame the verdict on its
+# many of them (per condition and sample) no region was taken for tape in, and for each such frame the verdict on its
 # longest region on the line (or none on the line). A tape frame with no region judged at
 # all has no row in the file.
 #
@@ -17,7 +17,7 @@ FNR == 1 {
   f++; next
 }
 $3 == "tape" {
-  k = f ":" $2; seen[k] = 1
+  k = f ":" $1 ":" $2; seen[k] = 1
   if ($21 == "tape") found[k] = 1
   if ($22 == 1 && $10 + 0 > best[k]) { best[k] = $10 + 0; why[k] = $21 }
 }

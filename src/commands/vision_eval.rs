@@ -235,13 +235,12 @@ fn save_regions(
     rows: &[crate::evaluate::realism::RealismRow],
 ) -> Result<()> {
     use crate::evaluate::realism_regions::CSV_HEADER;
-    let mut csv = String::from(CSV_HEADER);
-    let mut n = 0;
-    for region in rows.iter().flat_map(|r| &r.regions) {
-        csv.push_str(&region.csv());
-        n += 1;
-    }
+    let regions: Vec<_> = rows.iter().flat_map(|r| &r.regions).collect();
+    let csv: String = std::iter::once(CSV_HEADER.to_string())
+        .chain(regions.iter().map(|r| r.csv()))
+        .collect();
     crate::atomic::write(file, csv.as_bytes())?;
+    let n = regions.len();
     eprintln!("{n} regions judged written to {}", file.display());
     Ok(())
 }

@@ -5,7 +5,7 @@
 //! tape frames, can then be counted without running the pipeline again.
 
 use crate::camera::realism::Condition;
-use crate::vision::verdict::{Judged, Rejection};
+use crate::vision::verdict::Judged;
 
 /// A region on a tape frame lies on the line where the median distance of its seen rows'
 /// centres from the line's true position on the same rows is under this (x units, the
@@ -87,11 +87,13 @@ rows,seen_rows,contrast,sharpness,smooth_edges,border,width_m,near_m,far_m,snr,c
 evidence,verdict,on_line\n";
 
 impl RegionRow {
-    /// One CSV line (with its newline): the verdict is `tape` or the rejection's name;
+    /// One CSV line (with its newline): the verdict is `tape` or the rejection's name
+    /// (`LowContrast`, ...);
     /// `on_line` is 1 or 0 on a tape frame, empty on a bare floor.
     pub fn csv(&self) -> String {
         let v = &self.judged.verdict;
-        let verdict = v.rejected.map_or("tape", rejection_name);
+        // The rejection's name as `vision --json` and `vision-eval --images` print it.
+        let verdict = v.rejected.map_or("tape".to_string(), |r| format!("{r:?}"));
         let on_line = self
             .on_line
             .map_or(String::new(), |b| (b as u8).to_string());
@@ -120,16 +122,5 @@ impl RegionRow {
             verdict,
             on_line
         )
-    }
-}
-
-fn rejection_name(r: Rejection) -> &'static str {
-    match r {
-        Rejection::TooShort => "too_short",
-        Rejection::LowContrast => "low_contrast",
-        Rejection::SoftEdges => "soft_edges",
-        Rejection::Width => "width",
-        Rejection::RaggedEdges => "ragged_edges",
-        Rejection::NotClearly => "not_clearly",
     }
 }

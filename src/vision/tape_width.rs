@@ -111,7 +111,8 @@ pub(super) fn line_at(pts: &[(f64, f64)], r: f64) -> (f64, f64) {
 /// is exempt: the floor widths hold only for a calibrated camera, and tape cut by the side
 /// of a close-up camera read with the default calibration widens too.
 /// Away from the sides, a region may measure up to `max_away` (the band's upper bound, or
-/// more for crisp edges: [`super::presence::Verdict::max_width_away`]); along a side, where
+/// more for crisp edges or a region as dark as tape:
+/// [`super::presence::Verdict::max_width_away`]); along a side, where
 /// half a frame's dark corner or a sharp shadow's edge lies, the band's upper bound holds.
 pub(super) fn width_plausible(
     fw: &FloorWidth,

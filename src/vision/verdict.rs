@@ -69,9 +69,7 @@ impl Verdict {
     /// stricter thresholds for the regions judged before it (`presence.strict_after`): a
     /// bare floor's blob is short or soft.
     pub fn long(&self, height: usize, cfg: &PresenceConfig) -> bool {
-        !self.border
-            && self.seen_rows >= (cfg.long_rows * height as f64).ceil() as usize
-            && self.crisp(&cfg.strict)
+        !self.border && self.seen_rows >= rows_of(cfg.long_rows, height) && self.crisp(&cfg.strict)
     }
 
     /// The most it may measure across away from the frame's sides, m: the width band's upper
@@ -106,7 +104,7 @@ impl Verdict {
         faint: bool,
         cfg: &PresenceConfig,
     ) -> Option<Rejection> {
-        let rows_of = |f: f64| (f * height as f64).ceil() as usize;
+        let rows_of = |f: f64| rows_of(f, height);
         let (min_contrast, min_sharpness) = if self.border {
             border_thresholds(self, cfg)
         } else if self.long(height, cfg) {
@@ -161,6 +159,11 @@ impl Verdict {
             && self.sharpness >= t.min_sharpness
             && self.smooth >= t.min_smooth_edges
     }
+}
+
+/// Rows of an image `height` rows tall that a fraction `f` of its height asks for (rounded up).
+fn rows_of(f: f64, height: usize) -> usize {
+    (f * height as f64).ceil() as usize
 }
 
 /// One region a frame judged, as kept by [`super::Pipeline::keep_judged`].
