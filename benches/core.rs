@@ -80,7 +80,7 @@ fn bench_flatten(c: &mut Criterion) {
         b.iter(|| {
             i = (i + 1) % greys.len();
             g.clone_from(&greys[i]);
-            sacpid::vision::flatten::flatten(black_box(&mut g), w, h, false);
+            sacpid::vision::flatten::flatten(black_box(&mut g), w, h, false, None);
             black_box(&g);
         })
     });

@@ -12,6 +12,7 @@
 //! raw grey at `threshold`. Output mask: 1 = tape (darker than the threshold), 0 = floor.
 
 use super::flatten::{count4, flatten};
+use super::glare::{Around, Lift};
 use crate::config::{ThresholdMethod, VisionConfig};
 use multiversion::multiversion;
 
@@ -136,12 +137,14 @@ pub fn binarize(
     grey: &mut [u8],
     (width, height): (usize, usize),
     cfg: &VisionConfig,
-    smoothed: bool,
+    (smoothed, around): (bool, Option<Around>),
     mask: &mut Mask,
-) {
-    if cfg.threshold_method == ThresholdMethod::Otsu {
-        flatten(grey, width, height, smoothed);
-    }
+) -> Option<Lift> {
+    let lift = if cfg.threshold_method == ThresholdMethod::Otsu {
+        flatten(grey, width, height, smoothed, around)
+    } else {
+        None
+    };
     mask.width = width;
     mask.height = height;
     mask.data.clear();
@@ -165,6 +168,7 @@ pub fn binarize(
         Some(t) => below(grey, t, &mut mask.data),
         None => mask.data.resize(width * height, 0),
     }
+    lift
 }
 
 /// `out` becomes 1 for each pixel of `grey` darker than `t`, else 0 (a mask's data).
@@ -206,7 +210,13 @@ mod tests {
             })
             .collect();
         let mut m = Mask::default();
-        binarize(&mut grey, (w, h), &VisionConfig::default(), false, &mut m);
+        binarize(
+            &mut grey,
+            (w, h),
+            &VisionConfig::default(),
+            (false, None),
+            &mut m,
+        );
         for (i, &v) in m.data.iter().enumerate() {
             assert_eq!(v == 1, (60..63).contains(&(i % w)), "px {}", i % w);
         }
@@ -230,7 +240,13 @@ mod tests {
             })
             .collect();
         let mut m = Mask::default();
-        binarize(&mut grey, (w, h), &VisionConfig::default(), false, &mut m);
+        binarize(
+            &mut grey,
+            (w, h),
+            &VisionConfig::default(),
+            (false, None),
+            &mut m,
+        );
         for (i, &v) in m.data.iter().enumerate() {
             assert_eq!(
                 v == 1,
@@ -275,7 +291,13 @@ mod tests {
         // 40 px of tape, a third of the frame, as a camera 8 cm above 60 mm tape sees it.
         let mut grey = dark_textured_frame(40..80);
         let mut m = Mask::default();
-        binarize(&mut grey, (128, 72), &VisionConfig::default(), true, &mut m);
+        binarize(
+            &mut grey,
+            (128, 72),
+            &VisionConfig::default(),
+            (true, None),
+            &mut m,
+        );
         let share = |cols: std::ops::Range<usize>| {
             let n = m
                 .data
@@ -297,10 +319,10 @@ mod tests {
     #[test]
     fn a_bare_dark_textured_floor_has_no_wide_dark_class() {
         let mut grey = dark_textured_frame(0..0);
-        flatten(&mut grey, 128, 72, true);
+        flatten(&mut grey, 128, 72, true, None);
         assert_eq!(wide_dark_class(&histogram(&grey)), None);
         let mut with_tape = dark_textured_frame(40..80);
-        flatten(&mut with_tape, 128, 72, true);
+        flatten(&mut with_tape, 128, 72, true, None);
         assert!(wide_dark_class(&histogram(&with_tape)).is_some());
     }
 
@@ -308,7 +330,13 @@ mod tests {
     fn flat_frame_has_no_tape() {
         let mut grey = vec![200u8; 64];
         let mut m = Mask::default();
-        binarize(&mut grey, (8, 8), &VisionConfig::default(), false, &mut m);
+        binarize(
+            &mut grey,
+            (8, 8),
+            &VisionConfig::default(),
+            (false, None),
+            &mut m,
+        );
         assert!(m.threshold.is_none());
         assert!(m.data.iter().all(|&v| v == 0));
     }
@@ -320,7 +348,13 @@ mod tests {
                 .map(|i| (if i % 8 == 3 { 25.0_f64 } else { 210.0 } * scale).min(255.0) as u8)
                 .collect();
             let mut m = Mask::default();
-            binarize(&mut grey, (8, 8), &VisionConfig::default(), false, &mut m);
+            binarize(
+                &mut grey,
+                (8, 8),
+                &VisionConfig::default(),
+                (false, None),
+                &mut m,
+            );
             for (i, &v) in m.data.iter().enumerate() {
                 assert_eq!(v == 1, i % 8 == 3, "scale {scale} px {i}");
             }
@@ -345,7 +379,13 @@ mod tests {
         let cut = |band: u8, dark_cell: u8| {
             let mut m = Mask::default();
             let cfg = VisionConfig::default();
-            binarize(&mut frame(band, dark_cell), (w, h), &cfg, false, &mut m);
+            binarize(
+                &mut frame(band, dark_cell),
+                (w, h),
+                &cfg,
+                (false, None),
+                &mut m,
+            );
             m
         };
         let faint = cut(140, 165);

@@ -3,8 +3,11 @@
 //! 16 x 12 px block, bilinearly interpolated between block centres: the floor is the majority
 //! of every block because the tape is narrower than a block; a block inside a wider band and
 //! a block under a glare spot take the floor level around them. This removes lighting
-//! gradients and brightness changes before [`super::binarize`] cuts tape from floor.
+//! gradients and brightness changes before [`super::binarize`] cuts tape from floor. A glare
+//! spot adds light rather than scaling it: where one is found, its light is taken off first
+//! ([`super::glare`]) and the blocks measured again.
 
+use super::glare::{Around, Lift};
 use multiversion::multiversion;
 
 /// Add `px` to four interleaved histograms (pixel k to histogram k mod 4).
@@ -43,11 +46,31 @@ const FLOOR_RANK: usize = 3;
 const BLOCK: (usize, usize) = (16, 12);
 
 /// Flatten the lighting of `grey` in place (see the module docs); `smoothed`: the frame was
-/// smoothed against its noise ([`BAND_RATIO_SMOOTHED`]).
-pub fn flatten(grey: &mut [u8], width: usize, height: usize, smoothed: bool) {
+/// smoothed against its noise ([`BAND_RATIO_SMOOTHED`]). With `around`, the light of a glare
+/// spot is taken off first around the blocks [`cap_glare`] capped ([`Lift`]), and returned
+/// for the caller's unflattened copy of the frame.
+pub fn flatten(
+    grey: &mut [u8],
+    width: usize,
+    height: usize,
+    smoothed: bool,
+    around: Option<Around>,
+) -> Option<Lift> {
     let blocks = (width.div_ceil(BLOCK.0), height.div_ceil(BLOCK.1));
     let mut bg = block_backgrounds(grey, width, height, blocks);
+    let uncapped = around.map(|_| bg.clone());
     cap_glare(&mut bg, blocks);
+    let lift = around.zip(uncapped).and_then(|(around, uncapped)| {
+        let (zone, floor) = glare_zone(&uncapped, &bg, blocks, (width, height))?;
+        let lift = Lift::measure(grey, width, zone, |_, _| floor, around)?;
+        lift.apply(grey, width);
+        Some(lift)
+    });
+    if lift.is_some() {
+        // The blocks' levels of the frame without the glare's light.
+        bg = block_backgrounds(grey, width, height, blocks);
+        cap_glare(&mut bg, blocks);
+    }
     let band_ratio = if smoothed {
         BAND_RATIO_SMOOTHED
     } else {
@@ -58,6 +81,81 @@ pub fn flatten(grey: &mut [u8], width: usize, height: usize, smoothed: bool) {
         *b = 230.0 / *b;
     }
     apply_interpolated_gains(grey, width, height, &bg, blocks);
+    lift
+}
+
+/// The rectangle (columns, rows, px) of a glare spot and its halo, and the floor level
+/// there; None without one. The spot is the blocks [`cap_glare`] lowered (`uncapped` above
+/// `capped`) that are brighter than `GLARE_RATIO` times the floor level around them (a
+/// floor block beside wide tape is lowered too, but no brighter than the floor), and its
+/// halo the blocks beside them. The floor level is the upper quartile of the levels of the
+/// blocks around the rectangle (of all other blocks where it borders the whole frame; the
+/// blocks around a floor block lowered beside tape are tape and floor). A floor level
+/// below `BAND_RATIO` of the frame's (the upper quartile of all its blocks) is tape's: a
+/// brighter patch inside wide tape is no glare.
+fn glare_zone(
+    uncapped: &[f32],
+    capped: &[f32],
+    blocks: (usize, usize),
+    (width, height): (usize, usize),
+) -> Option<(((usize, usize), (usize, usize)), f32)> {
+    let lowered: Vec<usize> = (0..uncapped.len())
+        .filter(|&i| uncapped[i] > capped[i])
+        .collect();
+    let rect = halo(&lowered, blocks)?;
+    let floor = floor_around(uncapped, blocks, rect)?;
+    let spot: Vec<usize> = lowered
+        .into_iter()
+        .filter(|&i| uncapped[i] > GLARE_RATIO * floor)
+        .collect();
+    let rect = halo(&spot, blocks)?;
+    let floor = floor_around(uncapped, blocks, rect)?;
+    // Around a brighter patch inside wide tape, the blocks are tape: no floor to lift to.
+    let frame = upper_quartile(uncapped.to_vec())?;
+    if floor < BAND_RATIO * frame {
+        return None;
+    }
+    let ((x0, x1), (y0, y1)) = rect;
+    let px = (x0 * BLOCK.0, (x1 * BLOCK.0).min(width));
+    let py = (y0 * BLOCK.1, (y1 * BLOCK.1).min(height));
+    Some(((px, py), floor))
+}
+
+/// The blocks (columns `x.0..x.1`, rows `y.0..y.1`) of the rectangle around the blocks
+/// `spot` of a `(bw, bh)` grid and one block beside them; None for no block.
+fn halo(spot: &[usize], (bw, bh): (usize, usize)) -> Option<((usize, usize), (usize, usize))> {
+    let (mut x, mut y) = ((usize::MAX, 0), (usize::MAX, 0));
+    for &i in spot {
+        let (bx, by) = (i % bw, i / bw);
+        x = (x.0.min(bx.saturating_sub(1)), x.1.max((bx + 2).min(bw)));
+        y = (y.0.min(by.saturating_sub(1)), y.1.max((by + 2).min(bh)));
+    }
+    (x.0 < x.1).then_some((x, y))
+}
+
+/// The upper quartile of the levels `bg` of the blocks just around the blocks `rect` (of
+/// all blocks outside it where none is just around it); None where none is outside.
+fn floor_around(
+    bg: &[f32],
+    (bw, bh): (usize, usize),
+    ((x0, x1), (y0, y1)): ((usize, usize), (usize, usize)),
+) -> Option<f32> {
+    let inside = |bx: usize, by: usize| (x0..x1).contains(&bx) && (y0..y1).contains(&by);
+    let near = |bx: usize, by: usize| bx + 1 >= x0 && bx <= x1 && by + 1 >= y0 && by <= y1;
+    let level = |ring: bool| {
+        let v: Vec<f32> = (0..bw * bh)
+            .filter(|&i| !inside(i % bw, i / bw) && (!ring || near(i % bw, i / bw)))
+            .map(|i| bg[i])
+            .collect();
+        upper_quartile(v)
+    };
+    level(true).or_else(|| level(false))
+}
+
+/// The upper quartile of `v`; None for none.
+fn upper_quartile(mut v: Vec<f32>) -> Option<f32> {
+    v.sort_by(f32::total_cmp);
+    v.get(v.len() * 3 / 4).copied()
 }
 
 /// The background of each `BLOCK` of `grey`: its top-10 % grey level (at least 8), row-major

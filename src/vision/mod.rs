@@ -16,6 +16,9 @@ mod below;
 pub mod binarize;
 pub mod flatten;
 pub mod fork;
+pub mod glare;
+#[cfg(test)]
+mod glare_tests;
 #[cfg(test)]
 mod heading_tests;
 mod judging;
@@ -260,7 +263,15 @@ impl Pipeline {
         if cfg.presence.enabled {
             self.raw_grey.clone_from(grey);
         }
-        binarize::binarize(grey, (wd, ht), cfg, self.noise.smoothed, &mut self.mask);
+        let around = glare::Around {
+            content,
+            noise: self.noise.level,
+        };
+        let smoothed = (self.noise.smoothed, Some(around));
+        let lift = binarize::binarize(grey, (wd, ht), cfg, smoothed, &mut self.mask);
+        if let Some(lift) = lift.filter(|_| cfg.presence.enabled) {
+            lift.apply(&mut self.raw_grey, wd);
+        }
         // The padding is floor: flattened beside a glare spot it can binarise dark.
         let (lo, hi) = self.content;
         if (lo, hi) != (0, wd - 1) {

@@ -3,7 +3,7 @@
 //! pipeline): a 4:3 frame's padding, a dark noisy floor, a blurred band along a side, specks
 //! before the tape, a dark region along a padded frame's side, the darker part of a shadow,
 //! thin tape down a blurred dark frame, a few rows of grain bridged upward, a faint frame,
-//! a long region after other regions.
+//! a long region after other regions, tape through a glare spot on a dark floor.
 use super::presence::*;
 use super::presence_tests::calibration;
 use crate::config::PresenceConfig;
@@ -259,4 +259,17 @@ fn a_long_region_after_other_regions_is_held_to_no_stricter_thresholds() {
     // With no region long, it is lost, as before.
     cfg.presence.long_rows = 1.1;
     assert!(!reads_a_line(file, &cfg));
+}
+
+#[test]
+fn tape_through_a_glare_spot_on_a_dark_floor_is_found() {
+    // A realism frame (mixed: dark floor, glare, vignette, lens blur; training paths): the
+    // tape runs down through the left flank of a glare spot. Divided by the floor around
+    // the spot, the tape under it read as floor, the region from the bottom was one row
+    // (too short) and the line was lost. With the spot's light taken off
+    // ([`super::glare::Lift`]), it is tape, right of centre where it lies.
+    let cfg = crate::config::VisionConfig::default();
+    let (p, _) = still("tape_through_glare_on_a_dark_floor.png", &cfg);
+    let x4 = p.state.expect("the tape is found").x4();
+    assert!((0.1..0.35).contains(&x4), "{x4}");
 }
