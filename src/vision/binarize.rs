@@ -185,6 +185,19 @@ pub fn below(grey: &[u8], t: u8, out: &mut Vec<u8>) {
 mod tests {
     use super::*;
 
+    /// `grey` (`size` px) binarised with the default vision, `smoothed` or not, glare left on.
+    fn cut(grey: &mut [u8], size: (usize, usize), smoothed: bool) -> Mask {
+        let mut m = Mask::default();
+        binarize(
+            grey,
+            size,
+            &VisionConfig::default(),
+            (smoothed, None),
+            &mut m,
+        );
+        m
+    }
+
     #[test]
     fn otsu_splits_a_bimodal_histogram_between_the_modes() {
         let mut h = [0u32; 256];
@@ -209,14 +222,7 @@ mod tests {
                 }
             })
             .collect();
-        let mut m = Mask::default();
-        binarize(
-            &mut grey,
-            (w, h),
-            &VisionConfig::default(),
-            (false, None),
-            &mut m,
-        );
+        let m = cut(&mut grey, (w, h), false);
         for (i, &v) in m.data.iter().enumerate() {
             assert_eq!(v == 1, (60..63).contains(&(i % w)), "px {}", i % w);
         }
@@ -239,14 +245,7 @@ mod tests {
                 }
             })
             .collect();
-        let mut m = Mask::default();
-        binarize(
-            &mut grey,
-            (w, h),
-            &VisionConfig::default(),
-            (false, None),
-            &mut m,
-        );
+        let m = cut(&mut grey, (w, h), false);
         for (i, &v) in m.data.iter().enumerate() {
             assert_eq!(
                 v == 1,
@@ -290,14 +289,7 @@ mod tests {
     fn wide_tape_on_a_smoothed_dark_textured_floor_is_cut_whole() {
         // 40 px of tape, a third of the frame, as a camera 8 cm above 60 mm tape sees it.
         let mut grey = dark_textured_frame(40..80);
-        let mut m = Mask::default();
-        binarize(
-            &mut grey,
-            (128, 72),
-            &VisionConfig::default(),
-            (true, None),
-            &mut m,
-        );
+        let m = cut(&mut grey, (128, 72), true);
         let share = |cols: std::ops::Range<usize>| {
             let n = m
                 .data
@@ -329,14 +321,7 @@ mod tests {
     #[test]
     fn flat_frame_has_no_tape() {
         let mut grey = vec![200u8; 64];
-        let mut m = Mask::default();
-        binarize(
-            &mut grey,
-            (8, 8),
-            &VisionConfig::default(),
-            (false, None),
-            &mut m,
-        );
+        let m = cut(&mut grey, (8, 8), false);
         assert!(m.threshold.is_none());
         assert!(m.data.iter().all(|&v| v == 0));
     }
@@ -347,14 +332,7 @@ mod tests {
             let mut grey: Vec<u8> = (0..64)
                 .map(|i| (if i % 8 == 3 { 25.0_f64 } else { 210.0 } * scale).min(255.0) as u8)
                 .collect();
-            let mut m = Mask::default();
-            binarize(
-                &mut grey,
-                (8, 8),
-                &VisionConfig::default(),
-                (false, None),
-                &mut m,
-            );
+            let m = cut(&mut grey, (8, 8), false);
             for (i, &v) in m.data.iter().enumerate() {
                 assert_eq!(v == 1, i % 8 == 3, "scale {scale} px {i}");
             }
@@ -376,19 +354,8 @@ mod tests {
                 })
                 .collect()
         };
-        let cut = |band: u8, dark_cell: u8| {
-            let mut m = Mask::default();
-            let cfg = VisionConfig::default();
-            binarize(
-                &mut frame(band, dark_cell),
-                (w, h),
-                &cfg,
-                (false, None),
-                &mut m,
-            );
-            m
-        };
-        let faint = cut(140, 165);
+        let cut_frame = |band: u8, dark_cell: u8| cut(&mut frame(band, dark_cell), (w, h), false);
+        let faint = cut_frame(140, 165);
         assert!(
             faint.faint && faint.threshold.is_some(),
             "{:?}",
@@ -400,9 +367,9 @@ mod tests {
             "{:?}",
             faint.threshold
         );
-        let clear = cut(60, 200);
+        let clear = cut_frame(60, 200);
         assert!(!clear.faint && clear.threshold.is_some());
-        let bare = cut(200, 200);
+        let bare = cut_frame(200, 200);
         assert!(bare.threshold.is_none() && bare.data.iter().all(|&v| v == 0));
     }
 }

@@ -58,11 +58,10 @@ pub fn flatten(
 ) -> Option<Lift> {
     let blocks = (width.div_ceil(BLOCK.0), height.div_ceil(BLOCK.1));
     let mut bg = block_backgrounds(grey, width, height, blocks);
-    let uncapped = around.map(|_| bg.clone());
-    cap_glare(&mut bg, blocks);
+    let uncapped = cap_glare(&mut bg, blocks);
     let lift = around.zip(uncapped).and_then(|(around, uncapped)| {
         let (zone, floor) = glare_zone(&uncapped, &bg, blocks, (width, height))?;
-        let lift = Lift::measure(grey, width, zone, |_, _| floor, around)?;
+        let lift = Lift::measure(grey, width, zone, floor, around)?;
         lift.apply(grey, width);
         Some(lift)
     });
@@ -235,9 +234,11 @@ fn each_neighbourhood(
 /// block would read dark, and [`fill_bands`] would spread the glare's level to the blocks
 /// around it, so that the whole floor near the spot read as dark as tape. Lighting varies
 /// slowly from block to block: a block brighter than `GLARE_RATIO` times the median of its
-/// neighbours takes that median (the glare then reads above 255, which is floor).
-fn cap_glare(bg: &mut [f32], blocks: (usize, usize)) {
+/// neighbours takes that median (the glare then reads above 255, which is floor). Returns the
+/// levels before, where a block was lowered.
+fn cap_glare(bg: &mut [f32], blocks: (usize, usize)) -> Option<Vec<f32>> {
     let prev = bg.to_vec();
+    let mut lowered = false;
     each_neighbourhood(&prev, blocks, false, |i, level, around| {
         // No brighter than GLARE_RATIO times the darkest neighbour (infinite where there is
         // none): not above the median's.
@@ -249,8 +250,10 @@ fn cap_glare(bg: &mut [f32], blocks: (usize, usize)) {
         let median = around[around.len() / 2];
         if level > GLARE_RATIO * median {
             bg[i] = median;
+            lowered = true;
         }
     });
+    lowered.then_some(prev)
 }
 
 /// A block inside a band of tape wider than the block has tape as its top-10 % level, and

@@ -45,13 +45,13 @@ pub struct Lift {
 
 impl Lift {
     /// The light added over `zone` (columns, rows: the glaring blocks and those beside them)
-    /// of `grey` (`width` px wide), above `LIFT_ABOVE` times `floor(x, y)` (the floor level
-    /// at a pixel) and the noise allowance of `around`; None where there is none.
+    /// of `grey` (`width` px wide), above `LIFT_ABOVE` times `floor` (the floor level around
+    /// the spot) and the noise allowance of `around`; None where there is none.
     pub fn measure(
         grey: &[u8],
         width: usize,
         zone: ((usize, usize), (usize, usize)),
-        floor: impl Fn(usize, usize) -> f32,
+        floor: f32,
         around: Around,
     ) -> Option<Self> {
         let (lo, hi) = around.content;
@@ -68,8 +68,8 @@ impl Lift {
         for (y, out) in (y0..y1).zip(excess.chunks_mut(x1 - x0)) {
             let row = &grey[y * width..(y + 1) * width];
             envelope(row, (lo, hi), (x0, x1), reach, &mut top);
-            for ((x, e), &c) in (x0..x1).zip(out.iter_mut()).zip(&top) {
-                let lift = c as f32 - LIFT_ABOVE * floor(x, y) - allowance;
+            for (e, &c) in out.iter_mut().zip(&top) {
+                let lift = c as f32 - LIFT_ABOVE * floor - allowance;
                 if lift >= 1.0 {
                     *e = lift.round().min(255.0) as u8;
                     any = true;
@@ -171,7 +171,7 @@ mod tests {
             content: (0, w - 1),
             noise: 0.0,
         };
-        let lift = Lift::measure(&grey, w, ((0, w), (0, h)), |_, _| 40.0, around).unwrap();
+        let lift = Lift::measure(&grey, w, ((0, w), (0, h)), 40.0, around).unwrap();
         lift.apply(&mut grey, w);
         // Floor reads no more than LIFT_ABOVE times its level (42). Tape stays a dip of 7
         // to 11 of its 25 levels: the envelope over it bridges its rims, under the top of
@@ -195,7 +195,7 @@ mod tests {
             noise: 3.0,
         };
         assert_eq!(
-            Lift::measure(&grey, w, ((0, w), (0, h)), |_, _| 66.0, around),
+            Lift::measure(&grey, w, ((0, w), (0, h)), 66.0, around),
             None
         );
     }

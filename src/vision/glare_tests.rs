@@ -37,27 +37,20 @@ fn tape_through_a_glare_spot_on_a_dark_floor_keeps_most_of_its_rows_once_the_gla
         content: (0, w - 1),
         noise: 0.0,
     };
-    let (mut m, mut grey) = (Mask::default(), frame());
-    let lift = binarize(
-        &mut grey,
-        (w, h),
-        &VisionConfig::default(),
-        (false, Some(around)),
-        &mut m,
-    );
+    // The frame binarised with the default vision, the glare taken off with `around`.
+    let cut = |around: Option<Around>| {
+        let mut m = Mask::default();
+        let cfg = VisionConfig::default();
+        let lift = binarize(&mut frame(), (w, h), &cfg, (false, around), &mut m);
+        (m, lift)
+    };
+    let (m, lift) = cut(Some(around));
     assert!(lift.is_some());
     let with = tape_rows(&m);
     assert!(with >= 60, "{with} of {h} rows");
     let floor = (0..w * h).filter(|&i| !(58..68).contains(&(i % w)));
     assert!(floor.clone().all(|i| m.data[i] == 0));
     // Without it, the rows through the spot lose the tape.
-    let (mut m, mut grey) = (Mask::default(), frame());
-    binarize(
-        &mut grey,
-        (w, h),
-        &VisionConfig::default(),
-        (false, None),
-        &mut m,
-    );
+    let (m, _) = cut(None);
     assert!(tape_rows(&m) <= 45, "{} of {h} rows", tape_rows(&m));
 }
