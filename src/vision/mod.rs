@@ -267,8 +267,8 @@ impl Pipeline {
             content,
             noise: self.noise.level,
         };
-        let smoothed = (self.noise.smoothed, Some(around));
-        let lift = binarize::binarize(grey, (wd, ht), cfg, smoothed, &mut self.mask);
+        let frame = (self.noise.smoothed, Some(around));
+        let lift = binarize::binarize(grey, (wd, ht), cfg, frame, &mut self.mask);
         if let Some(lift) = lift.filter(|_| cfg.presence.enabled) {
             lift.apply(&mut self.raw_grey, wd);
         }
