@@ -47,7 +47,7 @@ const BLOCK: (usize, usize) = (16, 12);
 
 /// Flatten the lighting of `grey` in place (see the module docs); `smoothed`: the frame was
 /// smoothed against its noise ([`BAND_RATIO_SMOOTHED`]). With `around`, the light of a glare
-/// spot is taken off first around the blocks [`cap_glare`] capped ([`Lift`]), and returned
+/// spot is taken off first around the blocks `cap_glare` capped ([`Lift`]), and returned
 /// for the caller's unflattened copy of the frame.
 pub fn flatten(
     grey: &mut [u8],

@@ -5,8 +5,8 @@
 //! contrast. [`Lift`] takes the added light off around the blocks that [`super::flatten`]
 //! found glaring, before the frame is flattened and before its contrast is measured.
 //!
-//! The light added at a pixel is its row's upper envelope there ([`envelope`]: the level
-//! the floor has around it, bridging tape narrower than 2 [`REACH`] px) above `LIFT_ABOVE`
+//! The light added at a pixel is its row's upper envelope there (`envelope`: the level
+//! the floor has around it, bridging tape narrower than 2 `REACH` px) above `LIFT_ABOVE`
 //! times the floor level around the spot and twice the frame's noise (the envelope of a
 //! noisy or textured floor is above its level without any glare). Floor under the spot then
 //! reads `LIFT_ABOVE` times its level, tape its own depth below that.
