@@ -7,7 +7,7 @@
 //! spot adds light rather than scaling it: where one is found, its light is taken off first
 //! ([`super::glare`]) and the blocks measured again.
 
-use super::glare::{Around, Lift};
+use super::glare::{Around, Lift, Zone};
 use multiversion::multiversion;
 
 /// Add `px` to four interleaved histograms (pixel k to histogram k mod 4).
@@ -97,7 +97,7 @@ fn glare_zone(
     capped: &[f32],
     blocks: (usize, usize),
     (width, height): (usize, usize),
-) -> Option<(((usize, usize), (usize, usize)), f32)> {
+) -> Option<(Zone, f32)> {
     let lowered: Vec<usize> = (0..uncapped.len())
         .filter(|&i| uncapped[i] > capped[i])
         .collect();
@@ -122,7 +122,7 @@ fn glare_zone(
 
 /// The blocks (columns `x.0..x.1`, rows `y.0..y.1`) of the rectangle around the blocks
 /// `spot` of a `(bw, bh)` grid and one block beside them; None for no block.
-fn halo(spot: &[usize], (bw, bh): (usize, usize)) -> Option<((usize, usize), (usize, usize))> {
+fn halo(spot: &[usize], (bw, bh): (usize, usize)) -> Option<Zone> {
     let (mut x, mut y) = ((usize::MAX, 0), (usize::MAX, 0));
     for &i in spot {
         let (bx, by) = (i % bw, i / bw);
@@ -134,11 +134,7 @@ fn halo(spot: &[usize], (bw, bh): (usize, usize)) -> Option<((usize, usize), (us
 
 /// The upper quartile of the levels `bg` of the blocks just around the blocks `rect` (of
 /// all blocks outside it where none is just around it); None where none is outside.
-fn floor_around(
-    bg: &[f32],
-    (bw, bh): (usize, usize),
-    ((x0, x1), (y0, y1)): ((usize, usize), (usize, usize)),
-) -> Option<f32> {
+fn floor_around(bg: &[f32], (bw, bh): (usize, usize), ((x0, x1), (y0, y1)): Zone) -> Option<f32> {
     let inside = |bx: usize, by: usize| (x0..x1).contains(&bx) && (y0..y1).contains(&by);
     let near = |bx: usize, by: usize| bx + 1 >= x0 && bx <= x1 && by + 1 >= y0 && by <= y1;
     let level = |ring: bool| {

@@ -24,6 +24,9 @@ const LIFT_ABOVE: f32 = 1.05;
 /// about twice its noise above its level.
 const NOISE_ALLOWANCE: f32 = 2.0;
 
+/// A rectangle of a frame or of its block grid: columns `.0.0..0.1`, rows `.1.0..1.1`.
+pub type Zone = ((usize, usize), (usize, usize));
+
 /// What [`Lift::measure`] takes from a frame besides its grey levels.
 #[derive(Debug, Clone, Copy)]
 pub struct Around {
@@ -50,7 +53,7 @@ impl Lift {
     pub fn measure(
         grey: &[u8],
         width: usize,
-        zone: ((usize, usize), (usize, usize)),
+        zone: Zone,
         floor: f32,
         around: Around,
     ) -> Option<Self> {
@@ -149,8 +152,9 @@ mod tests {
         }
         let mut out = Vec::new();
         envelope(&row, (0, 39), (0, 40), 4, &mut out);
-        for x in 0..40 {
-            assert_eq!(out[x], 40 + 3 * x as u8, "column {x}");
+        assert_eq!(out.len(), 40);
+        for (x, &v) in out.iter().enumerate() {
+            assert_eq!(v, 40 + 3 * x as u8, "column {x}");
         }
     }
 
