@@ -37,11 +37,10 @@ pub struct Around {
 }
 
 /// The light a glare spot added to a frame, grey levels, over a rectangle of it.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Lift {
-    /// Columns `x.0..x.1` and rows `y.0..y.1` of the frame.
-    pub x: (usize, usize),
-    pub y: (usize, usize),
+    /// The rectangle of the frame, px.
+    pub zone: Zone,
     /// Row-major over the rectangle.
     pub excess: Vec<u8>,
 }
@@ -80,17 +79,16 @@ impl Lift {
             }
         }
         any.then_some(Self {
-            x: (x0, x1),
-            y: (y0, y1),
+            zone: ((x0, x1), (y0, y1)),
             excess,
         })
     }
 
     /// Take the light off `grey` (`width` px wide).
     pub fn apply(&self, grey: &mut [u8], width: usize) {
-        let w = self.x.1 - self.x.0;
-        for (y, ex) in (self.y.0..self.y.1).zip(self.excess.chunks(w)) {
-            let row = &mut grey[y * width + self.x.0..y * width + self.x.1];
+        let ((x0, x1), (y0, y1)) = self.zone;
+        for (y, ex) in (y0..y1).zip(self.excess.chunks(x1 - x0)) {
+            let row = &mut grey[y * width + x0..y * width + x1];
             for (g, &e) in row.iter_mut().zip(ex) {
                 *g = g.saturating_sub(e);
             }
