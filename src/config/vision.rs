@@ -198,6 +198,12 @@ pub struct PresenceConfig {
     /// the band allows for blur, binarisation and a roughly calibrated camera). Along a
     /// frame side, which cuts tape, only the upper bound.
     pub width: [f64; 2],
+    /// Along a frame side on a frame smoothed against its noise (`vision.denoise`), the
+    /// least a region may measure across, m: the darkest column or two of edge darkening
+    /// under noise binarise as a sliver 4-12 mm wide down the side; tape cut by the side
+    /// measured 14 mm and more there (docs/vision.md, "Slivers along a side, crowded
+    /// frames").
+    pub min_width_at_border_smoothed: f64,
     /// The most a region away from the frame's sides whose edges clear the strict
     /// thresholds (`[vision.presence.strict]`: sharpness, smooth edges) may measure across, m: a camera nobody calibrated,
     /// closer to the floor than the default calibration's, sees 60 mm tape 0.2-0.3 m wide
@@ -261,12 +267,18 @@ pub struct PresenceConfig {
     /// dark as it; tape is seldom a fifth of the view away from the rest of the mask
     /// (docs/vision.md, "A region among many as dark").
     pub max_clutter: f64,
+    /// Share of the view dark outside the region above which the region must also reach
+    /// `min_contrast_crowded`: in a frame this crowded a blotchy dark floor's blobs measure
+    /// 0.40-0.60, and tape on such floors mostly more (docs/vision.md, "Slivers along a
+    /// side, crowded frames").
+    pub crowded_clutter: f64,
+    pub min_contrast_crowded: f64,
     /// A region away from the frame's sides seen (not bridged) over at least this fraction
     /// of the image height, with edges that clear `strict` (sharpness and smooth edges),
     /// need only reach `min_contrast_long`: thin tape on a dark floor under blur keeps a
     /// crisp, straight edge down the whole frame but measures a contrast of 0.3-0.45; a
     /// bare floor's blob of that contrast is short or ragged (docs/vision.md, "Long, crisp
-    /// regions of low contrast").
+    /// regions of low contrast"; 0.35 -> 0.30 in "Slivers along a side, crowded frames").
     pub long_rows: f64,
     pub min_contrast_long: f64,
     /// On a frame smoothed against its noise (`vision.denoise`): the region's contrast over
@@ -311,6 +323,7 @@ impl Default for PresenceConfig {
             min_sharpness_at_border: 0.7,
             border_trades: vec![[0.8, 0.6], [0.6, 0.95]],
             width: [0.006, 0.2],
+            min_width_at_border_smoothed: 0.013,
             max_width_clear: 0.3,
             max_width_dark: 0.4,
             min_contrast_dark: 0.85,
@@ -326,8 +339,10 @@ impl Default for PresenceConfig {
             strict_after: 2,
             strict: StrictPresence::default(),
             max_clutter: 0.2,
+            crowded_clutter: 0.3,
+            min_contrast_crowded: 0.6,
             long_rows: 0.5,
-            min_contrast_long: 0.35,
+            min_contrast_long: 0.3,
             min_evidence_smoothed: 8.0,
             min_rows_faint: 0.33,
         }

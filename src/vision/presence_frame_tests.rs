@@ -3,7 +3,8 @@
 //! pipeline): a 4:3 frame's padding, a dark noisy floor, a blurred band along a side, specks
 //! before the tape, a dark region along a padded frame's side, the darker part of a shadow,
 //! thin tape down a blurred dark frame, a few rows of grain bridged upward, a faint frame,
-//! a long region after other regions, tape through a glare spot on a dark floor.
+//! a long region after other regions, tape through a glare spot on a dark floor, a sliver
+//! down a darkened noisy side, a blob of a crowded dark floor, tape at a shadow's edge.
 use super::presence::*;
 use super::presence_tests::calibration;
 use crate::config::PresenceConfig;
@@ -61,7 +62,8 @@ fn a_dark_noisy_floor_is_smoothed_its_faint_tape_found_and_its_blobs_not() {
     let (bare, smoothed) = through_the_pipeline("blob_on_a_dark_noisy_floor.png", true);
     assert!(smoothed && bare.is_none(), "{bare:?}");
     // Binarised pixel by pixel (the paper's pipeline), both were wrong. The blob is one of
-    // many in that mask, and the clutter rule (`presence.max_clutter`) now rejects it too.
+    // many in that mask, and the clutter rules (`presence.max_clutter`: its edges;
+    // `presence.crowded_clutter`: its contrast) now reject it too, each on its own.
     assert!(
         through_the_pipeline("faint_tape_on_a_dark_noisy_floor.png", false)
             .0
@@ -75,6 +77,8 @@ fn a_dark_noisy_floor_is_smoothed_its_faint_tape_found_and_its_blobs_not() {
     let mut cfg = crate::config::VisionConfig::default();
     cfg.denoise.enabled = false;
     cfg.presence.max_clutter = 1.0;
+    assert!(!reads_a_line("blob_on_a_dark_noisy_floor.png", &cfg));
+    cfg.presence.crowded_clutter = 1.0;
     let (p, _) = still("blob_on_a_dark_noisy_floor.png", &cfg);
     assert!(p.state.is_some(), "{:?}", p.presence);
 }
@@ -272,4 +276,56 @@ fn tape_through_a_glare_spot_on_a_dark_floor_is_found() {
     let (p, _) = still("tape_through_glare_on_a_dark_floor.png", &cfg);
     let x4 = p.state.expect("the tape is found").x4();
     assert!((0.1..0.35).contains(&x4), "{x4}");
+}
+
+#[test]
+fn a_sliver_down_a_darkened_noisy_side_is_not_tape() {
+    // A bare floor (mixed: dark floor, shadow, edge darkening, noise; training paths),
+    // smoothed against its noise: the darkest columns of the right side's edge darkening
+    // binarised as a sliver 7 mm wide down 8 rows and were read as a line at x4 +0.99.
+    let mut cfg = crate::config::VisionConfig::default();
+    let file = "sliver_along_a_darkened_noisy_side.png";
+    let (p, pipe) = still(file, &cfg);
+    assert!(
+        pipe.noise().smoothed && p.state.is_none(),
+        "{:?}",
+        p.presence
+    );
+    cfg.presence.min_width_at_border_smoothed = 0.0;
+    let (p, _) = still(file, &cfg);
+    let v = p.presence.unwrap();
+    assert!(v.border && v.width.median < 0.013, "{v:?}");
+    assert!(p.state.expect("read as a line without the bound").x4() > 0.9);
+}
+
+#[test]
+fn a_blob_of_a_crowded_dark_floor_is_not_tape() {
+    // A bare floor (mixed: textured, dark floor, glare, JPEG; training paths): a blob 13
+    // rows tall, contrast 0.58, with 45 % of the view dark outside it, was read as a line
+    // at x4 -0.05.
+    let mut cfg = crate::config::VisionConfig::default();
+    let file = "blob_of_a_crowded_dark_floor.png";
+    assert!(!reads_a_line(file, &cfg));
+    cfg.presence.crowded_clutter = 1.0;
+    let (p, _) = still(file, &cfg);
+    let v = p.presence.unwrap();
+    assert!(v.clutter > 0.3 && v.contrast < 0.6, "{v:?}");
+    assert!(p.state.is_some(), "read as a line without the bound");
+}
+
+#[test]
+fn tape_at_a_shadows_edge_on_a_dark_floor_is_found() {
+    // A mixed realism frame (shadow, dark floor, edge darkening, motion blur; training
+    // paths): the tape runs down just inside a shadow's edge, so the floor on its left is
+    // hardly lighter than it (contrast 0.35 on that side), with crisp edges down 61 of 72
+    // rows. At `min_contrast_long` 0.35 it was rejected and the line lost.
+    let mut cfg = crate::config::VisionConfig::default();
+    let file = "tape_at_a_shadows_edge_on_a_dark_floor.png";
+    let (p, _) = still(file, &cfg);
+    let x4 = p.state.expect("the tape is found").x4();
+    assert!((-0.15..0.0).contains(&x4), "{x4}");
+    let v = p.presence.unwrap();
+    assert!(v.contrast < 0.35 && v.seen_rows > 36, "{v:?}");
+    cfg.presence.min_contrast_long = 0.35;
+    assert!(!reads_a_line(file, &cfg));
 }

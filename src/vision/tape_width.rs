@@ -104,7 +104,8 @@ pub(super) fn line_at(pts: &[(f64, f64)], r: f64) -> (f64, f64) {
 /// More than `cfg.max_across_view` of its rows across the whole view cannot be (a crossing
 /// tape spans it for a few rows; a shadow or a flattened dark floor for many).
 /// Away from the frame's sides the median must lie in `cfg.width`. A frame side cuts tape,
-/// so along one only the upper bound holds; and a soft-edged region there (`sharpness`
+/// so along one only the upper bound holds, and `min_at_border` (a frame smoothed against
+/// its noise: `presence.min_width_at_border_smoothed`, else 0); and a soft-edged region there (`sharpness`
 /// under `cfg.crisp_sharpness`) must not widen with distance to beyond
 /// `max_far_width_at_border`: the dark band of a vignette or edge darkening keeps its width
 /// in pixels and so widens on the floor, while tape cut by the side does not. A crisp edge
@@ -118,7 +119,7 @@ pub(super) fn width_plausible(
     fw: &FloorWidth,
     border: bool,
     sharpness: f64,
-    max_away: f64,
+    (max_away, min_at_border): (f64, f64),
     cfg: &PresenceConfig,
 ) -> bool {
     if fw.across_view > cfg.max_across_view {
@@ -131,5 +132,6 @@ pub(super) fn width_plausible(
         return (cfg.width[0]..=max_away).contains(&fw.median);
     }
     let widening = fw.far > cfg.max_far_width_at_border && fw.far > fw.near;
-    fw.median <= cfg.width[1] && !(widening && sharpness < cfg.crisp_sharpness)
+    (min_at_border..=cfg.width[1]).contains(&fw.median)
+        && !(widening && sharpness < cfg.crisp_sharpness)
 }

@@ -19,7 +19,8 @@ pub enum Rejection {
     RaggedEdges,
     /// Tape-like, but short of the stricter thresholds (`presence.strict`) where they
     /// apply: judged after `presence.strict_after` other regions of the frame, or in a
-    /// frame cluttered with dark blobs (`presence.max_clutter`).
+    /// frame cluttered with dark blobs (`presence.max_clutter`: strict edges;
+    /// `presence.crowded_clutter`: contrast).
     NotClearly,
 }
 
@@ -120,10 +121,13 @@ impl Verdict {
         } else {
             cfg.min_snr
         };
-        let min_rows = if smoothed {
-            cfg.min_rows.max(cfg.short_rows)
+        let (min_rows, min_width_at_border) = if smoothed {
+            (
+                cfg.min_rows.max(cfg.short_rows),
+                cfg.min_width_at_border_smoothed,
+            )
         } else {
-            cfg.min_rows
+            (cfg.min_rows, 0.0)
         };
         if self.rows < rows_of(min_rows).max(2)
             || (faint && self.seen_rows < rows_of(cfg.min_rows_faint))
@@ -140,13 +144,15 @@ impl Verdict {
             &self.width,
             self.border,
             self.sharpness,
-            self.max_width_away(cfg),
+            (self.max_width_away(cfg), min_width_at_border),
             cfg,
         ) {
             Some(Rejection::Width)
         } else if self.smooth < cfg.min_smooth_edges {
             Some(Rejection::RaggedEdges)
-        } else if self.clutter > cfg.max_clutter && !self.crisp(&cfg.strict) {
+        } else if (self.clutter > cfg.max_clutter && !self.crisp(&cfg.strict))
+            || (self.clutter > cfg.crowded_clutter && self.contrast < cfg.min_contrast_crowded)
+        {
             Some(Rejection::NotClearly)
         } else {
             None
@@ -254,6 +260,46 @@ mod tests {
         let judge = |v: Verdict| v.rejection(72, false, false, &cfg);
         assert_eq!(judge(region(72, true)), Some(Rejection::LowContrast));
         assert_eq!(judge(region(72, false)), None);
+    }
+
+    #[test]
+    fn a_sliver_along_a_side_of_a_smoothed_frame_is_too_narrow() {
+        let cfg = PresenceConfig::default();
+        // 8 mm along a side: on a frame smoothed against noise, edge darkening's darkest
+        // columns; on a plain frame, tape cut by the side may be that narrow. (Contrast 0.75
+        // clears the side's thresholds.)
+        let side = |w: f64| Verdict {
+            contrast: 0.75,
+            ..wide(24, true, w)
+        };
+        let sliver = side(0.008);
+        assert_eq!(
+            sliver.rejection(72, true, false, &cfg),
+            Some(Rejection::Width)
+        );
+        assert_eq!(sliver.rejection(72, false, false, &cfg), None);
+        assert_eq!(side(0.02).rejection(72, true, false, &cfg), None);
+        // Away from the sides only the width band's lower bound (6 mm) holds.
+        assert_eq!(
+            wide(24, false, 0.008).rejection(72, true, false, &cfg),
+            None
+        );
+    }
+
+    #[test]
+    fn a_region_of_a_crowded_frame_needs_more_contrast() {
+        let cfg = PresenceConfig::default();
+        let judge = |clutter: f64, contrast: f64| {
+            Verdict {
+                clutter,
+                contrast,
+                ..region(36, false)
+            }
+            .rejection(72, false, false, &cfg)
+        };
+        assert_eq!(judge(0.25, 0.55), None);
+        assert_eq!(judge(0.35, 0.55), Some(Rejection::NotClearly));
+        assert_eq!(judge(0.35, 0.65), None);
     }
 
     #[test]
