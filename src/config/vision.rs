@@ -201,7 +201,7 @@ pub struct PresenceConfig {
     /// Along a frame side on a frame smoothed against its noise (`vision.denoise`), the
     /// least a region may measure across, m: the darkest column or two of edge darkening
     /// under noise binarise as a sliver 4-12 mm wide down the side; tape cut by the side
-    /// measured 14 mm and more there (docs/vision.md, "Slivers along a side, crowded
+    /// measured 13.8 mm and more there (docs/vision.md, "Slivers along a side, crowded
     /// frames").
     pub min_width_at_border_smoothed: f64,
     /// The most a region away from the frame's sides whose edges clear the strict

@@ -104,9 +104,9 @@ pub(super) fn line_at(pts: &[(f64, f64)], r: f64) -> (f64, f64) {
 /// More than `cfg.max_across_view` of its rows across the whole view cannot be (a crossing
 /// tape spans it for a few rows; a shadow or a flattened dark floor for many).
 /// Away from the frame's sides the median must lie in `cfg.width`. A frame side cuts tape,
-/// so along one only the upper bound holds, and `min_at_border` (a frame smoothed against
-/// its noise: `presence.min_width_at_border_smoothed`, else 0); and a soft-edged region there (`sharpness`
-/// under `cfg.crisp_sharpness`) must not widen with distance to beyond
+/// so along one only the upper bound holds, and `min_at_border` (on a frame smoothed
+/// against its noise `presence.min_width_at_border_smoothed`, else 0); and a soft-edged
+/// region there (`sharpness` under `cfg.crisp_sharpness`) must not widen with distance to beyond
 /// `max_far_width_at_border`: the dark band of a vignette or edge darkening keeps its width
 /// in pixels and so widens on the floor, while tape cut by the side does not. A crisp edge
 /// is exempt: the floor widths hold only for a calibrated camera, and tape cut by the side
@@ -119,7 +119,8 @@ pub(super) fn width_plausible(
     fw: &FloorWidth,
     border: bool,
     sharpness: f64,
-    (max_away, min_at_border): (f64, f64),
+    max_away: f64,
+    min_at_border: f64,
     cfg: &PresenceConfig,
 ) -> bool {
     if fw.across_view > cfg.max_across_view {

@@ -144,7 +144,8 @@ impl Verdict {
             &self.width,
             self.border,
             self.sharpness,
-            (self.max_width_away(cfg), min_width_at_border),
+            self.max_width_away(cfg),
+            min_width_at_border,
             cfg,
         ) {
             Some(Rejection::Width)
