@@ -121,13 +121,15 @@ impl Verdict {
         } else {
             cfg.min_snr
         };
-        let (min_rows, min_width_at_border) = if smoothed {
-            (
-                cfg.min_rows.max(cfg.short_rows),
-                cfg.min_width_at_border_smoothed,
-            )
+        let min_rows = if smoothed {
+            cfg.min_rows.max(cfg.short_rows)
         } else {
-            (cfg.min_rows, 0.0)
+            cfg.min_rows
+        };
+        let min_width_at_border = if smoothed {
+            cfg.min_width_at_border_smoothed
+        } else {
+            0.0
         };
         if self.rows < rows_of(min_rows).max(2)
             || (faint && self.seen_rows < rows_of(cfg.min_rows_faint))
